@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+#! Installs every tool the build and tests need, skipping what is already present.
+# Idempotent: on a machine that has everything it only runs a few version checks.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+log() { printf '[setup] %s\n' "$*"; }
+
+# The wasm-bindgen CLI must match the crate exactly; read the version from Cargo.lock
+# so the two can never drift apart.
+lock_version() {
+  awk -v name="$1" '$0 == "name = \"" name "\"" { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock
+}
+
+WASM_PACK_VERSION=0.15.1
+MDBOOK_VERSION=0.5.4
+MDBOOK_KATEX_VERSION=0.10.0
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+  log "adding the wasm32-unknown-unknown target"
+  rustup target add wasm32-unknown-unknown
+fi
+for comp in rustfmt clippy; do
+  if ! rustup component list --installed | grep -q "^$comp"; then
+    rustup component add "$comp"
+  fi
+done
+
+if [ ! -f Cargo.lock ]; then
+  cargo generate-lockfile
+fi
+WB_VERSION=$(lock_version wasm-bindgen)
+if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WB_VERSION" ]; then
+  log "installing wasm-bindgen-cli $WB_VERSION (about 5 minutes, once)"
+  cargo install wasm-bindgen-cli --version "$WB_VERSION" --force
+fi
+if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERSION" ]; then
+  log "installing wasm-pack $WASM_PACK_VERSION (about 3 minutes, once)"
+  cargo install wasm-pack --version "$WASM_PACK_VERSION" --force
+fi
+if [ "$(mdbook --version 2>/dev/null | awk '{print $2}')" != "v$MDBOOK_VERSION" ]; then
+  log "installing mdbook $MDBOOK_VERSION (about 2 minutes, once)"
+  cargo install mdbook --version "$MDBOOK_VERSION" --force
+fi
+if ! command -v mdbook-katex >/dev/null; then
+  log "installing mdbook-katex (about 1 minute, once)"
+  cargo install mdbook-katex --version "$MDBOOK_KATEX_VERSION" --force
+fi
+
+if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+  log "installing Debian's chromium and chromium-driver"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq chromium chromium-driver >/dev/null
+fi
+
+# Node packages for the page smoke test: playwright-core drives /usr/bin/chromium and
+# never downloads a browser of its own; katex supplies the self-hosted math CSS and fonts.
+if [ ! -d node_modules/playwright-core ] || [ ! -d node_modules/katex ]; then
+  log "installing npm packages (playwright-core, katex)"
+  npm ci --no-audit --no-fund --silent
+fi
+log "all tools present"

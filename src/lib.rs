@@ -1,0 +1,9 @@
+//! GAE Explained: the estimators, experiments, learners and charts behind the explainer.
+//!
+//! Everything here is plain Rust that runs natively; the browser edge lives in [`web`].
+
+pub mod env;
+pub mod estimators;
+
+#[cfg(target_arch = "wasm32")]
+pub mod web;
