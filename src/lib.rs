@@ -4,6 +4,13 @@
 
 pub mod env;
 pub mod estimators;
+pub mod rng;
 
+pub mod charts;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
+pub mod widget;
+pub mod widgets;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod render;

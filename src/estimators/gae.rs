@@ -95,7 +95,10 @@ pub fn gae(
         advantages[t] = running;
     }
     let lambda_returns = advantages.iter().zip(values).map(|(a, v)| a + v).collect();
-    Estimates { advantages, lambda_returns }
+    Estimates {
+        advantages,
+        lambda_returns,
+    }
 }
 // ANCHOR_END: gae
 
@@ -207,7 +210,11 @@ mod tests {
         // δ_2 ends in a termination: no bootstrap.
         assert!(close(deltas[2], -1.0 - 0.7, 1e-15), "δ_2 = {}", deltas[2]);
         // δ_5 is the batch's last step: bootstraps from last_value.
-        assert!(close(deltas[5], 3.0 + 0.95 * 0.9 + 0.6, 1e-15), "δ_5 = {}", deltas[5]);
+        assert!(
+            close(deltas[5], 3.0 + 0.95 * 0.9 + 0.6, 1e-15),
+            "δ_5 = {}",
+            deltas[5]
+        );
     }
 
     #[test]
@@ -224,7 +231,11 @@ mod tests {
             );
         }
         // Hand-computed: episode one ends by termination at t = 2.
-        assert!(close(returns[0], 1.0 + 0.95 * 0.5 + 0.95 * 0.95 * -1.0, 1e-15));
+        assert!(close(
+            returns[0],
+            1.0 + 0.95 * 0.5 + 0.95 * 0.95 * -1.0,
+            1e-15
+        ));
     }
 
     #[test]
@@ -232,7 +243,14 @@ mod tests {
         let r = [1.0, 1.0];
         let v = [2.0, 2.0];
         let (g, l) = (0.9, 0.8);
-        let term = gae(&r, &v, &[StepEnd::Continues, StepEnd::Terminated], 0.0, g, l);
+        let term = gae(
+            &r,
+            &v,
+            &[StepEnd::Continues, StepEnd::Terminated],
+            0.0,
+            g,
+            l,
+        );
         let trunc = gae(
             &r,
             &v,

@@ -1,0 +1,1 @@
+//! The browser edge: every JS-facing export of the crate.

@@ -1,0 +1,52 @@
+//! Every widget of the explainer, and the catalogue the page loader mounts them from.
+
+pub mod lambda_bars;
+
+use crate::widget::Widget;
+use plotters::prelude::DrawingBackend;
+
+/// One entry of the catalogue: the name used in `data-widget="…"` and `?widget=…`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Entry {
+    /// Name in page markup and URLs, e.g. `"lambda-bars"`.
+    pub name: &'static str,
+    /// Title shown above the widget.
+    pub title: &'static str,
+}
+
+/// All widgets, in the order the book first shows them.
+pub const CATALOG: &[Entry] = &[Entry {
+    name: "lambda-bars",
+    title: "GAE(γ, λ): the weight on each TD residual",
+}];
+
+/// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
+pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
+    match name {
+        "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::SVGBackend;
+
+    #[test]
+    fn every_catalogue_entry_can_be_created_and_drawn() {
+        for e in CATALOG {
+            let w = create::<SVGBackend>(e.name)
+                .unwrap_or_else(|| panic!("{} is in the catalogue", e.name));
+            let height = (600.0 * w.aspect()) as u32;
+            assert!(!w.caption().is_empty());
+            let svg = crate::render::svg_with(600, height, |a| {
+                let w = create(e.name).expect("created above");
+                w.draw(a, &Default::default())
+            })
+            .unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            assert!(svg.len() > 1000, "{} drew almost nothing", e.name);
+        }
+        assert!(create::<SVGBackend>("no-such-widget").is_none());
+    }
+}
