@@ -1,6 +1,9 @@
 //! GAE Explained: the estimators, experiments, learners and charts behind the explainer.
 //!
 //! Everything here is plain Rust that runs natively; the browser edge lives in [`web`].
+// Unit tests are native (they use proptest and the SVG renderer); the browser tests live in
+// tests/web.rs. wasm-pack builds every test target, so the unit-test crate is empty on wasm32.
+#![cfg(not(all(test, target_arch = "wasm32")))]
 
 pub mod env;
 pub mod estimators;

@@ -1,0 +1,28 @@
+# The two commands a user needs: `make serve` and `make test`. Both install what is missing.
+.PHONY: setup build serve test bench bench-web figures clean
+
+PORT ?= 8000
+
+setup:
+	@bash scripts/setup.sh
+
+build: setup
+	@bash scripts/build-site.sh
+
+serve: build
+	@echo "Serving the explainer at http://127.0.0.1:$(PORT)/ (Ctrl-C stops)"
+	@python3 -m http.server $(PORT) --bind 127.0.0.1 --directory site
+
+test: setup
+	@bash scripts/test.sh
+
+# Native criterion benchmarks (numbers printed; nothing asserted).
+bench: setup
+	cargo bench
+
+# Browser benchmark of every widget in headless Chromium (prints medians and memory).
+bench-web: build
+	node tests/bench-web.mjs site
+
+clean:
+	rm -rf site pkg out

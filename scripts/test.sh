@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+#! Runs every check: format, lints, native tests, browser tests, the book, and a page smoke test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+step() { printf '\n== %s\n' "$*"; }
+
+step "cargo fmt --check"
+cargo fmt --check
+
+step "cargo clippy (native, all targets)"
+cargo clippy --all-targets -- -D warnings
+
+step "cargo clippy (wasm32: the browser edge and its tests)"
+cargo clippy --target wasm32-unknown-unknown --lib --test web -- -D warnings
+
+step "cargo test (native)"
+cargo test
+
+step "wasm-pack test --headless --chrome (browser tests)"
+log=$(mktemp)
+wasm-pack test --headless --chrome -- --test web 2>&1 | tee "$log"
+# A test file without run_in_browser is silently skipped: insist that tests really ran.
+passed=$(grep -Eo 'test result: ok\. [0-9]+ passed' "$log" | awk '{s += $4} END {print s + 0}')
+if [ "$passed" -eq 0 ]; then
+  echo "FAIL: no browser test ran"
+  exit 1
+fi
+echo "browser tests passed: $passed"
+
+step "site build (release wasm, book, pages)"
+bash scripts/build-site.sh
+
+step "page smoke test (headless Chromium)"
+node tests/smoke.mjs site

@@ -1,0 +1,400 @@
+//! A widget mounted in the page: its DOM, its event handlers, and its URL state.
+
+use super::dom::{self, attr, child, js_err, typed_child};
+use crate::charts::Theme;
+use crate::widget::{Control, ParamSpec, Widget, apply_raw};
+use crate::widgets::{CATALOG, create};
+use plotters::prelude::IntoDrawingArea;
+use plotters_canvas::CanvasBackend;
+use std::cell::RefCell;
+use std::rc::Rc;
+use wasm_bindgen::prelude::*;
+use web_sys::{
+    Element, Event, HtmlCanvasElement, HtmlElement, HtmlInputElement, HtmlSelectElement,
+};
+
+/// Narrowest and widest chart, in CSS pixels: readable on a 360 px phone, not sprawling on a desk.
+const MIN_WIDTH: f64 = 240.0;
+const MAX_WIDTH: f64 = 760.0;
+
+/// What the widget's DOM and state are; shared by its event handlers.
+struct Mounted {
+    widget: Box<dyn Widget<CanvasBackend>>,
+    root: HtmlElement,
+    canvas: HtmlCanvasElement,
+    /// Each parameter's input and the `<output>` that shows its value.
+    controls: Vec<(ParamSpec, Element, Element)>,
+    readouts: Element,
+    caption: Element,
+    note: Element,
+    status: Element,
+    prefix: String,
+    sync_url: bool,
+    /// Notes about input that had to be corrected; shown until the reader changes something.
+    notes: Vec<String>,
+    /// Time the last redraw took, in milliseconds.
+    last_draw_ms: f64,
+    draws: u32,
+}
+
+impl Mounted {
+    /// Sizes the canvas backing store to CSS width × devicePixelRatio and draws the chart.
+    fn redraw(&mut self) {
+        let start = dom::now_ms();
+        let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio());
+        let theme = Theme::new(dpr);
+        let avail = f64::from(self.root.client_width()).max(MIN_WIDTH);
+        let css_w = avail.min(MAX_WIDTH).floor();
+        let css_h = (css_w * self.widget.aspect()).round();
+        let (w, h) = (
+            (css_w * theme.scale).round() as u32,
+            (css_h * theme.scale).round() as u32,
+        );
+        if self.canvas.width() != w || self.canvas.height() != h {
+            self.canvas.set_width(w);
+            self.canvas.set_height(h);
+        }
+        let style = self.canvas.style();
+        let _ = style.set_property("width", &format!("{css_w}px"));
+        let _ = style.set_property("height", &format!("{css_h}px"));
+
+        let result = match CanvasBackend::with_canvas_object(self.canvas.clone()) {
+            Some(backend) => {
+                let area = backend.into_drawing_area();
+                self.widget
+                    .draw(&area, &theme)
+                    .and_then(|()| area.present().map_err(Into::into))
+            }
+            None => Err(crate::widget::DrawError(
+                "the canvas has no 2D context".into(),
+            )),
+        };
+        self.last_draw_ms = dom::now_ms() - start;
+        self.draws += 1;
+        match result {
+            Ok(()) => self
+                .status
+                .set_text_content(Some(&format!("drawn in {:.1} ms", self.last_draw_ms))),
+            Err(e) => self.notes.push(e.to_string()),
+        }
+        self.refresh_text();
+    }
+
+    /// Updates the value labels, readouts, caption and notes from the widget's state.
+    fn refresh_text(&mut self) {
+        for (spec, input, output) in &self.controls {
+            let v = self.widget.get(spec.key);
+            output.set_text_content(Some(&spec.display(v)));
+            set_input_value(input, spec, v);
+        }
+        let caption = self.widget.caption();
+        self.caption.set_text_content(Some(&caption));
+        let _ = self.canvas.set_attribute("aria-label", &caption);
+        self.readouts.set_text_content(None);
+        for r in self.widget.readouts() {
+            if let Ok(row) = child(&self.readouts, "div", "gae-readout") {
+                if let (Ok(dt), Ok(dd)) = (child(&row, "dt", ""), child(&row, "dd", "")) {
+                    dt.set_text_content(Some(&r.label));
+                    dd.set_text_content(Some(&r.value));
+                }
+            }
+        }
+        let text = self.notes.join(" ");
+        self.note.set_text_content(Some(&text));
+        dom::set_hidden(&self.note, text.is_empty());
+    }
+
+    /// Writes every parameter into the page URL under this widget's prefix.
+    fn write_url(&self) {
+        if !self.sync_url {
+            return;
+        }
+        let params = dom::url_params();
+        for spec in self.widget.params() {
+            params.set(
+                &format!("{}{}", self.prefix, spec.key),
+                &spec.format(self.widget.get(spec.key)),
+            );
+        }
+        dom::replace_query(&params);
+    }
+
+    /// Applies a value typed or dragged by the reader.
+    fn set_from_control(&mut self, key: &str, raw: &str) {
+        let Some(spec) = self.widget.params().iter().find(|s| s.key == key).copied() else {
+            return;
+        };
+        let (v, note) = spec.parse(raw);
+        self.notes.clear();
+        self.notes.extend(note);
+        self.widget.set(key, v);
+        self.redraw();
+        self.write_url();
+    }
+}
+
+fn set_input_value(input: &Element, spec: &ParamSpec, v: f64) {
+    if let Some(i) = input.dyn_ref::<HtmlInputElement>() {
+        let text = spec.format(v);
+        if i.value() != text {
+            i.set_value(&text);
+        }
+    } else if let Some(s) = input.dyn_ref::<HtmlSelectElement>() {
+        s.set_selected_index(v as i32);
+    }
+}
+
+/// The handle JavaScript keeps for a mounted widget; it also keeps the event handlers alive.
+#[wasm_bindgen]
+pub struct WidgetHandle {
+    state: Rc<RefCell<Mounted>>,
+    _listeners: Vec<Closure<dyn FnMut(Event)>>,
+}
+
+#[wasm_bindgen]
+impl WidgetHandle {
+    /// Sets parameter `key` from text as a control would (clamped, with a note if needed) and
+    /// redraws. Returns the milliseconds the redraw took.
+    pub fn set(&self, key: &str, value: &str) -> f64 {
+        let mut m = self.state.borrow_mut();
+        m.set_from_control(key, value);
+        m.last_draw_ms
+    }
+
+    /// Runs the button `id` and redraws; returns the milliseconds that took, model and drawing.
+    pub fn act(&self, id: &str) -> f64 {
+        let start = dom::now_ms();
+        let mut m = self.state.borrow_mut();
+        m.widget.act(id);
+        m.notes.clear();
+        m.redraw();
+        dom::now_ms() - start
+    }
+
+    /// Redraws at the current size (after a resize or a device-pixel-ratio change).
+    pub fn redraw(&self) {
+        self.state.borrow_mut().redraw();
+    }
+
+    /// The current value of parameter `key` (NaN if the widget has none by that name).
+    pub fn get(&self, key: &str) -> f64 {
+        self.state.borrow().widget.get(key)
+    }
+
+    /// How many times the chart has been drawn.
+    pub fn draws(&self) -> u32 {
+        self.state.borrow().draws
+    }
+
+    /// The notes currently shown about corrected input.
+    pub fn notes(&self) -> String {
+        self.state.borrow().notes.join(" ")
+    }
+
+    /// The readouts as JSON `[[label, value], ...]`.
+    pub fn readouts(&self) -> String {
+        let rows: Vec<(String, String)> = self
+            .state
+            .borrow()
+            .widget
+            .readouts()
+            .into_iter()
+            .map(|r| (r.label, r.value))
+            .collect();
+        serde_json::to_string(&rows).unwrap_or_default()
+    }
+}
+
+static NEXT_ID: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+
+fn title_of(name: &str) -> &'static str {
+    CATALOG
+        .iter()
+        .find(|e| e.name == name)
+        .map_or("", |e| e.title)
+}
+
+pub(super) fn mount(
+    root: HtmlElement,
+    name: &str,
+    prefix: &str,
+    sync_url: bool,
+    hide: &str,
+) -> Result<WidgetHandle, JsError> {
+    let Some(mut widget) = create::<CanvasBackend>(name) else {
+        let known: Vec<&str> = CATALOG.iter().map(|e| e.name).collect();
+        return Err(JsError::new(&format!(
+            "There is no widget called \"{}\". Available: {}.",
+            name.chars()
+                .filter(|c| !c.is_control())
+                .take(40)
+                .collect::<String>(),
+            known.join(", ")
+        )));
+    };
+    let hidden = |part: &str| hide.split(',').any(|h| h.trim() == part);
+
+    // Attributes first, then the URL: a shared link must reproduce what its author saw.
+    let mut notes = apply_raw(widget.as_mut(), |k| {
+        root.get_attribute(&format!("data-{k}"))
+    });
+    let url = dom::url_params();
+    notes.extend(apply_raw(widget.as_mut(), |k| {
+        url.get(&format!("{prefix}{k}"))
+    }));
+
+    root.set_text_content(None);
+    root.class_list().add_1("gae-mounted").map_err(js_err)?;
+    let uid = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+
+    let figure = child(&root, "figure", "gae-figure")?;
+    let title = child(&figure, "div", "gae-title")?;
+    title.set_text_content(Some(title_of(name)));
+    dom::set_hidden(&title, hidden("title"));
+    let canvas: HtmlCanvasElement = typed_child(&figure, "canvas", "gae-canvas")?;
+    attr(&canvas, "role", "img")?;
+    let caption = child(&figure, "figcaption", "gae-caption")?;
+    dom::set_hidden(&caption, hidden("caption"));
+
+    let panel = child(&root, "div", "gae-controls")?;
+    dom::set_hidden(&panel, hidden("controls"));
+    let mut controls = Vec::new();
+    for spec in widget.params() {
+        let row = child(&panel, "div", "gae-control")?;
+        let id = format!("gae-{uid}-{}", spec.key);
+        let label = child(&row, "label", "")?;
+        attr(&label, "for", &id)?;
+        label.set_text_content(Some(spec.label));
+        let input = build_input(&row, spec)?;
+        attr(&input, "id", &id)?;
+        attr(&input, "data-key", spec.key)?;
+        let output = child(&row, "output", "gae-value")?;
+        attr(&output, "for", &id)?;
+        controls.push((*spec, input, output));
+    }
+    let actions = child(&panel, "div", "gae-actions")?;
+    let mut buttons = Vec::new();
+    for a in widget.actions() {
+        let b = child(&actions, "button", "gae-button")?;
+        attr(&b, "type", "button")?;
+        b.set_text_content(Some(a.label));
+        buttons.push((a.id, b));
+    }
+    dom::set_hidden(&actions, buttons.is_empty());
+
+    let readouts = child(&root, "dl", "gae-readouts")?;
+    dom::set_hidden(&readouts, hidden("readouts"));
+    let note = child(&root, "p", "gae-note")?;
+    attr(&note, "role", "status")?;
+    attr(&note, "aria-live", "polite")?;
+    let status = child(&root, "p", "gae-status")?;
+
+    let state = Rc::new(RefCell::new(Mounted {
+        widget,
+        root,
+        canvas,
+        controls: controls.clone(),
+        readouts,
+        caption,
+        note,
+        status,
+        prefix: prefix.to_string(),
+        sync_url,
+        notes,
+        last_draw_ms: 0.0,
+        draws: 0,
+    }));
+
+    let mut listeners = Vec::new();
+    for (spec, input, _) in &controls {
+        let event = if spec.control == Control::Slider {
+            "input"
+        } else {
+            "change"
+        };
+        let key = spec.key;
+        let st = Rc::clone(&state);
+        let el = input.clone();
+        let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
+            let raw = input_text(&el);
+            st.borrow_mut().set_from_control(key, &raw);
+        });
+        input
+            .add_event_listener_with_callback(event, cb.as_ref().unchecked_ref())
+            .map_err(js_err)?;
+        listeners.push(cb);
+    }
+    for (id, button) in buttons {
+        let st = Rc::clone(&state);
+        let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
+            let mut m = st.borrow_mut();
+            m.widget.act(id);
+            m.notes.clear();
+            m.redraw();
+        });
+        button
+            .add_event_listener_with_callback("click", cb.as_ref().unchecked_ref())
+            .map_err(js_err)?;
+        listeners.push(cb);
+    }
+    if let Some(window) = web_sys::window() {
+        let st = Rc::clone(&state);
+        let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
+            // A resize can arrive while another handler holds the state; skip it then.
+            if let Ok(mut m) = st.try_borrow_mut() {
+                m.redraw();
+            }
+        });
+        window
+            .add_event_listener_with_callback("resize", cb.as_ref().unchecked_ref())
+            .map_err(js_err)?;
+        listeners.push(cb);
+    }
+
+    {
+        let mut m = state.borrow_mut();
+        m.redraw();
+        m.write_url();
+    }
+    Ok(WidgetHandle {
+        state,
+        _listeners: listeners,
+    })
+}
+
+fn build_input(row: &Element, spec: &ParamSpec) -> Result<Element, JsError> {
+    match spec.control {
+        Control::Choice(labels) => {
+            let select: HtmlSelectElement = typed_child(row, "select", "gae-select")?;
+            for (i, l) in labels.iter().enumerate() {
+                let opt = child(&select, "option", "")?;
+                attr(&opt, "value", &i.to_string())?;
+                opt.set_text_content(Some(l));
+            }
+            Ok(select.into())
+        }
+        Control::Slider | Control::Integer => {
+            let input: HtmlInputElement = typed_child(row, "input", "gae-input")?;
+            let kind = if spec.control == Control::Slider {
+                "range"
+            } else {
+                "number"
+            };
+            input.set_type(kind);
+            attr(&input, "min", &spec.format(spec.min))?;
+            attr(&input, "max", &spec.format(spec.max))?;
+            attr(&input, "step", &spec.format(spec.step))?;
+            Ok(input.into())
+        }
+    }
+}
+
+fn input_text(el: &Element) -> String {
+    if let Some(i) = el.dyn_ref::<HtmlInputElement>() {
+        i.value()
+    } else if let Some(s) = el.dyn_ref::<HtmlSelectElement>() {
+        s.value()
+    } else {
+        String::new()
+    }
+}

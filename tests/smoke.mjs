@@ -1,0 +1,153 @@
+// Page smoke test: serves site/ on 127.0.0.1, opens every page in headless Chromium, and fails on
+// any console error, uncaught exception, widget that did not mount, or blank widget canvas.
+// Also saves screenshots at devicePixelRatio 1 and 2 into out/screenshots/.
+import { chromium } from "playwright-core";
+import { createServer } from "node:http";
+import { readFile, readdir, mkdir } from "node:fs/promises";
+import { extname, join, normalize } from "node:path";
+
+const root = process.argv[2] || "site";
+const shots = "out/screenshots";
+const TYPES = { ".html": "text/html", ".js": "text/javascript", ".mjs": "text/javascript", ".css": "text/css",
+  ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png", ".svg": "image/svg+xml",
+  ".woff2": "font/woff2", ".woff": "font/woff", ".ttf": "font/ttf", ".ico": "image/x-icon" };
+
+export function serve(dir) {
+  const server = createServer(async (req, res) => {
+    const path = normalize(decodeURIComponent(new URL(req.url, "http://x").pathname)).replace(/^(\.\.[/\\])+/, "");
+    let file = join(dir, path);
+    if (file.endsWith("/")) file = join(file, "index.html");
+    try {
+      const body = await readFile(file);
+      res.writeHead(200, { "content-type": TYPES[extname(file)] || "application/octet-stream" });
+      res.end(body);
+    } catch {
+      res.writeHead(404);
+      res.end("not found");
+    }
+  });
+  return new Promise((resolve) => server.listen(0, "127.0.0.1", () => resolve(server)));
+}
+
+export async function launch() {
+  return chromium.launch({
+    executablePath: "/usr/bin/chromium",
+    args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+      "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"],
+  });
+}
+
+async function pages(dir) {
+  const out = [];
+  for (const entry of await readdir(dir, { withFileTypes: true, recursive: true })) {
+    if (entry.isFile() && entry.name.endsWith(".html")) {
+      const rel = join(entry.parentPath ?? entry.path, entry.name).slice(dir.length + 1);
+      if (!rel.startsWith("pkg/") && !rel.startsWith("katex/")) out.push(rel);
+    }
+  }
+  return out.sort();
+}
+
+/// Loads a page and returns what went wrong on it.
+async function check(context, url, { blankOk = false } = {}) {
+  const page = await context.newPage();
+  const problems = [];
+  page.on("console", (m) => { if (m.type() === "error") problems.push("console: " + m.text()); });
+  page.on("pageerror", (e) => problems.push("exception: " + e.message));
+  page.on("dialog", (d) => { problems.push("dialog opened: " + d.message()); d.dismiss(); });
+  await page.goto(url, { waitUntil: "load" });
+  await page.evaluate(() => (window.gaeWidgets ? window.gaeWidgets.ready : null));
+  await page.waitForTimeout(50);
+  const report = await page.evaluate(() => {
+    const widgets = Array.from(document.querySelectorAll(".gae-widget"));
+    return widgets.map((w) => {
+      const c = w.querySelector("canvas");
+      let ink = 0;
+      if (c && c.width && c.height) {
+        const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+        for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 250 || d[i + 1] < 250 || d[i + 2] < 250)) ink++;
+      }
+      return { name: w.dataset.widget, mounted: w.dataset.mounted, ink, text: w.textContent };
+    });
+  });
+  for (const w of report) {
+    if (w.mounted !== "1") problems.push(`widget ${w.name} did not mount (${w.mounted}): ${w.text.slice(0, 200)}`);
+    else if (!blankOk && w.ink < 500) problems.push(`widget ${w.name} canvas is blank (${w.ink} inked pixels)`);
+    if (/\bNaN\b/.test(w.text)) problems.push(`widget ${w.name} shows NaN`);
+  }
+  return { page, problems, widgets: report.length };
+}
+
+async function main() {
+  const server = await serve(root);
+  const base = `http://127.0.0.1:${server.address().port}/`;
+  const browser = await launch();
+  const failures = [];
+  let checked = 0;
+  let widgetCount = 0;
+  try {
+    const ctx1 = await browser.newContext({ viewport: { width: 1100, height: 900 }, deviceScaleFactor: 1 });
+    for (const p of await pages(root)) {
+      const { page, problems, widgets } = await check(ctx1, base + p);
+      widgetCount += widgets;
+      checked++;
+      if (problems.length) failures.push(`${p}:\n  ` + problems.join("\n  "));
+      await page.close();
+    }
+    // Every widget alone on the embed page, at 1x and 2x, plus a phone-width view.
+    const names = await (async () => {
+      const page = await ctx1.newPage();
+      await page.goto(base + "embed.html?widget=lambda-bars");
+      const m = await page.evaluate(() => window.gaeWidgets.load());
+      const list = await page.evaluate(async () => JSON.parse((await window.gaeWidgets.load()).catalog()).map((e) => e.name));
+      await page.close();
+      return list;
+    })();
+    await mkdir(shots, { recursive: true });
+    for (const [scale, width] of [[1, 820], [2, 820], [2, 360]]) {
+      const ctx = await browser.newContext({ viewport: { width, height: 900 }, deviceScaleFactor: scale });
+      for (const name of names) {
+        const { page, problems } = await check(ctx, `${base}embed.html?widget=${name}`);
+        if (problems.length) failures.push(`embed ${name} @${scale}x/${width}px:\n  ` + problems.join("\n  "));
+        await page.screenshot({ path: `${shots}/${name}@${scale}x-${width}.png`, fullPage: true });
+        await page.close();
+        checked++;
+      }
+      await ctx.close();
+    }
+    // Hostile parameters: clamped, noted, never injected.
+    const hostile = `${base}embed.html?widget=lambda-bars&lambda=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E&gamma=1e308&bars=NaN`;
+    {
+      const { page, problems } = await check(ctx1, hostile);
+      const note = await page.evaluate(() => {
+        const n = document.querySelector(".gae-note");
+        return { shown: n && !n.hidden, text: n ? n.textContent : "", imgs: document.querySelectorAll(".gae-widget img").length };
+      });
+      if (!note.shown || !/not a number/.test(note.text) || !/outside/.test(note.text)) problems.push("no visible note for bad input: " + note.text);
+      if (note.imgs) problems.push("markup from the URL was injected");
+      if (problems.length) failures.push("hostile embed:\n  " + problems.join("\n  "));
+      await page.close();
+      checked++;
+    }
+    {
+      const page = await ctx1.newPage();
+      await page.goto(`${base}embed.html?widget=%3Cb%3Enope`);
+      await page.evaluate(() => window.gaeWidgets.ready);
+      const t = await page.evaluate(() => document.querySelector(".gae-widget").textContent);
+      if (!/There is no widget called/.test(t)) failures.push("unknown widget gave no message: " + t);
+      await page.close();
+      checked++;
+    }
+  } finally {
+    await browser.close();
+    server.close();
+  }
+  if (failures.length) {
+    console.error(failures.join("\n"));
+    console.log(`smoke: ${checked - failures.length} passed, ${failures.length} failed`);
+    process.exit(1);
+  }
+  console.log(`smoke: ${checked} passed, 0 failed (${widgetCount} widgets on the site's pages; screenshots in ${shots}/)`);
+}
+
+if (import.meta.url === `file://${process.argv[1]}`) main().catch((e) => { console.error(e); process.exit(1); });

@@ -1,0 +1,178 @@
+//! Browser tests (headless Chromium via wasm-pack): every widget mounts, draws and reacts.
+#![cfg(target_arch = "wasm32")]
+
+use gae_explained::web::{WidgetHandle, mount};
+use gae_explained::widgets::CATALOG;
+use plotters_canvas::CanvasBackend;
+use wasm_bindgen::JsCast;
+use wasm_bindgen_test::*;
+use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, HtmlElement};
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+fn host(attrs: &[(&str, &str)]) -> HtmlElement {
+    let doc = web_sys::window().unwrap().document().unwrap();
+    let el: HtmlElement = doc.create_element("div").unwrap().dyn_into().unwrap();
+    el.style().set_property("width", "640px").unwrap();
+    for (k, v) in attrs {
+        el.set_attribute(k, v).unwrap();
+    }
+    doc.body().unwrap().append_child(&el).unwrap();
+    el
+}
+
+fn canvas_of(root: &HtmlElement) -> HtmlCanvasElement {
+    root.query_selector("canvas")
+        .unwrap()
+        .expect("a canvas was created")
+        .dyn_into()
+        .unwrap()
+}
+
+/// The canvas's RGBA bytes.
+fn pixels(canvas: &HtmlCanvasElement) -> Vec<u8> {
+    let ctx: CanvasRenderingContext2d = canvas
+        .get_context("2d")
+        .unwrap()
+        .unwrap()
+        .dyn_into()
+        .unwrap();
+    let data = ctx
+        .get_image_data(0.0, 0.0, canvas.width() as f64, canvas.height() as f64)
+        .unwrap();
+    data.data().0
+}
+
+/// How many pixels are neither white nor transparent.
+fn inked(canvas: &HtmlCanvasElement) -> usize {
+    pixels(canvas)
+        .chunks(4)
+        .filter(|p| p[3] > 0 && (p[0] < 250 || p[1] < 250 || p[2] < 250))
+        .count()
+}
+
+fn mount_plain(root: &HtmlElement, name: &str) -> WidgetHandle {
+    mount(root.clone(), name, "", false, "").unwrap_or_else(|_| panic!("{name} mounts"))
+}
+
+#[wasm_bindgen_test]
+fn lambda_bars_mounts_draws_and_redraws() {
+    let root = host(&[("data-gamma", "0.99"), ("data-lambda", "0.9")]);
+    let h = mount_plain(&root, "lambda-bars");
+    let canvas = canvas_of(&root);
+    assert!(canvas.width() >= 240, "canvas width {}", canvas.width());
+    let ink = inked(&canvas);
+    assert!(ink > 2000, "only {ink} inked pixels");
+    assert_eq!(h.get("lambda"), 0.9);
+    let before = pixels(&canvas);
+    let draws = h.draws();
+    h.set("lambda", "0.3");
+    assert_eq!(h.get("lambda"), 0.3);
+    assert!(h.draws() > draws, "no redraw after a change");
+    assert_ne!(before, pixels(&canvas), "the chart did not change with λ");
+    let text = root.text_content().unwrap_or_default();
+    assert!(
+        text.contains("effective horizon"),
+        "readouts missing: {text}"
+    );
+    // 1/(1 − 0.99·0.3) = 1.422…
+    assert!(text.contains("1.4 steps"), "horizon readout wrong: {text}");
+}
+
+#[wasm_bindgen_test]
+fn controls_are_labelled_native_inputs() {
+    let root = host(&[]);
+    let _h = mount_plain(&root, "lambda-bars");
+    let inputs = root.query_selector_all("input[type=range]").unwrap();
+    assert!(inputs.length() >= 2, "sliders for γ and λ");
+    for i in 0..inputs.length() {
+        let input: web_sys::Element = inputs.item(i).unwrap().dyn_into().unwrap();
+        let id = input.id();
+        let label = root.query_selector(&format!("label[for='{id}']")).unwrap();
+        assert!(label.is_some(), "input {id} has no label");
+    }
+}
+
+#[wasm_bindgen_test]
+fn bad_parameters_are_clamped_with_a_visible_note() {
+    let root = host(&[
+        ("data-lambda", "NaN"),
+        ("data-gamma", "1e308"),
+        ("data-bars", "<script>x</script>"),
+    ]);
+    let h = mount_plain(&root, "lambda-bars");
+    assert_eq!(h.get("lambda"), 0.95);
+    assert_eq!(h.get("gamma"), 1.0);
+    assert_eq!(h.get("bars"), 60.0);
+    let notes = h.notes();
+    assert!(
+        notes.contains("not a number") && notes.contains("outside"),
+        "notes: {notes}"
+    );
+    let note: HtmlElement = root
+        .query_selector(".gae-note")
+        .unwrap()
+        .unwrap()
+        .dyn_into()
+        .unwrap();
+    assert!(!note.hidden(), "the note is visible");
+    assert!(
+        root.query_selector("script").unwrap().is_none(),
+        "nothing was injected"
+    );
+    let text = root.text_content().unwrap_or_default();
+    assert!(
+        !text.contains("NaN steps") && !text.contains("inf"),
+        "bad numbers shown: {text}"
+    );
+    assert!(inked(&canvas_of(&root)) > 2000);
+    // A later good value clears the note.
+    h.set("lambda", "0.5");
+    assert!(h.notes().is_empty());
+}
+
+#[wasm_bindgen_test]
+fn unknown_widget_is_refused_with_a_message() {
+    let root = host(&[]);
+    let err = mount(root, "no-such-thing", "", false, "");
+    assert!(err.is_err());
+}
+
+#[wasm_bindgen_test]
+fn every_catalogue_widget_mounts_draws_and_reacts() {
+    assert!(!CATALOG.is_empty());
+    for entry in CATALOG {
+        let root = host(&[]);
+        let h = mount_plain(&root, entry.name);
+        let canvas = canvas_of(&root);
+        assert!(inked(&canvas) > 1000, "{} drew too little", entry.name);
+        let probe = gae_explained::widgets::create::<CanvasBackend>(entry.name).unwrap();
+        for spec in probe.params() {
+            let draws = h.draws();
+            h.set(spec.key, &spec.format(spec.max));
+            assert_eq!(h.get(spec.key), spec.max, "{}.{}", entry.name, spec.key);
+            assert!(
+                h.draws() > draws,
+                "{}.{} did not redraw",
+                entry.name,
+                spec.key
+            );
+            h.set(spec.key, &spec.format(spec.default));
+        }
+        for action in probe.actions() {
+            let draws = h.draws();
+            h.act(action.id);
+            assert!(
+                h.draws() > draws,
+                "{} action {} did not redraw",
+                entry.name,
+                action.id
+            );
+        }
+        assert!(
+            inked(&canvas) > 1000,
+            "{} blank after interaction",
+            entry.name
+        );
+    }
+}
