@@ -26,10 +26,13 @@
     return node;
   }
 
-  function optionText(button) {
-    var letter = button.querySelector(".quiz-letter");
-    var text = button.textContent;
-    return letter ? text.slice(letter.textContent.length).trim() : text.trim();
+  // Move the option's own content into one span, so the flex layout sees two items (letter,
+  // text) rather than one per text node and <sub>.
+  function wrapContent(button) {
+    var text = el("span", "quiz-text");
+    while (button.firstChild) text.appendChild(button.firstChild);
+    button.appendChild(text);
+    return text;
   }
 
   function setup(quiz) {
@@ -54,6 +57,7 @@
     options.forEach(function (button, i) {
       button.type = "button";
       button.setAttribute("aria-pressed", "false");
+      wrapContent(button);
       var letter = el("span", "quiz-letter", LETTERS.charAt(i));
       letter.setAttribute("aria-hidden", "true");
       button.insertBefore(letter, button.firstChild);
@@ -92,8 +96,12 @@
       });
       verdict.textContent = i === answer
         ? "Correct: " + LETTERS.charAt(i) + "."
-        : "Not quite. You chose " + LETTERS.charAt(i) + "; the answer is " +
-          LETTERS.charAt(answer) + ": " + optionText(options[answer]);
+        : "Not quite: you chose " + LETTERS.charAt(i) + ". The answer is " +
+          LETTERS.charAt(answer) + ".";
+      // Sighted readers see the marked option; screen readers also hear its text.
+      var spoken = el("span", "quiz-sr",
+        " " + options[answer].querySelector(".quiz-text").textContent.trim());
+      if (i !== answer) verdict.appendChild(spoken);
       verdict.className = "quiz-verdict " + (i === answer ? "is-correct" : "is-wrong");
       if (explain) explain.hidden = false;
       retry.hidden = false;
