@@ -52,7 +52,9 @@ async function pages(dir) {
 async function check(context, url, { blankOk = false } = {}) {
   const page = await context.newPage();
   const problems = [];
-  page.on("console", (m) => { if (m.type() === "error") problems.push("console: " + m.text()); });
+  page.on("console", (m) => { if (m.type() === "error") problems.push("console: " + m.text() + " " + (m.location().url || "")); });
+  page.on("requestfailed", (r) => problems.push("request failed: " + r.url()));
+  page.on("response", (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
   page.on("pageerror", (e) => problems.push("exception: " + e.message));
   page.on("dialog", (d) => { problems.push("dialog opened: " + d.message()); d.dismiss(); });
   await page.goto(url, { waitUntil: "load" });
@@ -67,13 +69,15 @@ async function check(context, url, { blankOk = false } = {}) {
         const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
         for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 250 || d[i + 1] < 250 || d[i + 2] < 250)) ink++;
       }
-      return { name: w.dataset.widget, mounted: w.dataset.mounted, ink, text: w.textContent };
+      // The note may quote the bad input ("NaN"); everything else must be a real number.
+      const shown = Array.from(w.querySelectorAll(":scope > :not(.gae-note)")).map((e) => e.textContent).join(" ");
+      return { name: w.dataset.widget, mounted: w.dataset.mounted, ink, text: w.textContent, shown };
     });
   });
   for (const w of report) {
     if (w.mounted !== "1") problems.push(`widget ${w.name} did not mount (${w.mounted}): ${w.text.slice(0, 200)}`);
     else if (!blankOk && w.ink < 500) problems.push(`widget ${w.name} canvas is blank (${w.ink} inked pixels)`);
-    if (/\bNaN\b/.test(w.text)) problems.push(`widget ${w.name} shows NaN`);
+    if (/\bNaN\b|\binf\b/.test(w.shown)) problems.push(`widget ${w.name} shows NaN`);
   }
   return { page, problems, widgets: report.length };
 }

@@ -152,7 +152,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .light_line_style(GRID)
+            .light_line_style(TRANSPARENT)
             .bold_line_style(GRID)
             .axis_style(INK)
             .x_desc("l (steps after t)")
