@@ -1,0 +1,144 @@
+//! Conjugate gradient for A x = b with A symmetric positive definite, given only x ↦ A x.
+
+use serde::{Deserialize, Serialize};
+
+/// The solution and how the solve went.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CgResult {
+    /// The approximate solution x.
+    pub x: Vec<f64>,
+    /// ‖b − A x_k‖ after each iteration k = 1, 2, … (the recursively updated residual).
+    pub residual_norms: Vec<f64>,
+}
+
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Runs at most `iterations` CG steps from x = 0, stopping early once ‖r‖² < `residual_tol`
+/// (the convention of the TRPO reference code, which compares the squared norm).
+pub fn conjugate_gradient(
+    mut apply: impl FnMut(&[f64]) -> Vec<f64>,
+    b: &[f64],
+    iterations: usize,
+    residual_tol: f64,
+) -> CgResult {
+    let mut x = vec![0.0; b.len()];
+    let mut r = b.to_vec();
+    let mut p = b.to_vec();
+    let mut rr = dot(&r, &r);
+    let mut residual_norms = Vec::with_capacity(iterations);
+    for _ in 0..iterations {
+        if rr < residual_tol {
+            break;
+        }
+        let ap = apply(&p);
+        let pap = dot(&p, &ap);
+        if pap <= 0.0 || !pap.is_finite() {
+            break; // not positive definite along p (or broken numbers): stop with what we have
+        }
+        let alpha = rr / pap;
+        x.iter_mut().zip(&p).for_each(|(xi, pi)| *xi += alpha * pi);
+        r.iter_mut()
+            .zip(&ap)
+            .for_each(|(ri, api)| *ri -= alpha * api);
+        let rr_new = dot(&r, &r);
+        residual_norms.push(rr_new.sqrt());
+        let beta = rr_new / rr;
+        p.iter_mut()
+            .zip(&r)
+            .for_each(|(pi, ri)| *pi = ri + beta * *pi);
+        rr = rr_new;
+    }
+    CgResult { x, residual_norms }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::seeded;
+    use rand::RngExt;
+
+    /// Gaussian elimination with partial pivoting: the direct reference solve.
+    fn direct_solve(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+        let n = b.len();
+        let mut m: Vec<Vec<f64>> = a
+            .iter()
+            .zip(b)
+            .map(|(r, bi)| {
+                let mut row = r.clone();
+                row.push(*bi);
+                row
+            })
+            .collect();
+        for c in 0..n {
+            let piv = (c..n)
+                .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+                .unwrap();
+            m.swap(c, piv);
+            for r in c + 1..n {
+                let f = m[r][c] / m[c][c];
+                for k in c..=n {
+                    m[r][k] -= f * m[c][k];
+                }
+            }
+        }
+        let mut x = vec![0.0; n];
+        for r in (0..n).rev() {
+            let s: f64 = (r + 1..n).map(|k| m[r][k] * x[k]).sum();
+            x[r] = (m[r][n] - s) / m[r][r];
+        }
+        x
+    }
+
+    fn random_spd(n: usize, seed: u64) -> Vec<Vec<f64>> {
+        let mut r = seeded(seed);
+        let b: Vec<Vec<f64>> = (0..n)
+            .map(|_| (0..n).map(|_| r.random_range(-1.0..1.0)).collect())
+            .collect();
+        // BᵀB + 0.5 I is symmetric positive definite.
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        (0..n).map(|k| b[k][i] * b[k][j]).sum::<f64>()
+                            + if i == j { 0.5 } else { 0.0 }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn matches_a_direct_solve_on_small_spd_systems() {
+        for (n, seed) in [(1, 1), (3, 2), (6, 3), (10, 4)] {
+            let a = random_spd(n, seed);
+            let mut r = seeded(seed + 100);
+            let b: Vec<f64> = (0..n).map(|_| r.random_range(-2.0..2.0)).collect();
+            let apply = |v: &[f64]| a.iter().map(|row| dot(row, v)).collect::<Vec<f64>>();
+            // In exact arithmetic CG solves an n×n system in n steps; allow a few more.
+            let cg = conjugate_gradient(apply, &b, 3 * n, 1e-24);
+            let want = direct_solve(&a, &b);
+            for i in 0..n {
+                assert!(
+                    (cg.x[i] - want[i]).abs() < 1e-8 * (1.0 + want[i].abs()),
+                    "n={n} x[{i}]: cg {} vs direct {}",
+                    cg.x[i],
+                    want[i]
+                );
+            }
+            assert!(!cg.residual_norms.is_empty() && cg.residual_norms.len() <= 3 * n);
+        }
+    }
+
+    #[test]
+    fn records_one_residual_per_iteration_and_stops_at_tolerance() {
+        let a = random_spd(8, 9);
+        let b = vec![1.0; 8];
+        let apply = |v: &[f64]| a.iter().map(|row| dot(row, v)).collect::<Vec<f64>>();
+        let few = conjugate_gradient(apply, &b, 3, 0.0);
+        assert_eq!(few.residual_norms.len(), 3);
+        let loose = conjugate_gradient(apply, &b, 50, 1e300);
+        assert!(loose.residual_norms.is_empty() && loose.x.iter().all(|&v| v == 0.0));
+    }
+}

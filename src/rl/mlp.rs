@@ -1,0 +1,305 @@
+//! A small multilayer perceptron (tanh hidden layers, linear output) with hand-written
+//! reverse-mode gradients and forward-mode Jacobian-vector products over a whole batch.
+//!
+//! All parameters live in one flat `Vec<f64>` so trust-region code can treat them as a vector.
+//! Layout, layer by layer: the weight matrix `W` (outputs × inputs, row-major), then the bias.
+//! Batches are row-major too: sample `i`'s features are `x[i*dim .. (i+1)*dim]`.
+
+use crate::rng::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// A fully connected network: `sizes[0]` inputs, tanh hidden layers, `sizes.last()` outputs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mlp {
+    /// Widths of every layer, inputs first, outputs last. `[n_in, n_out]` is a linear map.
+    pub sizes: Vec<usize>,
+    /// All weights and biases, in the layout described in the module docs.
+    pub params: Vec<f64>,
+}
+
+/// The activations of one forward pass, kept for the backward pass and for JVPs.
+#[derive(Clone, Debug)]
+pub struct Trace {
+    /// Number of samples in the batch.
+    pub n: usize,
+    /// `acts[0]` is the input batch, `acts[l]` the output of layer `l` (after tanh for hidden
+    /// layers); the last entry is the network's output, `n × sizes.last()`.
+    pub acts: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    /// The network's output for the batch, row-major `n × n_out`.
+    pub fn output(&self) -> &[f64] {
+        self.acts.last().expect("a trace has at least the input")
+    }
+}
+
+/// `out[i][j] = b[j] + Σ_k x[i][k] w[j][k]`: one dense layer over a batch (x·Wᵀ + b).
+///
+/// Both `x` rows and `w` rows are contiguous, so the inner loop is a streaming dot product.
+fn dense(x: &[f64], n: usize, w: &[f64], b: &[f64], n_in: usize, n_out: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n * n_out];
+    for (xi, oi) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
+        for ((o, wj), bj) in oi.iter_mut().zip(w.chunks_exact(n_in)).zip(b) {
+            let mut s = *bj;
+            for (a, c) in xi.iter().zip(wj) {
+                s += a * c;
+            }
+            *o = s;
+        }
+    }
+    out
+}
+
+impl Mlp {
+    /// A network of the given widths with weights ~ N(0, 1/fan_in), zero biases, and the last
+    /// layer's weights multiplied by `out_scale` (a small value starts a policy near zero mean).
+    pub fn new(sizes: &[usize], out_scale: f64, rng: &mut Rng) -> Self {
+        assert!(
+            sizes.len() >= 2,
+            "an MLP needs an input and an output width"
+        );
+        let mut params = Vec::with_capacity(Self::count(sizes));
+        let layers = sizes.len() - 1;
+        for l in 0..layers {
+            let (n_in, n_out) = (sizes[l], sizes[l + 1]);
+            let scale = if l + 1 == layers { out_scale } else { 1.0 } / (n_in as f64).sqrt();
+            for _ in 0..n_in * n_out {
+                let z: f64 = StandardNormal.sample(rng);
+                params.push(scale * z);
+            }
+            params.extend(std::iter::repeat_n(0.0, n_out));
+        }
+        Mlp {
+            sizes: sizes.to_vec(),
+            params,
+        }
+    }
+
+    /// Number of parameters of a network with these widths.
+    pub fn count(sizes: &[usize]) -> usize {
+        sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum()
+    }
+
+    /// Input width.
+    pub fn n_in(&self) -> usize {
+        self.sizes[0]
+    }
+
+    /// Output width.
+    pub fn n_out(&self) -> usize {
+        *self.sizes.last().expect("at least two widths")
+    }
+
+    fn layers(&self) -> usize {
+        self.sizes.len() - 1
+    }
+
+    /// Offsets of layer `l`'s weights and biases in `params`: (w_start, b_start, b_end).
+    fn offsets(&self, l: usize) -> (usize, usize, usize) {
+        let start = Mlp::count(&self.sizes[..=l]);
+        let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+        let b = start + n_in * n_out;
+        (start, b, b + n_out)
+    }
+
+    /// Forward pass over `n` samples, keeping every activation.
+    pub fn forward_trace(&self, x: &[f64], n: usize) -> Trace {
+        assert_eq!(
+            x.len(),
+            n * self.n_in(),
+            "batch of {n} rows of {}",
+            self.n_in()
+        );
+        let mut acts = vec![x.to_vec()];
+        for l in 0..self.layers() {
+            let (w0, b0, b1) = self.offsets(l);
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let mut z = dense(
+                &acts[l],
+                n,
+                &self.params[w0..b0],
+                &self.params[b0..b1],
+                n_in,
+                n_out,
+            );
+            if l + 1 < self.layers() {
+                z.iter_mut().for_each(|v| *v = libm::tanh(*v));
+            }
+            acts.push(z);
+        }
+        Trace { n, acts }
+    }
+
+    /// The network's outputs for `n` samples, row-major `n × n_out`.
+    pub fn forward(&self, x: &[f64], n: usize) -> Vec<f64> {
+        self.forward_trace(x, n).acts.pop().expect("output layer")
+    }
+
+    /// Reverse mode: Σ_i (dL/dy_i)·∂y_i/∂θ, the gradient of a scalar loss w.r.t. `params`,
+    /// given `dout` = dL/d(output) for every sample (row-major `n × n_out`).
+    pub fn backward(&self, trace: &Trace, dout: &[f64]) -> Vec<f64> {
+        let n = trace.n;
+        assert_eq!(dout.len(), n * self.n_out());
+        let mut grad = vec![0.0; self.params.len()];
+        let mut delta = dout.to_vec(); // dL/dz of the current layer (pre-activation)
+        for l in (0..self.layers()).rev() {
+            let (w0, b0, b1) = self.offsets(l);
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            let x = &trace.acts[l];
+            let (gw, gb) = grad[w0..b1].split_at_mut(b0 - w0);
+            for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
+                for ((gwj, gbj), dij) in gw.chunks_exact_mut(n_in).zip(gb.iter_mut()).zip(di) {
+                    *gbj += dij;
+                    for (g, a) in gwj.iter_mut().zip(xi) {
+                        *g += dij * a;
+                    }
+                }
+            }
+            if l == 0 {
+                break;
+            }
+            // dL/dx = δ·W, then through the tanh of the previous layer: (1 − h²).
+            let w = &self.params[w0..b0];
+            let mut dx = vec![0.0; n * n_in];
+            for (dxi, di) in dx.chunks_exact_mut(n_in).zip(delta.chunks_exact(n_out)) {
+                for (wj, dij) in w.chunks_exact(n_in).zip(di) {
+                    for (d, c) in dxi.iter_mut().zip(wj) {
+                        *d += dij * c;
+                    }
+                }
+            }
+            for (d, h) in dx.iter_mut().zip(x) {
+                *d *= 1.0 - h * h;
+            }
+            delta = dx;
+        }
+        grad
+    }
+
+    /// Forward mode: (∂y_i/∂θ)·v for every sample, row-major `n × n_out`, at the point of
+    /// `trace`. `v` has one entry per parameter.
+    pub fn jvp(&self, trace: &Trace, v: &[f64]) -> Vec<f64> {
+        assert_eq!(v.len(), self.params.len());
+        let n = trace.n;
+        let mut dx: Option<Vec<f64>> = None; // tangent of the layer input (0 for the data)
+        for l in 0..self.layers() {
+            let (w0, b0, b1) = self.offsets(l);
+            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+            // dz = x·dWᵀ + db (+ dx·Wᵀ when the input itself moves).
+            let mut dz = dense(&trace.acts[l], n, &v[w0..b0], &v[b0..b1], n_in, n_out);
+            if let Some(dx) = &dx {
+                let zero = vec![0.0; n_out];
+                let through = dense(dx, n, &self.params[w0..b0], &zero, n_in, n_out);
+                dz.iter_mut().zip(&through).for_each(|(a, b)| *a += b);
+            }
+            if l + 1 < self.layers() {
+                for (d, h) in dz.iter_mut().zip(&trace.acts[l + 1]) {
+                    *d *= 1.0 - h * h;
+                }
+            }
+            dx = Some(dz);
+        }
+        dx.expect("at least one layer")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::seeded;
+    use rand::RngExt;
+
+    fn batch(n: usize, dim: usize, seed: u64) -> Vec<f64> {
+        let mut r = seeded(seed);
+        (0..n * dim).map(|_| r.random_range(-1.5..1.5)).collect()
+    }
+
+    /// A loss L = Σ_i Σ_j c_ij y_ij with fixed random weights c, so dL/dy = c.
+    fn loss(net: &Mlp, x: &[f64], n: usize, c: &[f64]) -> f64 {
+        net.forward(x, n).iter().zip(c).map(|(y, c)| y * c).sum()
+    }
+
+    #[test]
+    fn linear_net_is_an_affine_map() {
+        let mut net = Mlp::new(&[2, 1], 1.0, &mut seeded(0));
+        net.params = vec![2.0, -3.0, 0.5];
+        let y = net.forward(&[1.0, 1.0, 0.0, 2.0], 2);
+        assert_eq!(y, vec![-0.5, -5.5]);
+        assert_eq!(Mlp::count(&[4, 20, 1]), 4 * 20 + 20 + 21);
+    }
+
+    #[test]
+    fn gradient_matches_finite_differences() {
+        for sizes in [vec![3, 2], vec![3, 5, 2], vec![4, 6, 5, 3]] {
+            let net = Mlp::new(&sizes, 1.0, &mut seeded(1));
+            let n = 7;
+            let x = batch(n, sizes[0], 2);
+            let c = batch(n, net.n_out(), 3);
+            let grad = net.backward(&net.forward_trace(&x, n), &c);
+            for k in 0..net.params.len() {
+                let h = 1e-6;
+                let mut p = net.clone();
+                p.params[k] += h;
+                let up = loss(&p, &x, n, &c);
+                p.params[k] -= 2.0 * h;
+                let down = loss(&p, &x, n, &c);
+                let fd = (up - down) / (2.0 * h);
+                assert!(
+                    (fd - grad[k]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "{sizes:?} param {k}: backward {} vs finite difference {fd}",
+                    grad[k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn jvp_matches_finite_differences() {
+        for sizes in [vec![3, 2], vec![3, 5, 2], vec![4, 6, 5, 3]] {
+            let net = Mlp::new(&sizes, 1.0, &mut seeded(4));
+            let n = 5;
+            let x = batch(n, sizes[0], 5);
+            let v = batch(1, net.params.len(), 6);
+            let jv = net.jvp(&net.forward_trace(&x, n), &v);
+            let h = 1e-6;
+            let shifted = |s: f64| {
+                let mut p = net.clone();
+                p.params.iter_mut().zip(&v).for_each(|(a, b)| *a += s * b);
+                p.forward(&x, n)
+            };
+            let (up, down) = (shifted(h), shifted(-h));
+            for i in 0..jv.len() {
+                let fd = (up[i] - down[i]) / (2.0 * h);
+                assert!(
+                    (fd - jv[i]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "{sizes:?} output {i}: jvp {} vs finite difference {fd}",
+                    jv[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn jvp_and_backward_are_adjoint() {
+        // uᵀ(J v) = (Jᵀ u)ᵀ v for any u, v: the two modes describe the same Jacobian.
+        let net = Mlp::new(&[3, 8, 2], 1.0, &mut seeded(7));
+        let n = 6;
+        let x = batch(n, 3, 8);
+        let tr = net.forward_trace(&x, n);
+        let u = batch(n, 2, 9);
+        let v = batch(1, net.params.len(), 10);
+        let left: f64 = net.jvp(&tr, &v).iter().zip(&u).map(|(a, b)| a * b).sum();
+        let right: f64 = net
+            .backward(&tr, &u)
+            .iter()
+            .zip(&v)
+            .map(|(a, b)| a * b)
+            .sum();
+        assert!(
+            (left - right).abs() < 1e-12 * (1.0 + left.abs()),
+            "{left} vs {right}"
+        );
+    }
+}

@@ -1,0 +1,219 @@
+//! A diagonal Gaussian policy: the mean comes from an MLP, the log standard deviation is a
+//! learned vector independent of the state, and both are one parameter vector for TRPO.
+
+use crate::rl::mlp::{Mlp, Trace};
+use crate::rng::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// Version of the saved policy format; bump it when the fields change meaning.
+pub const POLICY_FORMAT: u32 = 1;
+
+/// ln(2π).
+const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// π_θ(a | s) = N(μ_θ(s), diag(exp(2·log_std))).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GaussianPolicy {
+    /// Format version of this record ([`POLICY_FORMAT`] when written by this code).
+    pub format: u32,
+    /// The mean network μ_θ(s); a linear policy is an MLP without hidden layers.
+    pub mean: Mlp,
+    /// ln σ for each action dimension (σ in action units).
+    pub log_std: Vec<f64>,
+}
+
+impl GaussianPolicy {
+    /// A policy for `obs_dim` inputs and `act_dim` actions with the given hidden widths
+    /// (empty: linear). The mean's last layer starts at 0.01 scale so early actions are
+    /// mostly noise; σ starts at exp(`init_log_std`).
+    pub fn new(
+        obs_dim: usize,
+        hidden: &[usize],
+        act_dim: usize,
+        init_log_std: f64,
+        rng: &mut Rng,
+    ) -> Self {
+        let mut sizes = vec![obs_dim];
+        sizes.extend_from_slice(hidden);
+        sizes.push(act_dim);
+        GaussianPolicy {
+            format: POLICY_FORMAT,
+            mean: Mlp::new(&sizes, 0.01, rng),
+            log_std: vec![init_log_std; act_dim],
+        }
+    }
+
+    /// Observation width.
+    pub fn obs_dim(&self) -> usize {
+        self.mean.n_in()
+    }
+
+    /// Action width.
+    pub fn act_dim(&self) -> usize {
+        self.log_std.len()
+    }
+
+    /// Length of the flat parameter vector: the mean's parameters, then log σ.
+    pub fn num_params(&self) -> usize {
+        self.mean.params.len() + self.log_std.len()
+    }
+
+    /// The flat parameter vector θ = (mean parameters, log σ).
+    pub fn params(&self) -> Vec<f64> {
+        let mut p = self.mean.params.clone();
+        p.extend_from_slice(&self.log_std);
+        p
+    }
+
+    /// Sets θ from a flat vector laid out as [`GaussianPolicy::params`] returns it.
+    pub fn set_params(&mut self, theta: &[f64]) {
+        assert_eq!(theta.len(), self.num_params());
+        let m = self.mean.params.len();
+        self.mean.params.copy_from_slice(&theta[..m]);
+        self.log_std.copy_from_slice(&theta[m..]);
+    }
+
+    /// The deterministic action μ_θ(s) for one observation (for evaluation and display).
+    pub fn mean_action(&self, obs: &[f64]) -> Vec<f64> {
+        self.mean.forward(obs, 1)
+    }
+
+    /// Samples a ~ N(μ_θ(s), σ²) for one observation.
+    pub fn sample(&self, obs: &[f64], rng: &mut Rng) -> Vec<f64> {
+        let mu = self.mean_action(obs);
+        mu.iter()
+            .zip(&self.log_std)
+            .map(|(m, ls)| {
+                let z: f64 = StandardNormal.sample(rng);
+                m + libm::exp(*ls) * z
+            })
+            .collect()
+    }
+
+    /// ln π(a | s) for each sample, given the batch's means (row-major `n × act_dim`).
+    pub fn log_prob_from_means(&self, means: &[f64], actions: &[f64]) -> Vec<f64> {
+        let d = self.act_dim();
+        let inv_std: Vec<f64> = self.log_std.iter().map(|l| libm::exp(-l)).collect();
+        let norm: f64 = self.log_std.iter().sum::<f64>() + 0.5 * d as f64 * LN_2PI;
+        means
+            .chunks_exact(d)
+            .zip(actions.chunks_exact(d))
+            .map(|(m, a)| {
+                let q: f64 = (0..d).map(|j| ((a[j] - m[j]) * inv_std[j]).powi(2)).sum();
+                -0.5 * q - norm
+            })
+            .collect()
+    }
+
+    /// ln π(a | s) for `n` observations and actions (both row-major).
+    pub fn log_prob(&self, obs: &[f64], actions: &[f64], n: usize) -> Vec<f64> {
+        self.log_prob_from_means(&self.mean.forward(obs, n), actions)
+    }
+
+    /// Entropy of π(· | s) in nats (the same for every state): Σ_j (ln σ_j + ½ ln 2πe).
+    pub fn entropy(&self) -> f64 {
+        self.log_std.iter().map(|l| l + 0.5 * (LN_2PI + 1.0)).sum()
+    }
+
+    /// Mean over the batch of KL(old ‖ self), given the old policy's means and log σ.
+    pub fn mean_kl_from(&self, old_means: &[f64], old_log_std: &[f64], new_means: &[f64]) -> f64 {
+        let d = self.act_dim();
+        let n = new_means.len() / d;
+        let total: f64 = old_means
+            .chunks_exact(d)
+            .zip(new_means.chunks_exact(d))
+            .map(|(mo, mn)| gaussian_kl(mo, old_log_std, mn, &self.log_std))
+            .sum();
+        total / n as f64
+    }
+
+    /// Forward pass of the mean network, with the trace the gradient and JVP need.
+    pub fn trace(&self, obs: &[f64], n: usize) -> Trace {
+        self.mean.forward_trace(obs, n)
+    }
+}
+
+/// KL(N(μ₀, σ₀²) ‖ N(μ₁, σ₁²)) for diagonal Gaussians, in nats:
+/// Σ_j [ln σ₁/σ₀ + (σ₀² + (μ₀ − μ₁)²) / (2σ₁²) − ½].
+pub fn gaussian_kl(mu0: &[f64], log_std0: &[f64], mu1: &[f64], log_std1: &[f64]) -> f64 {
+    (0..mu0.len())
+        .map(|j| {
+            let var_ratio = libm::exp(2.0 * (log_std0[j] - log_std1[j]));
+            let diff = (mu0[j] - mu1[j]) * libm::exp(-log_std1[j]);
+            log_std1[j] - log_std0[j] + 0.5 * (var_ratio + diff * diff) - 0.5
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::seeded;
+    use rand::RngExt;
+
+    #[test]
+    fn log_prob_matches_the_closed_form_density() {
+        let mut p = GaussianPolicy::new(2, &[], 2, -0.3, &mut seeded(0));
+        p.log_std = vec![-0.3, 0.4];
+        let obs = [0.5, -1.0];
+        let mu = p.mean_action(&obs);
+        let a = [0.2, -0.7];
+        let mut want = 0.0;
+        for j in 0..2 {
+            let s = libm::exp(p.log_std[j]);
+            let dens = (-(a[j] - mu[j]).powi(2) / (2.0 * s * s)).exp()
+                / (s * (2.0 * std::f64::consts::PI).sqrt());
+            want += dens.ln();
+        }
+        let got = p.log_prob(&obs, &a, 1)[0];
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+
+    #[test]
+    fn kl_is_zero_for_equal_policies_and_matches_a_hand_value() {
+        assert_eq!(gaussian_kl(&[1.0], &[0.2], &[1.0], &[0.2]), 0.0);
+        // σ₀ = 1, σ₁ = e, Δμ = 1: 1 + (1 + 1)/(2e²) − ½.
+        let want = 1.0 + 2.0 / (2.0 * std::f64::consts::E.powi(2)) - 0.5;
+        let got = gaussian_kl(&[0.0], &[0.0], &[1.0], &[1.0]);
+        assert!((got - want).abs() < 1e-14, "{got} vs {want}");
+    }
+
+    #[test]
+    fn samples_have_the_policy_mean_and_std() {
+        let mut p = GaussianPolicy::new(1, &[], 1, 0.0, &mut seeded(1));
+        p.mean.params = vec![0.0, 2.0]; // μ(s) = 2
+        p.log_std = vec![libm::log(0.5)];
+        let mut r = seeded(2);
+        let xs: Vec<f64> = (0..20_000).map(|_| p.sample(&[0.3], &mut r)[0]).collect();
+        let m = xs.iter().sum::<f64>() / xs.len() as f64;
+        let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / xs.len() as f64;
+        // Standard errors: 0.5/√20000 ≈ 0.0035 for the mean; ≈ 0.0025 for the variance.
+        assert!((m - 2.0).abs() < 0.02, "mean {m}");
+        assert!((v - 0.25).abs() < 0.015, "variance {v}");
+    }
+
+    #[test]
+    fn entropy_matches_the_closed_form() {
+        let mut p = GaussianPolicy::new(3, &[4], 2, 0.0, &mut seeded(3));
+        p.log_std = vec![0.1, -0.2];
+        let want = 0.5 * (2.0 * std::f64::consts::PI * std::f64::consts::E * libm::exp(0.2)).ln()
+            + 0.5 * (2.0 * std::f64::consts::PI * std::f64::consts::E * libm::exp(-0.4)).ln();
+        assert!((p.entropy() - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn params_round_trip_and_serde_round_trip() {
+        let mut p = GaussianPolicy::new(4, &[5], 2, -0.5, &mut seeded(4));
+        let mut r = seeded(5);
+        let theta: Vec<f64> = (0..p.num_params())
+            .map(|_| r.random_range(-1.0..1.0))
+            .collect();
+        p.set_params(&theta);
+        assert_eq!(p.params(), theta);
+        let text = serde_json::to_string(&p).expect("serialises");
+        let back: GaussianPolicy = serde_json::from_str(&text).expect("deserialises");
+        assert_eq!(back, p);
+        assert!(text.contains("\"format\":1"));
+    }
+}
