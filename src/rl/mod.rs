@@ -4,3 +4,4 @@
 pub mod cg;
 pub mod mlp;
 pub mod policy;
+pub mod trpo;
