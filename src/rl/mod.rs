@@ -5,3 +5,4 @@ pub mod cg;
 pub mod mlp;
 pub mod policy;
 pub mod trpo;
+pub mod value;
