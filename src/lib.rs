@@ -3,6 +3,7 @@
 //! Everything here is plain Rust that runs natively; the browser edge lives in [`web`].
 
 pub mod env;
+pub mod envs;
 pub mod estimators;
 pub mod rl;
 pub mod rng;

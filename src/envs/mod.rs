@@ -1,0 +1,3 @@
+//! Environments implementing [`crate::env::Env`].
+
+pub mod cartpole;
