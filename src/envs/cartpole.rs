@@ -122,6 +122,7 @@ impl Env for CartPole {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
 

@@ -54,6 +54,7 @@ pub fn conjugate_gradient(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
     use crate::rng::seeded;

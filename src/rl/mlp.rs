@@ -206,6 +206,7 @@ impl Mlp {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
     use crate::rng::seeded;

@@ -147,6 +147,7 @@ pub fn gaussian_kl(mu0: &[f64], log_std0: &[f64], mu1: &[f64], log_std1: &[f64])
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
     use crate::rng::seeded;

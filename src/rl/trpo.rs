@@ -214,7 +214,7 @@ pub fn trpo_step(
         &s,
         &fisher_vector_product(policy, &sub_trace, &s, cfg.cg_damping),
     );
-    if !(diag.shs.is_finite() && diag.shs > 0.0) || !all_finite(&s) {
+    if !(diag.shs.is_finite() && diag.shs > 0.0 && all_finite(&s)) {
         return reject(diag, "non-finite or non-positive step direction", policy);
     }
     diag.beta = (2.0 * cfg.max_kl / diag.shs).sqrt();
@@ -261,6 +261,7 @@ pub fn trpo_step(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
     use crate::rng::seeded;

@@ -216,7 +216,7 @@ pub fn fit_trust_region(
     // The loss's Gauss-Newton Hessian is 2H, so the full Gauss-Newton step is −H⁻¹g / 2.
     let s: Vec<f64> = cg.x.iter().map(|x| -0.5 * x).collect();
     let shs = dot(&s, &h_apply(&s));
-    if !(shs.is_finite() && shs > 0.0) || !s.iter().all(|x| x.is_finite()) {
+    if !(shs.is_finite() && shs > 0.0 && s.iter().all(|x| x.is_finite())) {
         return reject(d, "non-finite or non-positive step direction");
     }
     // ½ (αs)ᵀ (H/σ²) (αs) = ε; never past the Gauss-Newton minimum (α ≤ 1).
@@ -307,6 +307,7 @@ pub fn fit(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
     use crate::rng::seeded;

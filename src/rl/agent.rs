@@ -1,0 +1,386 @@
+//! The trainer: one call to [`Trainer::iterate`] runs one iteration of the paper's algorithm
+//! (collect a batch, estimate advantages with the current V, TRPO on the policy, then fit V).
+//!
+//! No threads and no clocks: a browser Web Worker can call `iterate()` in a loop, and the same
+//! seed gives the same bits on every target.
+//!
+//! ```
+//! use gae_explained::envs::cartpole::CartPole;
+//! use gae_explained::rl::agent::{TrainConfig, Trainer};
+//!
+//! let mut trainer = Trainer::new(CartPole::default(), TrainConfig::default(), 7);
+//! let report = trainer.iterate();
+//! assert_eq!(report.episodes, 20);
+//! let action = trainer.act(&[0.0, 0.0, 0.01, 0.0]); // deterministic mean action
+//! assert_eq!(action.len(), 1);
+//! ```
+
+use crate::env::Env;
+use crate::rl::policy::GaussianPolicy;
+use crate::rl::rollout::{self, Batch, BatchSize, RunningNorm};
+use crate::rl::trpo::{PolicyBatch, TrpoConfig, TrpoDiagnostics, trpo_step};
+use crate::rl::value::{self, ValueConfig, ValueDiagnostics, ValueFunction};
+use crate::rng::{Rng, seeded};
+use serde::{Deserialize, Serialize};
+
+/// Version of the saved agent format.
+pub const AGENT_FORMAT: u32 = 1;
+
+/// What the policy gradient subtracts from the returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Baseline {
+    /// A learned V_φ and GAE(γ, λ) advantages.
+    ValueFunction,
+    /// The paper's "no value function" curve: the mean return-to-go at each time index.
+    TimeDependent,
+}
+
+/// Everything one training run is configured by. Defaults: the paper's cart-pole experiment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    /// Hidden widths of the policy's mean network; empty = linear (paper's cart-pole).
+    pub policy_hidden: Vec<usize>,
+    /// Hidden widths of the value network. Default [20] (paper's cart-pole).
+    pub value_hidden: Vec<usize>,
+    /// Initial ln σ of the policy. Default 0 (σ = 1, i.e. 10 N of noise on cart-pole); a choice
+    /// of this project, the paper does not say.
+    pub init_log_std: f64,
+    /// Experience per iteration. Default 20 trajectories (paper's cart-pole).
+    pub batch: BatchSize,
+    /// Discount γ. Default 0.99 (paper's cart-pole).
+    pub gamma: f64,
+    /// GAE λ. Default 0.97 (inside the paper's best range; the λ sweep overrides it).
+    pub lambda: f64,
+    /// Learned value function or time-dependent baseline. Default: value function.
+    pub baseline: Baseline,
+    /// Normalise observations by running statistics. Default false (the paper's linear
+    /// cart-pole policy sees the raw state).
+    pub normalize_observations: bool,
+    /// Standardise advantages to zero mean, unit std in each batch. Default true (authors' code).
+    pub standardize_advantages: bool,
+    /// Policy update settings.
+    pub trpo: TrpoConfig,
+    /// Value update settings.
+    pub value: ValueConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            policy_hidden: Vec::new(),
+            value_hidden: vec![20],
+            init_log_std: 0.0,
+            batch: BatchSize::Trajectories(20),
+            gamma: 0.99,
+            lambda: 0.97,
+            baseline: Baseline::ValueFunction,
+            normalize_observations: false,
+            standardize_advantages: true,
+            trpo: TrpoConfig::default(),
+            value: ValueConfig::default(),
+        }
+    }
+}
+
+/// What a trained agent is made of; serialise it to save, deserialise to load.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Agent {
+    /// Format version ([`AGENT_FORMAT`] when written by this code).
+    pub format: u32,
+    /// The policy π_θ.
+    pub policy: GaussianPolicy,
+    /// The value function, absent for the time-dependent baseline.
+    pub value: Option<ValueFunction>,
+    /// Observation statistics, present when observations are normalised.
+    pub obs_norm: Option<RunningNorm>,
+}
+
+impl Agent {
+    /// The observation as the networks see it (normalised if the agent normalises).
+    pub fn see(&self, obs: &[f64]) -> Vec<f64> {
+        self.obs_norm
+            .as_ref()
+            .map_or_else(|| obs.to_vec(), |n| n.normalize(obs))
+    }
+
+    /// The deterministic action μ_θ(s) for a raw observation: what to show or evaluate.
+    pub fn act(&self, obs: &[f64]) -> Vec<f64> {
+        self.policy.mean_action(&self.see(obs))
+    }
+
+    /// The agent as JSON text (floats round-trip exactly).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("an agent is plain data")
+    }
+
+    /// An agent from JSON written by [`Agent::to_json`]; errors on malformed text or an
+    /// unknown format version.
+    pub fn from_json(text: &str) -> Result<Agent, String> {
+        let a: Agent = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if a.format != AGENT_FORMAT {
+            return Err(format!(
+                "agent format {} is not the supported {AGENT_FORMAT}",
+                a.format
+            ));
+        }
+        Ok(a)
+    }
+}
+
+/// The outcome of one iteration. Contains no wall-clock times, so it is reproducible.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IterationReport {
+    /// 1 for the first iteration.
+    pub iteration: usize,
+    /// Mean undiscounted return of the episodes that finished in this batch.
+    pub mean_return: f64,
+    /// Mean length of those episodes, in steps.
+    pub mean_length: f64,
+    /// Number of episodes that finished in this batch.
+    pub episodes: usize,
+    /// Steps in this batch.
+    pub steps: usize,
+    /// Steps collected since the trainer was made.
+    pub total_steps: usize,
+    /// The policy update's record.
+    pub trpo: TrpoDiagnostics,
+    /// The value update's record (absent with the time-dependent baseline).
+    pub value: Option<ValueDiagnostics>,
+}
+
+/// Trains an agent in `E`, one iteration per call to [`Trainer::iterate`].
+pub struct Trainer<E: Env> {
+    env: E,
+    config: TrainConfig,
+    agent: Agent,
+    rng: Rng,
+    iteration: usize,
+    total_steps: usize,
+}
+
+impl<E: Env> Trainer<E> {
+    /// A fresh agent for `env` with `config`; `seed` fixes the initial weights, every episode's
+    /// start and every action's noise.
+    pub fn new(env: E, config: TrainConfig, seed: u64) -> Self {
+        let mut init = seeded(seed);
+        let (od, ad) = (env.observation_dim(), env.action_dim());
+        let policy = GaussianPolicy::new(
+            od,
+            &config.policy_hidden,
+            ad,
+            config.init_log_std,
+            &mut init,
+        );
+        let value = (config.baseline == Baseline::ValueFunction)
+            .then(|| ValueFunction::new(od, &config.value_hidden, &mut init));
+        let obs_norm = config.normalize_observations.then(|| RunningNorm::new(od));
+        let agent = Agent {
+            format: AGENT_FORMAT,
+            policy,
+            value,
+            obs_norm,
+        };
+        Trainer::from_agent(env, config, agent, seed)
+    }
+
+    /// Continues training a saved `agent` (its networks must fit `env`); `seed` fixes the
+    /// future episodes and noise.
+    pub fn from_agent(env: E, config: TrainConfig, agent: Agent, seed: u64) -> Self {
+        assert_eq!(
+            agent.policy.obs_dim(),
+            env.observation_dim(),
+            "policy input width"
+        );
+        assert_eq!(
+            agent.policy.act_dim(),
+            env.action_dim(),
+            "policy output width"
+        );
+        Trainer {
+            env,
+            config,
+            agent,
+            rng: seeded(seed ^ 0x9E37_79B9_7F4A_7C15),
+            iteration: 0,
+            total_steps: 0,
+        }
+    }
+
+    /// Runs one iteration: collect a batch with the current policy, compute advantages with
+    /// the current value function, take a TRPO step, then fit the value function.
+    pub fn iterate(&mut self) -> IterationReport {
+        let cfg = &self.config;
+        let batch = rollout::collect(
+            &mut self.env,
+            &self.agent.policy,
+            self.agent.value.as_ref(),
+            self.agent.obs_norm.as_ref(),
+            cfg.batch,
+            &mut self.rng,
+        );
+        let advantages = self.advantages(&batch);
+        let pb = PolicyBatch {
+            obs: &batch.obs,
+            actions: &batch.actions,
+            advantages: &advantages,
+            n: batch.n,
+        };
+        let trpo = trpo_step(&mut self.agent.policy, &pb, &cfg.trpo);
+        let value = self.agent.value.as_mut().map(|vf| {
+            let targets = rollout::value_targets(&batch, cfg.gamma);
+            value::fit(vf, &batch.obs, &targets, batch.n, &cfg.value, &mut self.rng)
+        });
+        if let Some(norm) = self.agent.obs_norm.as_mut() {
+            norm.update(&batch.raw_obs, batch.n);
+        }
+        self.iteration += 1;
+        self.total_steps += batch.n;
+        let episodes = batch.episode_lengths.len();
+        let per_episode = |sum: f64| {
+            if episodes == 0 {
+                f64::NAN
+            } else {
+                sum / episodes as f64
+            }
+        };
+        IterationReport {
+            iteration: self.iteration,
+            mean_return: per_episode(batch.episode_returns.iter().sum()),
+            mean_length: per_episode(batch.episode_lengths.iter().sum::<usize>() as f64),
+            episodes,
+            steps: batch.n,
+            total_steps: self.total_steps,
+            trpo,
+            value,
+        }
+    }
+
+    /// The advantages the policy step uses, standardised if configured.
+    fn advantages(&self, batch: &Batch) -> Vec<f64> {
+        let cfg = &self.config;
+        let raw = match &self.agent.value {
+            Some(vf) => {
+                let values = vf.predict(&batch.obs, batch.n);
+                rollout::gae_advantages(batch, &values, cfg.gamma, cfg.lambda)
+            }
+            None => rollout::time_baseline_advantages(batch, cfg.gamma),
+        };
+        if cfg.standardize_advantages {
+            rollout::standardize(&raw)
+        } else {
+            raw
+        }
+    }
+
+    /// The deterministic action μ_θ(s) for a raw observation.
+    pub fn act(&self, obs: &[f64]) -> Vec<f64> {
+        self.agent.act(obs)
+    }
+
+    /// The current policy (its inputs are normalised observations if the agent normalises).
+    pub fn policy(&self) -> &GaussianPolicy {
+        &self.agent.policy
+    }
+
+    /// The whole agent: policy, value function, observation statistics.
+    pub fn agent(&self) -> &Agent {
+        &self.agent
+    }
+
+    /// The environment (e.g. to draw it).
+    pub fn env(&self) -> &E {
+        &self.env
+    }
+
+    /// The environment, mutably (e.g. to run an evaluation episode between iterations).
+    pub fn env_mut(&mut self) -> &mut E {
+        &mut self.env
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// Iterations run so far.
+    pub fn iteration(&self) -> usize {
+        self.iteration
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
+mod tests {
+    use super::*;
+    use crate::envs::cartpole::CartPole;
+
+    fn short(iterations: usize, seed: u64, config: TrainConfig) -> Vec<IterationReport> {
+        let mut t = Trainer::new(CartPole::new(200), config, seed);
+        (0..iterations).map(|_| t.iterate()).collect()
+    }
+
+    #[test]
+    fn same_seed_gives_a_bit_identical_learning_curve() {
+        let cfg = TrainConfig {
+            batch: BatchSize::Trajectories(5),
+            ..Default::default()
+        };
+        let a = short(3, 11, cfg.clone());
+        let b = short(3, 11, cfg.clone());
+        assert_eq!(a, b);
+        let c = short(3, 12, cfg);
+        assert_ne!(a[0].mean_return, c[0].mean_return);
+    }
+
+    #[test]
+    fn a_short_run_balances_far_longer_than_a_random_policy() {
+        // A random policy (σ = 1, zero mean) keeps the pole up ~20 steps; cap episodes at 200.
+        let cfg = TrainConfig {
+            batch: BatchSize::Trajectories(10),
+            ..Default::default()
+        };
+        let reports = short(12, 3, cfg);
+        let first = reports[0].mean_length;
+        let best_late = reports[8..]
+            .iter()
+            .map(|r| r.mean_length)
+            .fold(0.0, f64::max);
+        assert!(first < 40.0, "first iteration {first}");
+        assert!(best_late > 3.0 * first, "late {best_late} vs first {first}");
+        for r in &reports {
+            if r.trpo.accepted {
+                assert!(r.trpo.kl <= 0.01);
+            }
+        }
+    }
+
+    #[test]
+    fn the_time_baseline_runs_without_a_value_function() {
+        let cfg = TrainConfig {
+            batch: BatchSize::Trajectories(4),
+            baseline: Baseline::TimeDependent,
+            ..Default::default()
+        };
+        let mut t = Trainer::new(CartPole::new(100), cfg, 5);
+        let r = t.iterate();
+        assert!(r.value.is_none() && t.agent().value.is_none());
+        assert_eq!(r.episodes, 4);
+    }
+
+    #[test]
+    fn a_saved_agent_loads_back_identically_and_acts_the_same() {
+        let cfg = TrainConfig {
+            batch: BatchSize::Steps(300),
+            normalize_observations: true,
+            ..Default::default()
+        };
+        let mut t = Trainer::new(CartPole::new(100), cfg, 9);
+        t.iterate();
+        let text = t.agent().to_json();
+        let back = Agent::from_json(&text).expect("loads");
+        assert_eq!(&back, t.agent());
+        let obs = [0.1, -0.2, 0.03, 0.1];
+        assert_eq!(back.act(&obs), t.act(&obs));
+        assert!(Agent::from_json(&text.replacen("\"format\":1", "\"format\":99", 1)).is_err());
+    }
+}
