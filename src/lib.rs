@@ -6,7 +6,9 @@
 #![cfg(not(all(test, target_arch = "wasm32")))]
 
 pub mod env;
+pub mod envs;
 pub mod estimators;
+pub mod rl;
 pub mod rng;
 
 pub mod charts;
