@@ -1,6 +1,7 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
 pub mod lambda_bars;
+pub mod weighted_average;
 
 use crate::widget::Widget;
 use plotters::prelude::DrawingBackend;
@@ -15,15 +16,22 @@ pub struct Entry {
 }
 
 /// All widgets, in the order the book first shows them.
-pub const CATALOG: &[Entry] = &[Entry {
-    name: "lambda-bars",
-    title: "GAE(γ, λ): the weight on each TD residual",
-}];
+pub const CATALOG: &[Entry] = &[
+    Entry {
+        name: "lambda-bars",
+        title: "GAE(γ, λ): the weight on each TD residual",
+    },
+    Entry {
+        name: "weighted-average",
+        title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
+    },
+];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
         _ => None,
     }
 }
