@@ -291,15 +291,17 @@ impl<DB: DrawingBackend> Widget<DB> for WeightedAverage {
             .enumerate()
             .map(|(i, w)| ((i + 1) as f64, *w, i + 1 == n))
             .collect();
+        let deltas = self.traj.deltas(self.gamma);
+        let estimators: Vec<f64> = (1..=n).map(|k| k_step(&deltas, self.gamma, k)).collect();
         panel(
             &top,
             t,
             &format!("Σ_k w_k Â^(k) = {:.6}", c.by_k_step),
-            "k (estimator Â^(k))",
-            "weight w_k",
+            ("k (estimator Â^(k))", "weight w_k", "value of Â^(k)"),
             1.0,
             &bars,
-            ("(1−λ)λ^(k−1)", "tail λ^(n−1)"),
+            &estimators,
+            ["(1−λ)λ^(k−1)", "tail λ^(n−1)", "Â^(k)"],
         )?;
         let bars: Vec<(f64, f64, bool)> = residual_weights(self.gamma, self.lambda, n)
             .into_iter()
@@ -310,64 +312,84 @@ impl<DB: DrawingBackend> Widget<DB> for WeightedAverage {
             &bottom,
             t,
             &format!("Σ_l (γλ)^l δ_(t+l) = {:.6}", c.by_residuals),
-            "l (residual δ_(t+l))",
-            "weight (γλ)^l",
+            ("l (residual δ_(t+l))", "weight (γλ)^l", "value of δ_(t+l)"),
             0.0,
             &bars,
-            ("(γλ)^l", ""),
+            &deltas,
+            ["(γλ)^l", "", "δ_(t+l)"],
         )
     }
 }
 
-/// One bar panel: `bars` are (x, height, highlighted); `first` is the smallest x.
+/// One panel: weight bars (x, height, highlighted) on the left axis, and the values they weight
+/// as dots on the right axis. `desc` is (x, left y, right y); `first` is the smallest x.
 #[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     t: &Theme,
     title: &str,
-    x_desc: &str,
-    y_desc: &str,
+    desc: (&str, &str, &str),
     first: f64,
     bars: &[(f64, f64, bool)],
-    names: (&str, &str),
+    values: &[f64],
+    names: [&str; 3],
 ) -> DrawResult {
-    let last = first + bars.len() as f64 - 1.0;
-    let top = bars.iter().map(|b| b.1).fold(0.0, f64::max).max(1e-3) * 1.15;
+    let x_range = (first - 0.5)..(first + bars.len() as f64 - 0.5);
+    let top = bars.iter().map(|b| b.1).fold(0.0, f64::max).max(1e-3) * 1.3;
     let mut chart = ChartBuilder::on(area)
-        .margin(t.px(10.0))
+        .margin(t.px(8.0))
         .caption(title, t.font(13.0))
-        .x_label_area_size(t.px(36.0))
-        .y_label_area_size(t.px(46.0))
-        .build_cartesian_2d((first - 0.5)..(last + 0.5), 0f64..top)?;
+        .x_label_area_size(t.px(34.0))
+        .y_label_area_size(t.px(44.0))
+        .right_y_label_area_size(t.px(44.0))
+        .build_cartesian_2d(x_range.clone(), 0f64..top)?
+        .set_secondary_coord(x_range, value_range(values));
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .light_line_style(GRID)
+        .light_line_style(TRANSPARENT)
         .bold_line_style(GRID)
         .axis_style(INK)
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+        .x_desc(desc.0)
+        .y_desc(desc.1)
         .label_style(t.tick())
         .axis_desc_style(t.label())
         .x_labels(bars.len().min(8))
         .y_labels(5)
         .x_label_formatter(&|x| format!("{}", x.round() as i64))
         .draw()?;
+    chart
+        .configure_secondary_axes()
+        .axis_style(INK)
+        .y_desc(desc.2)
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .y_labels(5)
+        .draw()?;
     let half = 0.38;
     let rect = |b: &(f64, f64, bool), c: RGBColor| {
-        Rectangle::new([(b.0 - half, 0.0), (b.0 + half, b.1)], c.filled())
+        Rectangle::new([(b.0 - half, 0.0), (b.0 + half, b.1)], c.mix(0.8).filled())
     };
-    let (plain, tail) = (PALETTE[0], PALETTE[1]);
+    let (plain, tail, dot) = (PALETTE[0], PALETTE[1], INK);
     chart
         .draw_series(bars.iter().filter(|b| !b.2).map(|b| rect(b, plain)))?
-        .label(names.0)
+        .label(names[0])
         .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], plain.filled()));
     if bars.iter().any(|b| b.2) {
         chart
             .draw_series(bars.iter().filter(|b| b.2).map(|b| rect(b, tail)))?
-            .label(names.1)
+            .label(names[1])
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], tail.filled()));
     }
+    let r = t.px(3.5);
+    chart
+        .draw_secondary_series(
+            bars.iter()
+                .zip(values)
+                .map(|(b, v)| Circle::new((b.0, *v), r, dot.filled())),
+        )?
+        .label(names[2])
+        .legend(move |(x, y)| Circle::new((x + 6, y), 4, dot.filled()));
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -376,6 +398,14 @@ fn panel<DB: DrawingBackend>(
         .label_font(t.legend())
         .draw()?;
     Ok(())
+}
+
+/// A y range holding every value and zero, padded so dots clear the frame and the legend.
+fn value_range(values: &[f64]) -> std::ops::Range<f64> {
+    let lo = values.iter().copied().fold(0.0, f64::min);
+    let hi = values.iter().copied().fold(0.0, f64::max);
+    let pad = ((hi - lo) * 0.1).max(1e-3);
+    (lo - pad)..(hi + (hi - lo) * 0.6 + pad)
 }
 
 #[cfg(test)]
@@ -439,7 +469,7 @@ mod tests {
 
     #[test]
     fn widget_reacts_to_set_and_act() {
-        let mut w: Box<W> = Box::new(WeightedAverage::default());
+        let mut w: Box<W> = Box::<WeightedAverage>::default();
         let before = w.readouts();
         w.set("lambda", 0.3);
         assert_eq!(w.get("lambda"), 0.3);
@@ -464,6 +494,8 @@ mod tests {
                 "weight (γλ)^l",
                 "tail λ^(n−1)",
                 "(1−λ)λ^(k−1)",
+                "value of Â^(k)",
+                "value of δ_(t+l)",
             ] {
                 assert!(svg.contains(text), "{width}px SVG lacks {text:?}");
             }
