@@ -1,6 +1,7 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
 pub mod lambda_bars;
+pub mod psi_choices;
 pub mod weighted_average;
 
 use crate::widget::Widget;
@@ -22,6 +23,10 @@ pub const CATALOG: &[Entry] = &[
         title: "GAE(γ, λ): the weight on each TD residual",
     },
     Entry {
+        name: "psi-choices",
+        title: "Choices of Ψ: variance and bias of the policy-gradient estimate",
+    },
+    Entry {
         name: "weighted-average",
         title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
     },
@@ -31,6 +36,7 @@ pub const CATALOG: &[Entry] = &[
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
         "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
         _ => None,
     }

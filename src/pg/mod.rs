@@ -1,0 +1,13 @@
+//! Policy-gradient maths on the experiment bench's MDP: the exact gradient of a softmax
+//! policy, the sampled estimates under each choice of Ψ, and the exact response function and
+//! expected GAE that show why γ and λ play different roles.
+//!
+//! Built on [`crate::mdp`]'s public API (the MDP, policies, exact values and the sampler).
+
+pub mod exact;
+pub mod psi;
+pub mod response;
+
+pub use exact::{PgProblem, expected_gradient, preference_theta};
+pub use psi::{GradientStats, Psi, PsiExperiment};
+pub use response::{expected_gae, response};

@@ -1,0 +1,445 @@
+//! "Ψ choices": the variance and the bias of the policy-gradient estimate under each choice of
+//! Ψ, measured on sampled episodes of the bench's chain against the exact gradient.
+
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::mdp::{CriticError, ErrorKind};
+use crate::pg::{Psi, PsiExperiment};
+use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::SegmentValue;
+use plotters::prelude::*;
+
+const PARAMS: &[ParamSpec] = &[
+    ParamSpec::slider(
+        "beta",
+        "policy's preference for → (logit β)",
+        0.2,
+        3.0,
+        0.05,
+        0.4,
+    ),
+    ParamSpec::slider("error", "critic error size", 0.0, 3.0, 0.1, 1.0),
+    ParamSpec::choice("kind", "critic error kind", ErrorKind::LABELS, 0),
+    ParamSpec::integer("seed", "seed", 0.0, 1e9, 1.0),
+];
+
+const ACTIONS: &[Action] = &[
+    Action {
+        id: "sample100",
+        label: "Sample 100 trajectories",
+    },
+    Action {
+        id: "reset",
+        label: "Reset",
+    },
+];
+
+/// Episodes drawn when the widget opens (and kept across parameter changes).
+const INITIAL: usize = 100;
+
+/// The widget: the experiment plus the parameters that built it.
+#[derive(Clone, Debug)]
+pub struct PsiChoices {
+    beta: f64,
+    error: f64,
+    kind: usize,
+    seed: u64,
+    fd_gap: f64,
+    exp: PsiExperiment,
+}
+
+impl Default for PsiChoices {
+    fn default() -> Self {
+        let (beta, error, kind, seed) = (
+            PARAMS[0].default,
+            PARAMS[1].default,
+            PARAMS[2].default as usize,
+            PARAMS[3].default as u64,
+        );
+        let mut exp = PsiExperiment::new(beta, critic(kind, error, seed), seed);
+        exp.sample(INITIAL);
+        let mut w = PsiChoices {
+            beta,
+            error,
+            kind,
+            seed,
+            fd_gap: 0.0,
+            exp,
+        };
+        w.check_gradient();
+        w
+    }
+}
+
+/// The critic's error: its kind, size, and a noise field seeded like the episodes.
+fn critic(kind: usize, size: f64, seed: u64) -> CriticError {
+    CriticError::of_kind(ErrorKind::from_index(kind), size, seed)
+}
+
+impl PsiChoices {
+    /// The experiment behind the chart.
+    pub fn experiment(&self) -> &PsiExperiment {
+        &self.exp
+    }
+
+    /// Largest |policy-gradient-theorem − finite-difference| entry of ∇J at the current θ.
+    pub fn finite_difference_gap(&self) -> f64 {
+        self.fd_gap
+    }
+
+    fn check_gradient(&mut self) {
+        let theta = self.exp.theta();
+        let fd = self
+            .exp
+            .problem()
+            .finite_difference_gradient(&theta, 1.0, 1e-5)
+            .expect("J exists for a policy that ends episodes");
+        self.fd_gap = fd
+            .iter()
+            .zip(self.exp.exact_gradient())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+    }
+
+    fn exact_norm(&self) -> f64 {
+        let g = self.exp.exact_gradient();
+        g.iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+}
+
+impl<DB: DrawingBackend> Widget<DB> for PsiChoices {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "beta" => self.beta,
+            "error" => self.error,
+            "kind" => self.kind as f64,
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "beta" => {
+                self.beta = value;
+                self.exp.set_beta(value);
+                self.check_gradient();
+            }
+            "error" => {
+                self.error = value;
+                self.exp.set_critic(critic(self.kind, value, self.seed));
+            }
+            "kind" => {
+                self.kind = value as usize;
+                self.exp
+                    .set_critic(critic(self.kind, self.error, self.seed));
+            }
+            "seed" => {
+                self.seed = value as u64;
+                self.exp.set_seed(self.seed);
+                self.exp
+                    .set_critic(critic(self.kind, self.error, self.seed));
+            }
+            _ => {}
+        }
+    }
+
+    fn actions(&self) -> &'static [Action] {
+        ACTIONS
+    }
+
+    fn act(&mut self, id: &str) {
+        match id {
+            "sample100" => self.exp.sample(100),
+            "reset" => self.exp.reset(),
+            _ => {}
+        }
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let g = self.exp.exact_gradient();
+        let mut out = vec![
+            Readout::new(
+                "episodes sampled (seed)",
+                format!("{} ({})", self.exp.episodes(), self.seed),
+            ),
+            Readout::new("steps sampled", self.exp.steps()),
+            Readout::new(
+                "π(→|s) in every state",
+                format!("{:.3}", self.exp.policy().prob(0, 1)),
+            ),
+            Readout::new(
+                "‖∇J‖ exact (policy gradient theorem)",
+                format!("{:.4}", self.exact_norm()),
+            ),
+            Readout::new(
+                "largest |theorem − finite difference|",
+                format!("{:.1e}", self.fd_gap),
+            ),
+        ];
+        for psi in Psi::ALL {
+            let s = self.exp.stats(psi);
+            let value = if s.n < 2 {
+                "—".to_string()
+            } else {
+                format!(
+                    "bias {:.3} (noise {:.3}), variance {:.3}",
+                    s.bias(g),
+                    s.noise_floor(),
+                    s.total_variance()
+                )
+            };
+            out.push(Readout::new(format!("Ψ = {}", psi.label()), value));
+        }
+        out
+    }
+
+    fn caption(&self) -> String {
+        format!(
+            "Policy-gradient estimate Σ_t Ψ_t ∇log π(a_t|s_t) under each Ψ on {} sampled episodes of the \
+             10-state chain (seed {}, γ = 1), against the exact ∇J: variance per episode (top) and bias of the mean (bottom).",
+            self.exp.episodes(),
+            self.seed
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        1.0
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        area.fill(&WHITE)?;
+        let g = self.exp.exact_gradient();
+        let rows: Vec<Row> = Psi::ALL
+            .iter()
+            .map(|psi| {
+                let s = self.exp.stats(*psi);
+                Row {
+                    label: psi.label(),
+                    unbiased: psi.unbiased(),
+                    variance: s.total_variance(),
+                    bias: s.bias(g),
+                    floor: s.noise_floor(),
+                }
+            })
+            .collect();
+        let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 * 9 / 20);
+        if self.exp.episodes() < 2 {
+            let msg = "Press “Sample 100 trajectories” to draw episodes.";
+            area.draw(&Text::new(msg, (t.ipx(12.0), t.ipx(24.0)), t.label()))?;
+            return Ok(());
+        }
+        variance_panel(&top, t, &rows)?;
+        bias_panel(&bottom, t, &rows)
+    }
+}
+
+/// One Ψ's measured numbers, as drawn.
+struct Row {
+    label: &'static str,
+    unbiased: bool,
+    variance: f64,
+    bias: f64,
+    floor: f64,
+}
+
+fn colour(r: &Row) -> RGBColor {
+    if r.unbiased { PALETTE[0] } else { PALETTE[1] }
+}
+
+/// A horizontal bar from `from` to `to` in row `i`, inset from its band.
+fn hbar<X: Clone>(
+    from: X,
+    to: X,
+    i: usize,
+    style: ShapeStyle,
+    t: &Theme,
+) -> Rectangle<(X, SegmentValue<usize>)> {
+    let mut r = Rectangle::new(
+        [
+            (from, SegmentValue::Exact(i)),
+            (to, SegmentValue::Exact(i + 1)),
+        ],
+        style,
+    );
+    r.set_margin(t.px(3.0), t.px(3.0), 0, 0);
+    r
+}
+
+fn label_of(rows: &[Row]) -> impl Fn(&SegmentValue<usize>) -> String + '_ {
+    move |v| match v {
+        SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
+            rows.get(*i).map_or(String::new(), |r| r.label.to_string())
+        }
+        SegmentValue::Last => String::new(),
+    }
+}
+
+fn variance_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &Theme,
+    rows: &[Row],
+) -> DrawResult {
+    let positive = rows.iter().map(|r| r.variance).filter(|v| *v > 0.0);
+    let hi = positive.clone().fold(1e-6, f64::max) * 3.0;
+    let lo = (positive.fold(hi, f64::min) / 3.0).max(hi * 1e-8);
+    let mut chart = ChartBuilder::on(area)
+        .margin(t.px(8.0))
+        .x_label_area_size(t.px(34.0))
+        .y_label_area_size(t.px(86.0))
+        .build_cartesian_2d((lo..hi).log_scale(), (0..rows.len()).into_segmented())?;
+    let fmt = label_of(rows);
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(GRID)
+        .axis_style(INK)
+        .x_desc("variance of one episode's estimate (log)")
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .x_labels(5)
+        .x_label_formatter(&|x| format!("{x:.0e}"))
+        .y_label_formatter(&fmt)
+        .draw()?;
+    chart.draw_series(
+        rows.iter()
+            .enumerate()
+            .map(|(i, r)| hbar(lo, r.variance.max(lo), i, colour(r).filled(), t)),
+    )?;
+    Ok(())
+}
+
+fn bias_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &Theme,
+    rows: &[Row],
+) -> DrawResult {
+    let hi = rows
+        .iter()
+        .map(|r| r.bias.max(r.floor))
+        .fold(1e-6, f64::max)
+        * 1.15;
+    let mut chart = ChartBuilder::on(area)
+        .margin(t.px(8.0))
+        .x_label_area_size(t.px(34.0))
+        .y_label_area_size(t.px(86.0))
+        .build_cartesian_2d(0f64..hi, (0..rows.len()).into_segmented())?;
+    let fmt = label_of(rows);
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(GRID)
+        .axis_style(INK)
+        .x_desc("bias ‖mean estimate − ∇J‖")
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .x_labels(5)
+        .y_label_formatter(&fmt)
+        .draw()?;
+    let (ok, bad) = (PALETTE[0], PALETTE[1]);
+    chart
+        .draw_series(
+            rows.iter()
+                .enumerate()
+                .filter(|(_, r)| r.unbiased)
+                .map(|(i, r)| hbar(0.0, r.bias, i, ok.filled(), t)),
+        )?
+        .label("unbiased in theory")
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], ok.filled()));
+    chart
+        .draw_series(
+            rows.iter()
+                .enumerate()
+                .filter(|(_, r)| !r.unbiased)
+                .map(|(i, r)| hbar(0.0, r.bias, i, bad.filled(), t)),
+        )?
+        .label("biased (wrong critic)")
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], bad.filled()));
+    let w = t.px(2.5);
+    chart
+        .draw_series(
+            rows.iter()
+                .enumerate()
+                .map(|(i, r)| hbar(r.floor, r.floor, i, INK.stroke_width(w), t)),
+        )?
+        .label("sampling noise √(Σ Var / n)")
+        .legend(move |(x, y)| {
+            PathElement::new([(x + 6, y - 6), (x + 6, y + 6)], INK.stroke_width(2))
+        });
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(GRID)
+        .label_font(t.legend())
+        .draw()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::SVGBackend;
+
+    type B = SVGBackend<'static>;
+
+    #[test]
+    fn reacts_to_set_and_act() {
+        let mut w = PsiChoices::default();
+        let caption = |w: &PsiChoices| Widget::<B>::caption(w);
+        let readouts = |w: &PsiChoices| Widget::<B>::readouts(w);
+        assert!(caption(&w).contains(&format!("{INITIAL} sampled")));
+        Widget::<B>::act(&mut w, "sample100");
+        assert!(caption(&w).contains("200 sampled"));
+        let before = readouts(&w);
+        Widget::<B>::set(&mut w, "error", 0.0);
+        let after = readouts(&w);
+        // δ with V̂ now equals δ with V^π; nothing else moved.
+        assert_eq!(after[after.len() - 1].value, after[after.len() - 2].value);
+        assert_eq!(before[5], after[5]);
+        assert_ne!(before.last(), after.last());
+        Widget::<B>::set(&mut w, "beta", 1.0);
+        assert!(
+            caption(&w).contains("200 sampled"),
+            "a new policy keeps the sample count"
+        );
+        Widget::<B>::act(&mut w, "reset");
+        assert!(caption(&w).contains(" 0 sampled"));
+        assert!(crate::render::widget_svg(&w, 360).is_ok());
+    }
+
+    #[test]
+    fn the_exact_gradient_passes_its_finite_difference_check() {
+        let w = PsiChoices::default();
+        assert!(
+            w.finite_difference_gap() < 1e-6,
+            "{}",
+            w.finite_difference_gap()
+        );
+    }
+
+    #[test]
+    fn renders_at_phone_and_desktop_widths() {
+        let w = PsiChoices::default();
+        for width in [360, 720] {
+            let svg = crate::render::widget_svg(&w, width).expect("draws");
+            for text in [
+                "variance of one episode",
+                "bias ‖mean estimate − ∇J‖",
+                "unbiased in theory",
+                "biased (wrong critic)",
+                "δ with V̂",
+                "total return",
+            ] {
+                assert!(svg.contains(text), "{width}px SVG lacks {text:?}");
+            }
+        }
+    }
+}
