@@ -4,6 +4,7 @@
 
 pub mod env;
 pub mod estimators;
+pub mod mdp;
 pub mod rng;
 
 pub mod charts;
