@@ -1,6 +1,11 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
+pub mod bench_params;
+pub mod k_step;
 pub mod lambda_bars;
+pub mod lambda_sweep;
+pub mod legend_strip;
+pub mod td_vs_mc;
 
 use crate::widget::Widget;
 use plotters::prelude::DrawingBackend;
@@ -15,15 +20,32 @@ pub struct Entry {
 }
 
 /// All widgets, in the order the book first shows them.
-pub const CATALOG: &[Entry] = &[Entry {
-    name: "lambda-bars",
-    title: "GAE(γ, λ): the weight on each TD residual",
-}];
+pub const CATALOG: &[Entry] = &[
+    Entry {
+        name: "lambda-bars",
+        title: "GAE(γ, λ): the weight on each TD residual",
+    },
+    Entry {
+        name: "td-vs-mc",
+        title: "TD residual vs Monte Carlo: bias against variance",
+    },
+    Entry {
+        name: "k-step",
+        title: "k-step estimators: real rewards, then one bootstrap",
+    },
+    Entry {
+        name: "lambda-sweep",
+        title: "Bias and variance of GAE across λ",
+    },
+];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
+        "k-step" => Some(Box::new(k_step::KStep::default())),
+        "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
         _ => None,
     }
 }

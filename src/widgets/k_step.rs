@@ -1,0 +1,425 @@
+//! "k-step estimators" (ch. 4): which rewards Â^(k) uses, and its measured bias² and variance.
+
+use super::bench_params::{
+    ERROR, KIND, SEED, bias_text, critic_error, describe_error, pm, start_pair,
+};
+use super::legend_strip::{Swatch, legend_strip};
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
+use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The largest finite k on the slider; the position after it is k = ∞ (Monte Carlo).
+pub const MAX_K: usize = 20;
+/// Continuations sampled for the measurements (redrawn only when the seed changes).
+pub const SAMPLES: usize = 500;
+
+const PARAMS: &[ParamSpec] = &[
+    ParamSpec::slider(
+        "k",
+        "k (last position: ∞)",
+        1.0,
+        (MAX_K + 1) as f64,
+        1.0,
+        3.0,
+    ),
+    ERROR,
+    KIND,
+    SEED,
+];
+
+/// Where slider position `pos` sits on the k axis: ∞ one step beyond MAX_K + 1, so a gap
+/// sets it apart from the finite k.
+fn x_of(pos: usize) -> f64 {
+    if pos > MAX_K {
+        (MAX_K + 2) as f64
+    } else {
+        pos as f64
+    }
+}
+
+/// The model: the bench, the controls, and the summary of every k (index k−1; ∞ last).
+#[derive(Clone, Debug)]
+pub struct KStep {
+    bench: Bench,
+    k: usize,
+    error: f64,
+    kind: usize,
+    seed: u64,
+    summaries: Vec<Summary>,
+    exact_bias: Vec<f64>,
+}
+
+impl Default for KStep {
+    fn default() -> Self {
+        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
+        let config = BenchConfig {
+            critic: critic_error(error, kind, seed),
+            estimators: EstimatorSet {
+                max_k: MAX_K,
+                lambdas: Vec::new(),
+            },
+            seed,
+            ..BenchConfig::default()
+        };
+        let mut w = KStep {
+            bench: Bench::chain(config),
+            k: PARAMS[0].default as usize,
+            error,
+            kind,
+            seed,
+            summaries: Vec::new(),
+            exact_bias: Vec::new(),
+        };
+        w.bench.sample(SAMPLES);
+        w.refresh();
+        w
+    }
+}
+
+impl KStep {
+    /// The experiment behind the chart.
+    pub fn bench(&self) -> &Bench {
+        &self.bench
+    }
+
+    /// The estimator at slider position `pos` (1 … MAX_K, then ∞).
+    pub fn estimator(pos: usize) -> Estimator {
+        if pos > MAX_K {
+            Estimator::MonteCarlo
+        } else {
+            Estimator::KStep(pos)
+        }
+    }
+
+    /// Measured statistics per slider position 1 … MAX_K + 1 (index position − 1).
+    pub fn summaries(&self) -> &[Summary] {
+        &self.summaries
+    }
+
+    /// Whether the slider is at ∞.
+    pub fn is_infinite(&self) -> bool {
+        self.k > MAX_K
+    }
+
+    fn refresh(&mut self) {
+        let positions = 1..=MAX_K + 1;
+        self.summaries = positions
+            .clone()
+            .map(|p| self.bench.summary(Self::estimator(p)))
+            .collect();
+        self.exact_bias = positions
+            .map(|p| self.bench.exact_bias(Self::estimator(p)))
+            .collect();
+    }
+
+    fn k_label(&self) -> String {
+        if self.is_infinite() {
+            "∞".to_string()
+        } else {
+            self.k.to_string()
+        }
+    }
+
+    fn draw_timeline<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
+        let (reward_c, boot_c, base_c) = (PALETTE[2], PALETTE[4], RGBColor(130, 130, 130));
+        let mut entries = vec![("reward r_(t+l)", Swatch::Block(reward_c))];
+        if !self.is_infinite() {
+            entries.push(("V(s_(t+k))", Swatch::Block(boot_c)));
+        }
+        entries.push(("−V(s_t)", Swatch::Block(base_c)));
+        let plot = legend_strip(area, &entries, t)?;
+        let shown = if self.is_infinite() {
+            MAX_K + 1
+        } else {
+            (self.k + 1).max(8)
+        };
+        let gamma = self.bench.config().gamma;
+        let mut chart = ChartBuilder::on(&plot)
+            .margin(t.px(8.0))
+            .x_label_area_size(t.px(34.0))
+            .y_label_area_size(t.px(44.0))
+            .build_cartesian_2d(-0.5f64..(shown as f64 - 0.5), -1.15f64..1.15f64)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("step t + l (l)")
+            .y_desc("weight")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(shown.min(11))
+            .y_labels(3)
+            .x_label_formatter(&|x| format!("{}", x.round() as i64))
+            .draw()?;
+        let half = 0.38;
+        let bar = |l: usize, h: f64, c: RGBColor| {
+            Rectangle::new([(l as f64 - half, 0.0), (l as f64 + half, h)], c.filled())
+        };
+        let real = if self.is_infinite() { shown } else { self.k };
+        chart.draw_series((0..real).map(|l| bar(l, libm::pow(gamma, l as f64), reward_c)))?;
+        if !self.is_infinite() {
+            chart.draw_series([bar(self.k, libm::pow(gamma, self.k as f64), boot_c)])?;
+        }
+        chart.draw_series([bar(0, -1.0, base_c)])?;
+        Ok(())
+    }
+
+    fn draw_measurements<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
+        let (bias_c, var_c, mark_c) = (PALETTE[1], PALETTE[0], PALETTE[3]);
+        let plot = legend_strip(
+            area,
+            &[
+                ("bias²", Swatch::Line(bias_c)),
+                ("exact bias²", Swatch::Dashed(bias_c)),
+                ("variance", Swatch::Line(var_c)),
+                ("current k", Swatch::Dashed(mark_c)),
+            ],
+            t,
+        )?;
+        let finite = 1..=MAX_K;
+        let bias_sq: Vec<f64> = self.summaries.iter().map(Summary::bias_sq).collect();
+        let variance: Vec<f64> = self.summaries.iter().map(|s| s.variance).collect();
+        let exact_sq: Vec<f64> = self.exact_bias.iter().map(|b| b * b).collect();
+        let (floor, top) = log_range(bias_sq.iter().chain(&variance).chain(&exact_sq[..MAX_K]));
+        let mut chart = ChartBuilder::on(&plot)
+            .margin(t.px(8.0))
+            .x_label_area_size(t.px(34.0))
+            .y_label_area_size(t.px(52.0))
+            .build_cartesian_2d(0.5f64..(x_of(MAX_K + 1) + 0.5), (floor..top).log_scale())?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("k (steps of real reward)")
+            .y_desc("bias², variance")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(11)
+            .y_labels(6)
+            .x_label_formatter(&|x| {
+                let p = x.round() as usize;
+                if p > MAX_K + 1 {
+                    "∞".to_string()
+                } else if p > MAX_K {
+                    String::new()
+                } else {
+                    p.to_string()
+                }
+            })
+            .y_label_formatter(&|y| format!("{y}"))
+            .draw()?;
+        let at = |ys: &[f64], p: usize| (x_of(p), ys[p - 1].max(floor));
+        let w = t.px(2.0);
+        let r = t.px(3.0);
+        for (ys, c) in [(&bias_sq, bias_c), (&variance, var_c)] {
+            // The finite k joined by a line; ∞ stands apart as a lone point.
+            chart.draw_series(LineSeries::new(
+                finite.clone().map(|p| at(ys, p)),
+                c.stroke_width(w),
+            ))?;
+            chart.draw_series((1..=MAX_K + 1).map(|p| Circle::new(at(ys, p), r, c.filled())))?;
+        }
+        chart.draw_series(DashedLineSeries::new(
+            finite.map(|p| at(&exact_sq, p)),
+            t.px(5.0),
+            t.px(4.0),
+            ShapeStyle::from(bias_c).stroke_width(t.px(1.5)),
+        ))?;
+        let x = x_of(self.k);
+        chart.draw_series(DashedLineSeries::new(
+            [(x, floor), (x, top)],
+            t.px(6.0),
+            t.px(4.0),
+            ShapeStyle::from(mark_c).stroke_width(t.px(2.0)),
+        ))?;
+        Ok(())
+    }
+}
+
+/// A log-axis range covering the finite, positive `values` with some room (≥ 10⁻³ … ≥ 1).
+pub(crate) fn log_range<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, 1.0f64);
+    for v in values.filter(|v| v.is_finite() && **v > 0.0) {
+        lo = lo.min(*v);
+        hi = hi.max(*v);
+    }
+    let lo = if lo.is_finite() { lo / 3.0 } else { 0.01 };
+    (lo.clamp(1e-3, 0.1), hi * 2.0)
+}
+
+impl<DB: DrawingBackend> Widget<DB> for KStep {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "k" => self.k as f64,
+            "error" => self.error,
+            "kind" => self.kind as f64,
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "k" => {
+                self.k = value as usize; // only the marker and readouts move
+                return;
+            }
+            "error" => self.error = value,
+            "kind" => self.kind = value as usize,
+            "seed" => {
+                self.seed = value as u64;
+                self.bench.set_seed(self.seed);
+                self.bench
+                    .set_critic(critic_error(self.error, self.kind, self.seed));
+                self.bench.sample(SAMPLES);
+                self.refresh();
+                return;
+            }
+            _ => return,
+        }
+        self.bench
+            .set_critic(critic_error(self.error, self.kind, self.seed));
+        self.refresh();
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let s = &self.summaries[self.k - 1];
+        let exact = self.exact_bias[self.k - 1];
+        vec![
+            Readout::new("k", self.k_label()),
+            Readout::new("samples", self.bench.samples()),
+            Readout::new(
+                "target Q^π(s,a) − V̂(s)",
+                format!("{:.3}", self.bench.target()),
+            ),
+            Readout::new(
+                format!("bias of Â^({})", self.k_label()),
+                bias_text(s, exact),
+            ),
+            Readout::new("bias²", format!("{:.3}", s.bias_sq())),
+            Readout::new("variance", pm(s.variance, s.se_variance)),
+            Readout::new("MSE", pm(s.mse, s.se_mse)),
+        ]
+    }
+
+    fn caption(&self) -> String {
+        format!(
+            "k-step estimator Â^(k) at {}, γ = {}, {}: bias² and variance for k = 1…{MAX_K} and ∞, measured on {} sampled continuations, seed {}.",
+            start_pair(&self.bench),
+            self.bench.config().gamma,
+            describe_error(self.error, self.kind),
+            self.bench.samples(),
+            self.seed
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        0.85
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        area.fill(&WHITE)?;
+        let (_, h) = area.dim_in_pixel();
+        let (top, bottom) = area.split_vertically((h as f64 * 0.42) as u32);
+        self.draw_timeline(&top, t)?;
+        self.draw_measurements(&bottom, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::widget_svg;
+    use plotters::prelude::SVGBackend;
+
+    fn set(w: &mut KStep, key: &str, v: f64) {
+        Widget::<SVGBackend>::set(w, key, v);
+    }
+
+    fn readouts(w: &KStep) -> Vec<Readout> {
+        Widget::<SVGBackend>::readouts(w)
+    }
+
+    #[test]
+    fn renders_both_panels_with_labels_at_both_widths() {
+        let mut w = KStep::default();
+        for width in [360, 720] {
+            let svg = widget_svg(&w, width).expect("draws");
+            for text in [
+                "step t + l (l)",
+                "weight",
+                "k (steps of real reward)",
+                "bias², variance",
+                "V(s_(t+k))",
+                "exact bias²",
+            ] {
+                assert!(svg.contains(text), "{width}px: SVG lacks {text:?}");
+            }
+        }
+        set(&mut w, "k", (MAX_K + 1) as f64);
+        let svg = widget_svg(&w, 360).expect("draws at ∞");
+        assert!(
+            !svg.contains("bootstrap V"),
+            "k = ∞ has nothing to bootstrap"
+        );
+        assert!(svg.contains('∞'));
+        assert_eq!(readouts(&w)[0].value, "∞");
+    }
+
+    #[test]
+    fn the_k_slider_moves_readouts_without_resampling() {
+        let mut w = KStep::default();
+        let before = readouts(&w);
+        let values = w.bench().values().td.clone();
+        set(&mut w, "k", 10.0);
+        assert_ne!(readouts(&w), before);
+        assert_eq!(w.bench().values().td, values);
+        set(&mut w, "error", 0.0);
+        assert_eq!(w.bench().samples(), SAMPLES);
+    }
+
+    #[test]
+    fn bias_shrinks_and_variance_grows_with_k() {
+        let w = KStep::default();
+        let s = w.summaries();
+        let exact_first = w.exact_bias[0].abs();
+        assert!(
+            exact_first > 0.3,
+            "the default critic is visibly wrong: {exact_first}"
+        );
+        // Exact bias decays like γ^k E[err]; the measurement follows within sampling error.
+        for (p, (m, e)) in s.iter().zip(&w.exact_bias).enumerate() {
+            assert!(
+                (m.bias - e).abs() < 4.0 * m.se_bias,
+                "k={}: {} vs {e}",
+                p + 1,
+                m.bias
+            );
+        }
+        assert!(w.exact_bias[MAX_K - 1].abs() < exact_first);
+        assert!(
+            s[0].variance * 5.0 < s[MAX_K].variance,
+            "{} vs {}",
+            s[0].variance,
+            s[MAX_K].variance
+        );
+    }
+}

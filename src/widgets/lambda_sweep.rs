@@ -1,0 +1,298 @@
+//! "Bias–variance across λ" (ch. 5): measured bias², variance and MSE of GAE(γ, λ) over λ.
+
+use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error, pm, start_pair};
+use super::k_step::log_range;
+use super::legend_strip::{Swatch, legend_strip};
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
+use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// Number of λ values on the grid 0, 0.05, …, 1.
+pub const POINTS: usize = 21;
+/// Continuations sampled for the measurements (redrawn only when the seed changes).
+pub const SAMPLES: usize = 400;
+
+const PARAMS: &[ParamSpec] = &[
+    ERROR,
+    KIND,
+    ParamSpec::slider("gamma", "γ (discount)", 0.8, 1.0, 0.005, 0.99),
+    SEED,
+];
+
+/// The model: the bench, the controls, and the statistics at every λ of the grid.
+#[derive(Clone, Debug)]
+pub struct LambdaSweep {
+    bench: Bench,
+    error: f64,
+    kind: usize,
+    seed: u64,
+    summaries: Vec<Summary>,
+    exact_bias: Vec<f64>,
+}
+
+impl Default for LambdaSweep {
+    fn default() -> Self {
+        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
+        let config = BenchConfig {
+            gamma: PARAMS[2].default,
+            critic: critic_error(error, kind, seed),
+            estimators: EstimatorSet {
+                max_k: 1,
+                lambdas: EstimatorSet::lambda_grid(POINTS),
+            },
+            seed,
+            ..BenchConfig::default()
+        };
+        let mut w = LambdaSweep {
+            bench: Bench::chain(config),
+            error,
+            kind,
+            seed,
+            summaries: Vec::new(),
+            exact_bias: Vec::new(),
+        };
+        w.bench.sample(SAMPLES);
+        w.refresh();
+        w
+    }
+}
+
+impl LambdaSweep {
+    /// The experiment behind the chart.
+    pub fn bench(&self) -> &Bench {
+        &self.bench
+    }
+
+    /// Measured statistics at each λ of the grid.
+    pub fn summaries(&self) -> &[Summary] {
+        &self.summaries
+    }
+
+    /// The λ of the grid with the smallest measured MSE.
+    pub fn best_lambda(&self) -> f64 {
+        let best = (0..POINTS)
+            .min_by(|&i, &j| self.summaries[i].mse.total_cmp(&self.summaries[j].mse))
+            .expect("the grid is not empty");
+        self.bench.lambda(best)
+    }
+
+    fn refresh(&mut self) {
+        self.summaries = (0..POINTS)
+            .map(|j| self.bench.summary(Estimator::Gae(j)))
+            .collect();
+        self.exact_bias = (0..POINTS)
+            .map(|j| self.bench.exact_bias(Estimator::Gae(j)))
+            .collect();
+    }
+
+    fn update_critic(&mut self) {
+        self.bench
+            .set_critic(critic_error(self.error, self.kind, self.seed));
+        self.refresh();
+    }
+}
+
+impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "error" => self.error,
+            "kind" => self.kind as f64,
+            "gamma" => self.bench.config().gamma,
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "error" => self.error = value,
+            "kind" => self.kind = value as usize,
+            "gamma" => {
+                self.bench.set_gamma(value); // re-solves and re-scores, no new paths
+                self.refresh();
+                return;
+            }
+            "seed" => {
+                self.seed = value as u64;
+                self.bench.set_seed(self.seed);
+                self.update_critic();
+                self.bench.sample(SAMPLES);
+                self.refresh();
+                return;
+            }
+            _ => return,
+        }
+        self.update_critic();
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let at = |lambda: f64| {
+            let j = ((lambda * (POINTS - 1) as f64).round() as usize).min(POINTS - 1);
+            &self.summaries[j]
+        };
+        let best = self.best_lambda();
+        let b = at(best);
+        vec![
+            Readout::new("best λ (lowest measured MSE)", format!("{best:.2}")),
+            Readout::new("MSE at best λ", pm(b.mse, b.se_mse)),
+            Readout::new("MSE at λ = 0 (TD)", pm(at(0.0).mse, at(0.0).se_mse)),
+            Readout::new("MSE at λ = 1 (MC)", pm(at(1.0).mse, at(1.0).se_mse)),
+            Readout::new("samples", self.bench.samples()),
+            Readout::new(
+                "target Q^π(s,a) − V̂(s)",
+                format!("{:.3}", self.bench.target()),
+            ),
+        ]
+    }
+
+    fn caption(&self) -> String {
+        format!(
+            "GAE(γ, λ) at {}, γ = {}, {}: bias², variance and MSE at {POINTS} values of λ, measured on the same {} sampled continuations, seed {}.",
+            start_pair(&self.bench),
+            self.bench.config().gamma,
+            describe_error(self.error, self.kind),
+            self.bench.samples(),
+            self.seed
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        0.65
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        area.fill(&WHITE)?;
+        let (bias_c, var_c, mse_c, best_c) = (PALETTE[1], PALETTE[0], INK, PALETTE[2]);
+        let plot = legend_strip(
+            area,
+            &[
+                ("bias²", Swatch::Line(bias_c)),
+                ("exact bias²", Swatch::Dashed(bias_c)),
+                ("variance", Swatch::Line(var_c)),
+                ("MSE", Swatch::Line(mse_c)),
+                ("best λ", Swatch::Dashed(best_c)),
+            ],
+            t,
+        )?;
+        let lambdas = &self.bench.config().estimators.lambdas;
+        let series = |f: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+            (0..POINTS).map(|j| (lambdas[j], f(j))).collect()
+        };
+        let bias_sq = series(&|j| self.summaries[j].bias_sq());
+        let variance = series(&|j| self.summaries[j].variance);
+        let mse = series(&|j| self.summaries[j].mse);
+        let exact_sq = series(&|j| self.exact_bias[j] * self.exact_bias[j]);
+        let all = [&bias_sq, &variance, &mse, &exact_sq];
+        let (floor, top) = log_range(all.iter().flat_map(|s| s.iter().map(|p| &p.1)));
+        let mut chart = ChartBuilder::on(&plot)
+            .margin(t.px(10.0))
+            .x_label_area_size(t.px(38.0))
+            .y_label_area_size(t.px(52.0))
+            .build_cartesian_2d(-0.02f64..1.02f64, (floor..top).log_scale())?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("λ")
+            .y_desc("bias², variance, MSE")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(6)
+            .y_labels(6)
+            .x_label_formatter(&|x| format!("{x:.1}"))
+            .y_label_formatter(&|y| format!("{y}"))
+            .draw()?;
+        let clip = |s: &[(f64, f64)]| -> Vec<(f64, f64)> {
+            s.iter().map(|(x, y)| (*x, y.max(floor))).collect()
+        };
+        let (w, r) = (t.px(2.0), t.px(3.0));
+        for (s, c) in [(&bias_sq, bias_c), (&variance, var_c), (&mse, mse_c)] {
+            let pts = clip(s);
+            chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(w)))?;
+            chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?;
+        }
+        chart.draw_series(DashedLineSeries::new(
+            clip(&exact_sq),
+            t.px(5.0),
+            t.px(4.0),
+            ShapeStyle::from(bias_c).stroke_width(t.px(1.5)),
+        ))?;
+        let best = self.best_lambda();
+        chart.draw_series(DashedLineSeries::new(
+            [(best, floor), (best, top)],
+            t.px(6.0),
+            t.px(4.0),
+            ShapeStyle::from(best_c).stroke_width(t.px(2.0)),
+        ))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::widget_svg;
+    use plotters::prelude::SVGBackend;
+
+    fn set(w: &mut LambdaSweep, key: &str, v: f64) {
+        Widget::<SVGBackend>::set(w, key, v);
+    }
+
+    #[test]
+    fn renders_with_labels_at_both_widths() {
+        let w = LambdaSweep::default();
+        for width in [360, 720] {
+            let svg = widget_svg(&w, width).expect("draws");
+            for text in ["λ", "bias², variance, MSE", "exact bias²", "MSE", "best λ"] {
+                assert!(svg.contains(text), "{width}px: SVG lacks {text:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_better_critic_moves_the_best_lambda_down() {
+        let mut w = LambdaSweep::default();
+        let mut best = Vec::new();
+        for error in [0.0, 1.0, 4.0] {
+            set(&mut w, "error", error);
+            best.push(w.best_lambda());
+        }
+        assert!(
+            best[0] < best[1] && best[1] < best[2],
+            "best λ by critic error: {best:?}"
+        );
+        assert!(best[0] <= 0.3 && best[2] >= 0.7, "{best:?}");
+        assert_eq!(
+            w.bench().samples(),
+            SAMPLES,
+            "the slider re-scores, never resamples"
+        );
+    }
+
+    #[test]
+    fn exact_critic_leaves_every_lambda_unbiased_and_readouts_react() {
+        let mut w = LambdaSweep::default();
+        let before = Widget::<SVGBackend>::readouts(&w);
+        set(&mut w, "error", 0.0);
+        for (j, s) in w.summaries().iter().enumerate() {
+            assert!(
+                s.bias.abs() < 4.0 * s.se_bias,
+                "λ index {j}: {} ± {}",
+                s.bias,
+                s.se_bias
+            );
+        }
+        assert_ne!(Widget::<SVGBackend>::readouts(&w), before);
+        set(&mut w, "gamma", 0.9);
+        assert_eq!(w.bench().config().gamma, 0.9);
+        assert!(Widget::<SVGBackend>::caption(&w).contains("γ = 0.9"));
+    }
+}

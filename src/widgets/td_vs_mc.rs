@@ -1,0 +1,391 @@
+//! "TD vs Monte Carlo" (ch. 3): sampled δ_t and Monte Carlo advantages against the true target.
+
+use super::bench_params::{
+    ERROR, KIND, SEED, bias_text, critic_error, describe_error, jitter, padded_range, pm,
+    start_pair,
+};
+use super::legend_strip::{Swatch, legend_strip};
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
+use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+const PARAMS: &[ParamSpec] = &[ERROR, KIND, SEED];
+
+const ACTIONS: &[Action] = &[
+    Action {
+        id: "sample",
+        label: "Sample",
+    },
+    Action {
+        id: "sample100",
+        label: "Sample 100",
+    },
+    Action {
+        id: "reset",
+        label: "Reset",
+    },
+];
+
+/// Continuations drawn when the widget opens (and after a seed change).
+pub const INITIAL: usize = 100;
+/// No more continuations are kept than this (the buttons stop adding).
+pub const MAX_SAMPLES: usize = 20_000;
+/// At most this many dots per estimator are drawn (the statistics use all samples).
+pub const DRAWN: usize = 1_500;
+
+/// The model: the bench and the controls' values, with the two summaries cached.
+#[derive(Clone, Debug)]
+pub struct TdVsMc {
+    bench: Bench,
+    error: f64,
+    kind: usize,
+    seed: u64,
+    td: Summary,
+    mc: Summary,
+}
+
+impl Default for TdVsMc {
+    fn default() -> Self {
+        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
+        let config = BenchConfig {
+            critic: critic_error(error, kind, seed),
+            estimators: EstimatorSet {
+                max_k: 1,
+                lambdas: Vec::new(),
+            },
+            seed,
+            ..BenchConfig::default()
+        };
+        let mut w = TdVsMc {
+            bench: Bench::chain(config),
+            error,
+            kind,
+            seed,
+            td: Summary::of(&[], 0.0),
+            mc: Summary::of(&[], 0.0),
+        };
+        w.sample(INITIAL);
+        w
+    }
+}
+
+impl TdVsMc {
+    /// The experiment behind the chart.
+    pub fn bench(&self) -> &Bench {
+        &self.bench
+    }
+
+    /// The measured statistics of the TD residual.
+    pub fn td(&self) -> &Summary {
+        &self.td
+    }
+
+    /// The measured statistics of the Monte Carlo estimator.
+    pub fn mc(&self) -> &Summary {
+        &self.mc
+    }
+
+    /// Draws up to `count` more continuations (stopping at [`MAX_SAMPLES`]).
+    pub fn sample(&mut self, count: usize) {
+        let room = MAX_SAMPLES.saturating_sub(self.bench.samples());
+        self.bench.sample(count.min(room));
+        self.refresh();
+    }
+
+    fn refresh(&mut self) {
+        self.td = self.bench.summary(Estimator::Td);
+        self.mc = self.bench.summary(Estimator::MonteCarlo);
+    }
+
+    fn update_critic(&mut self) {
+        self.bench
+            .set_critic(critic_error(self.error, self.kind, self.seed));
+        self.refresh();
+    }
+
+    /// The ends of the x axis: every drawn estimate, the target and A^π.
+    fn x_range(&self) -> (f64, f64) {
+        let v = self.bench.values();
+        let n = v.len().min(DRAWN);
+        let target = self.bench.target();
+        let xs = v.td[..n].iter().chain(&v.mc[..n]).copied();
+        let (lo, hi) = padded_range(xs, &[target, self.bench.true_advantage()]);
+        if n == 0 {
+            (lo - 5.0, hi + 5.0)
+        } else {
+            (lo, hi)
+        }
+    }
+}
+
+/// Rows of the two strips on the y axis.
+const TD_ROW: f64 = 1.0;
+const MC_ROW: f64 = 0.0;
+
+impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "error" => self.error,
+            "kind" => self.kind as f64,
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "error" => self.error = value,
+            "kind" => self.kind = value as usize,
+            "seed" => {
+                self.seed = value as u64;
+                let n = self.bench.samples().max(INITIAL);
+                self.bench.set_seed(self.seed);
+                self.update_critic();
+                self.sample(n);
+                return;
+            }
+            _ => return,
+        }
+        self.update_critic();
+    }
+
+    fn actions(&self) -> &'static [Action] {
+        ACTIONS
+    }
+
+    fn act(&mut self, id: &str) {
+        match id {
+            "sample" => self.sample(1),
+            "sample100" => self.sample(100),
+            "reset" => {
+                self.bench.reset();
+                self.refresh();
+            }
+            _ => {}
+        }
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let b = &self.bench;
+        let (td, mc) = (&self.td, &self.mc);
+        vec![
+            Readout::new("samples", b.samples()),
+            Readout::new("target Q^π(s,a) − V̂(s)", format!("{:.3}", b.target())),
+            Readout::new("true A^π(s,a)", format!("{:.3}", b.true_advantage())),
+            Readout::new("TD bias", bias_text(td, b.exact_bias(Estimator::Td))),
+            Readout::new("TD variance", pm(td.variance, td.se_variance)),
+            Readout::new("TD MSE", pm(td.mse, td.se_mse)),
+            Readout::new(
+                "MC bias",
+                bias_text(mc, b.exact_bias(Estimator::MonteCarlo)),
+            ),
+            Readout::new("MC variance", pm(mc.variance, mc.se_variance)),
+            Readout::new("MC MSE", pm(mc.mse, mc.se_mse)),
+        ]
+    }
+
+    fn caption(&self) -> String {
+        format!(
+            "TD residual δ_t and Monte Carlo estimates of the advantage at {}, γ = {}, {} (V is the critic): {} sampled continuations, seed {}.",
+            start_pair(&self.bench),
+            self.bench.config().gamma,
+            describe_error(self.error, self.kind),
+            self.bench.samples(),
+            self.seed
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        0.6
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        area.fill(&WHITE)?;
+        let (td_c, mc_c) = (PALETTE[0], PALETTE[1]);
+        let target = self.bench.target();
+        let adv = self.bench.true_advantage();
+        let shifted = (target - adv).abs() > 1e-9;
+        let mut entries = vec![
+            ("TD δ_t", Swatch::Dot(td_c)),
+            ("Monte Carlo", Swatch::Dot(mc_c)),
+            ("target Q^π(s,a) − V(s)", Swatch::Line(INK)),
+        ];
+        if shifted {
+            entries.push(("true A^π", Swatch::Dashed(RGBColor(120, 120, 120))));
+        }
+        entries.push(("mean ± 2 SE", Swatch::Line(PALETTE[3])));
+        let plot = legend_strip(area, &entries, t)?;
+
+        let (lo, hi) = self.x_range();
+        let mut chart = ChartBuilder::on(&plot)
+            .margin(t.px(10.0))
+            .x_label_area_size(t.px(40.0))
+            .y_label_area_size(t.px(36.0))
+            .build_cartesian_2d(lo..hi, -0.6f64..1.6f64)?;
+        chart
+            .configure_mesh()
+            .disable_y_mesh()
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("advantage estimate Â_t")
+            .y_desc("estimator")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(6)
+            .y_labels(3)
+            .y_label_formatter(&|y| {
+                if (y - TD_ROW).abs() < 1e-6 {
+                    "TD".to_string()
+                } else if (y - MC_ROW).abs() < 1e-6 {
+                    "MC".to_string()
+                } else {
+                    String::new()
+                }
+            })
+            .draw()?;
+
+        let v = self.bench.values();
+        let n = v.len().min(DRAWN);
+        let r = t.px(2.5);
+        for (col, row, c) in [(&v.td, TD_ROW, td_c), (&v.mc, MC_ROW, mc_c)] {
+            chart.draw_series(
+                col[..n].iter().enumerate().map(|(i, x)| {
+                    Circle::new((*x, row + 0.3 * jitter(i)), r, c.mix(0.45).filled())
+                }),
+            )?;
+        }
+        let vertical = |x: f64| [(x, -0.6), (x, 1.6)];
+        chart.draw_series(LineSeries::new(
+            vertical(target),
+            INK.stroke_width(t.px(2.0)),
+        ))?;
+        if shifted {
+            chart.draw_series(DashedLineSeries::new(
+                vertical(adv),
+                t.px(6.0),
+                t.px(4.0),
+                ShapeStyle::from(RGBColor(120, 120, 120)).stroke_width(t.px(1.5)),
+            ))?;
+        }
+        let mean_c = PALETTE[3];
+        for (s, row) in [(&self.td, TD_ROW), (&self.mc, MC_ROW)] {
+            if s.n >= 2 {
+                let (a, b) = (s.mean - 2.0 * s.se_bias, s.mean + 2.0 * s.se_bias);
+                let y = row + 0.42;
+                chart.draw_series(LineSeries::new(
+                    [(a, y), (b, y)],
+                    mean_c.stroke_width(t.px(3.0)),
+                ))?;
+                chart.draw_series([Circle::new((s.mean, y), t.px(4.0), mean_c.filled())])?;
+            }
+        }
+        if n == 0 {
+            let style = t.label().pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            ));
+            chart.draw_series([Text::new(
+                "press Sample to draw estimates",
+                ((lo + hi) / 2.0, 0.5),
+                style,
+            )])?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::widget_svg;
+    use plotters::prelude::SVGBackend;
+
+    fn set(w: &mut TdVsMc, key: &str, v: f64) {
+        Widget::<SVGBackend>::set(w, key, v);
+    }
+
+    fn readout(w: &TdVsMc, label: &str) -> String {
+        Widget::<SVGBackend>::readouts(w)
+            .into_iter()
+            .find(|r| r.label == label)
+            .unwrap_or_else(|| panic!("no readout {label}"))
+            .value
+    }
+
+    #[test]
+    fn renders_with_labels_at_phone_and_desktop_width() {
+        let w = TdVsMc::default();
+        for width in [360, 720] {
+            let svg = widget_svg(&w, width).expect("draws");
+            for text in [
+                "advantage estimate Â_t",
+                "estimator",
+                "TD δ_t",
+                "Monte Carlo",
+                "mean ± 2 SE",
+            ] {
+                assert!(svg.contains(text), "{width}px: SVG lacks {text:?}");
+            }
+        }
+        let cap = Widget::<SVGBackend>::caption(&w);
+        assert!(
+            cap.contains("100 sampled") && cap.contains("seed 1"),
+            "{cap}"
+        );
+    }
+
+    #[test]
+    fn buttons_add_and_reset_samples() {
+        let mut w = TdVsMc::default();
+        assert_eq!(w.bench().samples(), INITIAL);
+        Widget::<SVGBackend>::act(&mut w, "sample");
+        assert_eq!(readout(&w, "samples"), "101");
+        Widget::<SVGBackend>::act(&mut w, "sample100");
+        assert_eq!(w.td().n, 201);
+        Widget::<SVGBackend>::act(&mut w, "reset");
+        assert_eq!(w.bench().samples(), 0);
+        let svg = widget_svg(&w, 360).expect("an empty chart draws too");
+        assert!(svg.contains("press Sample"));
+    }
+
+    #[test]
+    fn td_bias_vanishes_with_an_exact_critic_and_returns_with_a_wrong_one() {
+        let mut w = TdVsMc::default();
+        for _ in 0..19 {
+            Widget::<SVGBackend>::act(&mut w, "sample100");
+        }
+        let wrong = *w.td();
+        let exact_wrong = w.bench().exact_bias(Estimator::Td);
+        assert!((wrong.bias - exact_wrong).abs() < 4.0 * wrong.se_bias);
+        assert!(exact_wrong.abs() > 8.0 * wrong.se_bias, "{exact_wrong}");
+        let before = readout(&w, "TD bias");
+        set(&mut w, "error", 0.0);
+        assert_ne!(readout(&w, "TD bias"), before);
+        assert_eq!(
+            w.bench().samples(),
+            2000,
+            "the critic slider does not resample"
+        );
+        assert!(w.td().bias.abs() < 4.0 * w.td().se_bias, "{:?}", w.td());
+        assert!(w.mc().bias.abs() < 4.0 * w.mc().se_bias, "{:?}", w.mc());
+        // TD's variance is far below Monte Carlo's: one noisy step against a whole episode.
+        assert!(w.td().variance * 5.0 < w.mc().variance);
+    }
+
+    #[test]
+    fn a_new_seed_draws_new_paths() {
+        let mut w = TdVsMc::default();
+        let before = w.td().mean;
+        set(&mut w, "seed", 2.0);
+        assert_eq!(w.bench().samples(), INITIAL);
+        assert_ne!(w.td().mean, before);
+    }
+}
