@@ -1,7 +1,12 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
+pub mod bench_params;
+pub mod k_step;
 pub mod lambda_bars;
+pub mod lambda_sweep;
+pub mod legend_strip;
 pub mod psi_choices;
+pub mod td_vs_mc;
 pub mod weighted_average;
 
 use crate::widget::Widget;
@@ -23,12 +28,24 @@ pub const CATALOG: &[Entry] = &[
         title: "GAE(γ, λ): the weight on each TD residual",
     },
     Entry {
+        name: "weighted-average",
+        title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
+    },
+    Entry {
         name: "psi-choices",
         title: "Choices of Ψ: variance and bias of the policy-gradient estimate",
     },
     Entry {
-        name: "weighted-average",
-        title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
+        name: "td-vs-mc",
+        title: "TD residual vs Monte Carlo: bias against variance",
+    },
+    Entry {
+        name: "k-step",
+        title: "k-step estimators: real rewards, then one bootstrap",
+    },
+    Entry {
+        name: "lambda-sweep",
+        title: "Bias and variance of GAE across λ",
     },
 ];
 
@@ -36,8 +53,11 @@ pub const CATALOG: &[Entry] = &[
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
-        "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
         "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
+        "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
+        "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
+        "k-step" => Some(Box::new(k_step::KStep::default())),
+        "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
         _ => None,
     }
 }
