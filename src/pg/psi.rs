@@ -52,7 +52,7 @@ impl Psi {
             Psi::Q => "Q^π",
             Psi::Advantage => "A^π",
             Psi::TdExact => "δ with V^π",
-            Psi::TdCritic => "δ with V̂",
+            Psi::TdCritic => "δ with critic",
         }
     }
 

@@ -6,6 +6,7 @@ use crate::charts::theme::{GRID, INK, PALETTE};
 use crate::mdp::{CriticError, ErrorKind};
 use crate::pg::{Psi, PsiExperiment};
 use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widgets::legend_strip::{Swatch, legend_strip};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
@@ -228,7 +229,17 @@ impl<DB: DrawingBackend> Widget<DB> for PsiChoices {
                 }
             })
             .collect();
-        let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 * 9 / 20);
+        let (ok, bad) = (PALETTE[0], PALETTE[1]);
+        let area = legend_strip(
+            area,
+            &[
+                ("unbiased in theory", Swatch::Block(ok)),
+                ("biased (wrong critic)", Swatch::Block(bad)),
+                ("sampling noise √(Σ Var / n)", Swatch::Line(INK)),
+            ],
+            t,
+        )?;
+        let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 / 2);
         if self.exp.episodes() < 2 {
             let msg = "Press “Sample 100 trajectories” to draw episodes.";
             area.draw(&Text::new(msg, (t.ipx(12.0), t.ipx(24.0)), t.label()))?;
@@ -256,10 +267,11 @@ fn colour(r: &Row) -> RGBColor {
 fn hbar<X: Clone>(
     from: X,
     to: X,
-    i: usize,
+    row: usize,
     style: ShapeStyle,
     t: &Theme,
 ) -> Rectangle<(X, SegmentValue<usize>)> {
+    let i = Psi::ALL.len() - 1 - row; // the first choice on top
     let mut r = Rectangle::new(
         [
             (from, SegmentValue::Exact(i)),
@@ -273,9 +285,11 @@ fn hbar<X: Clone>(
 
 fn label_of(rows: &[Row]) -> impl Fn(&SegmentValue<usize>) -> String + '_ {
     move |v| match v {
-        SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
-            rows.get(*i).map_or(String::new(), |r| r.label.to_string())
-        }
+        SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => rows
+            .len()
+            .checked_sub(i + 1)
+            .and_then(|row| rows.get(row))
+            .map_or(String::new(), |r| r.label.to_string()),
         SegmentValue::Last => String::new(),
     }
 }
@@ -292,7 +306,7 @@ fn variance_panel<DB: DrawingBackend>(
         .margin(t.px(8.0))
         .x_label_area_size(t.px(34.0))
         .y_label_area_size(t.px(86.0))
-        .build_cartesian_2d((lo..hi).log_scale(), (0..rows.len()).into_segmented())?;
+        .build_cartesian_2d((lo..hi).log_scale(), (0..rows.len() - 1).into_segmented())?;
     let fmt = label_of(rows);
     chart
         .configure_mesh()
@@ -329,7 +343,7 @@ fn bias_panel<DB: DrawingBackend>(
         .margin(t.px(8.0))
         .x_label_area_size(t.px(34.0))
         .y_label_area_size(t.px(86.0))
-        .build_cartesian_2d(0f64..hi, (0..rows.len()).into_segmented())?;
+        .build_cartesian_2d(0f64..hi, (0..rows.len() - 1).into_segmented())?;
     let fmt = label_of(rows);
     chart
         .configure_mesh()
@@ -343,43 +357,17 @@ fn bias_panel<DB: DrawingBackend>(
         .x_labels(5)
         .y_label_formatter(&fmt)
         .draw()?;
-    let (ok, bad) = (PALETTE[0], PALETTE[1]);
-    chart
-        .draw_series(
-            rows.iter()
-                .enumerate()
-                .filter(|(_, r)| r.unbiased)
-                .map(|(i, r)| hbar(0.0, r.bias, i, ok.filled(), t)),
-        )?
-        .label("unbiased in theory")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], ok.filled()));
-    chart
-        .draw_series(
-            rows.iter()
-                .enumerate()
-                .filter(|(_, r)| !r.unbiased)
-                .map(|(i, r)| hbar(0.0, r.bias, i, bad.filled(), t)),
-        )?
-        .label("biased (wrong critic)")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], bad.filled()));
+    chart.draw_series(
+        rows.iter()
+            .enumerate()
+            .map(|(i, r)| hbar(0.0, r.bias, i, colour(r).filled(), t)),
+    )?;
     let w = t.px(2.5);
-    chart
-        .draw_series(
-            rows.iter()
-                .enumerate()
-                .map(|(i, r)| hbar(r.floor, r.floor, i, INK.stroke_width(w), t)),
-        )?
-        .label("sampling noise √(Σ Var / n)")
-        .legend(move |(x, y)| {
-            PathElement::new([(x + 6, y - 6), (x + 6, y + 6)], INK.stroke_width(2))
-        });
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(GRID)
-        .label_font(t.legend())
-        .draw()?;
+    chart.draw_series(
+        rows.iter()
+            .enumerate()
+            .map(|(i, r)| hbar(r.floor, r.floor, i, INK.stroke_width(w), t)),
+    )?;
     Ok(())
 }
 
@@ -435,7 +423,7 @@ mod tests {
                 "bias ‖mean estimate − ∇J‖",
                 "unbiased in theory",
                 "biased (wrong critic)",
-                "δ with V̂",
+                "δ with critic",
                 "total return",
             ] {
                 assert!(svg.contains(text), "{width}px SVG lacks {text:?}");
