@@ -4,10 +4,12 @@
 //!
 //! Built on [`crate::mdp`]'s public API (the MDP, policies, exact values and the sampler).
 
+pub mod discount;
 pub mod exact;
 pub mod psi;
 pub mod response;
 
+pub use discount::DiscountBias;
 pub use exact::{PgProblem, expected_gradient, preference_theta};
 pub use psi::{GradientStats, Psi, PsiExperiment};
 pub use response::{expected_gae, response};

@@ -1,6 +1,7 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
 pub mod bench_params;
+pub mod gamma_vs_lambda;
 pub mod k_step;
 pub mod lambda_bars;
 pub mod lambda_sweep;
@@ -47,6 +48,10 @@ pub const CATALOG: &[Entry] = &[
         name: "lambda-sweep",
         title: "Bias and variance of GAE across λ",
     },
+    Entry {
+        name: "gamma-vs-lambda",
+        title: "Why γ and λ differ: the bias each one costs",
+    },
 ];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
@@ -58,6 +63,7 @@ pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
         "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
         "k-step" => Some(Box::new(k_step::KStep::default())),
         "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
+        "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
         _ => None,
     }
 }

@@ -1,0 +1,580 @@
+//! "Why γ and λ differ": the policy-gradient bias from λ < 1 (small with a good critic) against
+//! the bias from γ < 1 (there whatever the critic), with the reward-shaping view of one
+//! sampled episode and the exact response function χ(l).
+
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::estimators::{StepEnd, td_residuals};
+use crate::mdp::{CriticError, ErrorKind, RIGHT, Start, Trajectories, sample_into, solve_values};
+use crate::pg::{DiscountBias, response};
+use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widgets::legend_strip::{Swatch, legend_strip};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+const PARAMS: &[ParamSpec] = &[
+    ParamSpec::slider("gamma", "γ (discount)", 0.5, 1.0, 0.001, 0.95),
+    ParamSpec::slider("lambda", "λ (GAE)", 0.0, 1.0, 0.01, 0.9),
+    ParamSpec::slider("error", "critic error size", 0.0, 3.0, 0.1, 0.3),
+    ParamSpec::choice("kind", "critic error kind", ErrorKind::LABELS, 0),
+    ParamSpec::integer("state", "state s_t", 0.0, 9.0, 7.0),
+    ParamSpec::integer("seed", "seed", 0.0, 1e9, 1.0),
+];
+
+const ACTIONS: &[Action] = &[Action {
+    id: "new",
+    label: "New trajectory",
+}];
+
+/// The policy's preference for "right" (logit), the same as the Ψ widget's default.
+const BETA: f64 = 0.4;
+/// Points on each bias curve.
+const CURVE_POINTS: usize = 101;
+/// Lags l = 0 … LAGS−1 of the response function shown.
+const LAGS: usize = 40;
+/// Steps of the sampled episode shown (it usually ends sooner).
+const SHOWN_STEPS: usize = 150;
+
+/// The widget's state and everything cached from it.
+#[derive(Clone, Debug)]
+pub struct GammaVsLambda {
+    gamma: f64,
+    lambda: f64,
+    error: f64,
+    kind: usize,
+    state: usize,
+    seed: u64,
+    model: DiscountBias,
+    /// Bias of GAE(γ = x, λ = 1), x on the grid: depends on nothing the reader sets.
+    gamma_curve: Vec<(f64, f64)>,
+    /// Bias of GAE(γ = 1, λ = x) with the current critic error.
+    lambda_curve: Vec<(f64, f64)>,
+    /// Bias of GAE(γ, λ = x) at the current γ and critic error.
+    both_curve: Vec<(f64, f64)>,
+    chi: Vec<f64>,
+    rewards: Vec<f64>,
+    shaped: Vec<f64>,
+}
+
+impl Default for GammaVsLambda {
+    fn default() -> Self {
+        let model = DiscountBias::new(BETA);
+        let mut w = GammaVsLambda {
+            gamma: PARAMS[0].default,
+            lambda: PARAMS[1].default,
+            error: PARAMS[2].default,
+            kind: PARAMS[3].default as usize,
+            state: PARAMS[4].default as usize,
+            seed: PARAMS[5].default as u64,
+            gamma_curve: Vec::new(),
+            lambda_curve: Vec::new(),
+            both_curve: Vec::new(),
+            chi: Vec::new(),
+            rewards: Vec::new(),
+            shaped: Vec::new(),
+            model,
+        };
+        let none = CriticError::NONE;
+        w.gamma_curve = grid()
+            .map(|x| (x, w.model.relative_bias(x, 1.0, &none)))
+            .collect();
+        w.refresh_critic_curves();
+        w.refresh_response();
+        w.resample();
+        w
+    }
+}
+
+fn grid() -> impl Iterator<Item = f64> {
+    (0..CURVE_POINTS).map(|i| i as f64 / (CURVE_POINTS - 1) as f64)
+}
+
+impl GammaVsLambda {
+    /// The critic's error at the current settings (its noise field follows the seed).
+    pub fn critic_error(&self) -> CriticError {
+        CriticError::of_kind(ErrorKind::from_index(self.kind), self.error, self.seed)
+    }
+
+    /// Relative gradient bias of GAE(γ, λ = 1): the price of discounting alone.
+    pub fn bias_from_gamma(&self) -> f64 {
+        self.model
+            .relative_bias(self.gamma, 1.0, &CriticError::NONE)
+    }
+
+    /// Relative gradient bias of GAE(γ = 1, λ) with the current critic: the price of λ alone.
+    pub fn bias_from_lambda(&self) -> f64 {
+        self.model
+            .relative_bias(1.0, self.lambda, &self.critic_error())
+    }
+
+    /// Relative gradient bias of GAE(γ, λ) with the current critic.
+    pub fn bias_of_both(&self) -> f64 {
+        self.model
+            .relative_bias(self.gamma, self.lambda, &self.critic_error())
+    }
+
+    /// χ(l) for l = 0 … LAGS−1 at (s_t, right).
+    pub fn response(&self) -> &[f64] {
+        &self.chi
+    }
+
+    /// The sampled episode's rewards r_t and shaped rewards δ_t (critic V̂ at the current γ).
+    pub fn episode(&self) -> (&[f64], &[f64]) {
+        (&self.rewards, &self.shaped)
+    }
+
+    fn refresh_critic_curves(&mut self) {
+        let err = self.critic_error();
+        self.lambda_curve = grid()
+            .map(|x| (x, self.model.relative_bias(1.0, x, &err)))
+            .collect();
+        self.refresh_both_curve();
+    }
+
+    fn refresh_both_curve(&mut self) {
+        let err = self.critic_error();
+        self.both_curve = grid()
+            .map(|x| (x, self.model.relative_bias(self.gamma, x, &err)))
+            .collect();
+    }
+
+    fn refresh_response(&mut self) {
+        let m = &self.model.problem().mdp;
+        self.chi = response(m, self.model.policy(), self.state, RIGHT, LAGS);
+    }
+
+    /// Draws one episode from (s_t, right) and shapes its rewards with the current critic.
+    fn resample(&mut self) {
+        let mdp = &self.model.problem().mdp;
+        let mut t = Trajectories::new();
+        let start = Start::StateAction(self.state, RIGHT);
+        sample_into(
+            &mut t,
+            mdp,
+            self.model.policy(),
+            start,
+            SHOWN_STEPS,
+            self.seed,
+            (0, 1),
+        );
+        let p = t.path(0);
+        let v_hat = self.model.critic(self.gamma, &self.critic_error());
+        let values: Vec<f64> = p.states.iter().map(|s| v_hat[*s as usize]).collect();
+        let mut ends = vec![StepEnd::Continues; values.len()];
+        if let Some(last) = ends.last_mut() {
+            *last = if p.terminated {
+                StepEnd::Terminated
+            } else {
+                StepEnd::Truncated {
+                    next_value: v_hat[p.last_state],
+                }
+            };
+        }
+        self.rewards = p.rewards.to_vec();
+        self.shaped = td_residuals(p.rewards, &values, &ends, 0.0, self.gamma);
+    }
+
+    fn advantages(&self) -> (f64, f64) {
+        let m = &self.model.problem().mdp;
+        let pi = self.model.policy();
+        let adv = |g: f64| {
+            solve_values(m, pi, g)
+                .expect("values exist on the episodic chain")
+                .advantage(self.state, RIGHT)
+        };
+        (adv(1.0), adv(self.gamma))
+    }
+}
+
+impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "gamma" => self.gamma,
+            "lambda" => self.lambda,
+            "error" => self.error,
+            "kind" => self.kind as f64,
+            "state" => self.state as f64,
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "gamma" => {
+                self.gamma = value;
+                self.refresh_both_curve();
+                self.resample();
+            }
+            "lambda" => self.lambda = value,
+            "error" | "kind" => {
+                if key == "error" {
+                    self.error = value;
+                } else {
+                    self.kind = value as usize;
+                }
+                self.refresh_critic_curves();
+                self.resample();
+            }
+            "state" => {
+                self.state = (value as usize).min(9);
+                self.refresh_response();
+                self.resample();
+            }
+            "seed" => {
+                self.seed = value as u64;
+                self.refresh_critic_curves();
+                self.resample();
+            }
+            _ => {}
+        }
+    }
+
+    fn actions(&self) -> &'static [Action] {
+        ACTIONS
+    }
+
+    fn act(&mut self, id: &str) {
+        if id == "new" {
+            self.seed = (self.seed + 1) % (PARAMS[5].max as u64 + 1);
+            self.refresh_critic_curves();
+            self.resample();
+        }
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let (a1, ag) = self.advantages();
+        let pct = |x: f64| format!("{:.1} %", 100.0 * x);
+        let mut discounted = 0.0;
+        let mut w = 1.0;
+        for c in &self.chi {
+            discounted += w * c;
+            w *= self.gamma;
+        }
+        vec![
+            Readout::new(
+                "gradient bias from γ alone (λ = 1)",
+                pct(self.bias_from_gamma()),
+            ),
+            Readout::new(
+                "gradient bias from λ alone (γ = 1)",
+                pct(self.bias_from_lambda()),
+            ),
+            Readout::new("gradient bias of GAE(γ, λ)", pct(self.bias_of_both())),
+            Readout::new(
+                format!("A^π(s = {}, →), undiscounted", self.state),
+                format!("{a1:.3}"),
+            ),
+            Readout::new(
+                format!("A^(π,γ)(s = {}, →)", self.state),
+                format!("{ag:.3}"),
+            ),
+            Readout::new(format!("Σ_(l<{LAGS}) γ^l χ(l)"), format!("{discounted:.3}")),
+            Readout::new(
+                "horizons 1/(1−γ), 1/(1−γλ)",
+                format!(
+                    "{}, {}",
+                    horizon(self.gamma),
+                    horizon(self.gamma * self.lambda)
+                ),
+            ),
+            Readout::new(
+                "episode length (seed)",
+                format!("{} ({})", self.rewards.len(), self.seed),
+            ),
+        ]
+    }
+
+    fn caption(&self) -> String {
+        format!(
+            "Exact policy-gradient bias against the undiscounted ∇J on the 10-state chain \
+             (critic error {:.1}, {}); one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
+             the exact response χ(l), l < {LAGS}.",
+            self.error,
+            ErrorKind::LABELS[self.kind.min(2)],
+            self.state,
+            self.seed,
+            self.gamma
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        1.45
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        area.fill(&WHITE)?;
+        let h = area.dim_in_pixel().1;
+        let (top, rest) = area.split_vertically(h * 40 / 100);
+        let (middle, bottom) = rest.split_vertically(h * 30 / 100);
+        self.draw_bias(&top, t)?;
+        self.draw_shaping(&middle, t)?;
+        self.draw_response(&bottom, t)
+    }
+}
+
+fn horizon(d: f64) -> String {
+    if d < 1.0 {
+        format!("{:.0}", 1.0 / (1.0 - d))
+    } else {
+        "∞".to_string()
+    }
+}
+
+impl GammaVsLambda {
+    fn draw_bias<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
+        let (gc, lc) = (PALETTE[1], PALETTE[0]);
+        let both = format!("λ varies, γ = {:.3}", self.gamma);
+        let area = legend_strip(
+            area,
+            &[
+                ("γ varies, λ = 1", Swatch::Line(gc)),
+                ("λ varies, γ = 1", Swatch::Line(lc)),
+                (both.as_str(), Swatch::Dashed(lc)),
+            ],
+            t,
+        )?;
+        let cap = 1.5;
+        let top = self
+            .gamma_curve
+            .iter()
+            .chain(&self.lambda_curve)
+            .chain(&self.both_curve)
+            .map(|p| p.1)
+            .fold(0.05, f64::max)
+            .min(cap)
+            * 1.08;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(t.px(8.0))
+            .x_label_area_size(t.px(34.0))
+            .y_label_area_size(t.px(48.0))
+            .build_cartesian_2d(0f64..1f64, 0f64..top)?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("value of γ or λ")
+            .y_desc("gradient bias (rel.)")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(6)
+            .y_labels(5)
+            .y_label_formatter(&|y| format!("{:.0}%", 100.0 * y))
+            .draw()?;
+        let clip = |c: &[(f64, f64)]| c.iter().map(|(x, y)| (*x, y.min(top))).collect::<Vec<_>>();
+        let w = t.px(2.0);
+        chart.draw_series(LineSeries::new(clip(&self.gamma_curve), gc.stroke_width(w)))?;
+        chart.draw_series(LineSeries::new(
+            clip(&self.lambda_curve),
+            lc.stroke_width(w),
+        ))?;
+        chart.draw_series(DashedLineSeries::new(
+            clip(&self.both_curve),
+            t.px(6.0),
+            t.px(4.0),
+            lc.stroke_width(w),
+        ))?;
+        let r = t.px(5.0);
+        let marks = [
+            (self.gamma, self.bias_from_gamma(), gc),
+            (self.lambda, self.bias_from_lambda(), lc),
+            (self.lambda, self.bias_of_both(), lc),
+        ];
+        chart.draw_series(
+            marks
+                .iter()
+                .map(|(x, y, c)| Circle::new((*x, y.min(top)), r, c.filled())),
+        )?;
+        Ok(())
+    }
+
+    fn draw_shaping<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
+        let (rc, dc) = (PALETTE[4], PALETTE[2]);
+        let area = legend_strip(
+            area,
+            &[
+                ("reward r_t", Swatch::Line(rc)),
+                ("shaped reward δ_t = r_t + γV(s′) − V(s)", Swatch::Line(dc)),
+            ],
+            t,
+        )?;
+        let n = self.rewards.len().max(1);
+        let all = self.rewards.iter().chain(&self.shaped);
+        let lo = all.clone().copied().fold(-0.5, f64::min);
+        let hi = all.copied().fold(0.5, f64::max);
+        let pad = 0.08 * (hi - lo);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(t.px(8.0))
+            .x_label_area_size(t.px(34.0))
+            .y_label_area_size(t.px(48.0))
+            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("t (step of the sampled episode)")
+            .y_desc("reward")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(8)
+            .y_labels(5)
+            .x_label_formatter(&|x| format!("{}", x.round() as i64))
+            .draw()?;
+        let w = t.px(1.5);
+        let r = t.px(2.5);
+        for (series, c) in [(&self.rewards, rc), (&self.shaped, dc)] {
+            let pts: Vec<(f64, f64)> = series
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (i as f64, *v))
+                .collect();
+            chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(w)))?;
+            chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?;
+        }
+        Ok(())
+    }
+
+    fn draw_response<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
+        let (bc, lc) = (PALETTE[0], PALETTE[1]);
+        let area = legend_strip(
+            area,
+            &[
+                ("χ(l), exact", Swatch::Block(bc)),
+                ("γ^l χ(l): what A^(π,γ) keeps", Swatch::Line(lc)),
+            ],
+            t,
+        )?;
+        let lo = self.chi.iter().copied().fold(0.0, f64::min);
+        let hi = self.chi.iter().copied().fold(0.0, f64::max).max(1e-6);
+        let pad = 0.1 * (hi - lo);
+        let mut chart = ChartBuilder::on(&area)
+            .margin(t.px(8.0))
+            .x_label_area_size(t.px(34.0))
+            .y_label_area_size(t.px(48.0))
+            .build_cartesian_2d(-0.5f64..(LAGS as f64 - 0.5), (lo - pad)..(hi + pad))?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("l (delay after (s_t, a_t), steps)")
+            .y_desc("χ(l) (reward)")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(8)
+            .y_labels(5)
+            .x_label_formatter(&|x| format!("{}", x.round() as i64))
+            .draw()?;
+        let half = 0.38;
+        chart.draw_series(self.chi.iter().enumerate().map(|(l, c)| {
+            let x = l as f64;
+            Rectangle::new([(x - half, 0.0), (x + half, *c)], bc.mix(0.85).filled())
+        }))?;
+        let mut w = 1.0;
+        let kept: Vec<(f64, f64)> = self
+            .chi
+            .iter()
+            .enumerate()
+            .map(|(l, c)| {
+                let p = (l as f64, w * c);
+                w *= self.gamma;
+                p
+            })
+            .collect();
+        chart.draw_series(LineSeries::new(kept, lc.stroke_width(t.px(2.0))))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::SVGBackend;
+
+    type B = SVGBackend<'static>;
+
+    #[test]
+    fn reacts_to_set_and_act() {
+        let mut w = GammaVsLambda::default();
+        let readouts = |w: &GammaVsLambda| Widget::<B>::readouts(w);
+        let before = readouts(&w);
+        Widget::<B>::set(&mut w, "error", 0.0);
+        assert!(
+            w.bias_from_lambda() < 1e-9,
+            "a perfect critic: λ costs nothing"
+        );
+        assert!(w.bias_from_gamma() > 0.1, "γ = 0.95 still costs");
+        assert_eq!(
+            before[0],
+            readouts(&w)[0],
+            "the γ bias does not move with the critic"
+        );
+        let (r, d) = w.episode();
+        assert_eq!(r.len(), d.len());
+        let old = r.to_vec();
+        Widget::<B>::act(&mut w, "new");
+        assert_eq!(Widget::<B>::get(&w, "seed"), 2.0);
+        assert_ne!(w.episode().0, old.as_slice());
+        Widget::<B>::set(&mut w, "gamma", 1.0);
+        assert!(w.bias_from_gamma() < 1e-9);
+        Widget::<B>::set(&mut w, "state", 9.0);
+        assert!(Widget::<B>::caption(&w).contains("s = 9"));
+    }
+
+    #[test]
+    fn shaped_rewards_are_the_residuals_of_the_critic() {
+        let mut w = GammaVsLambda::default();
+        Widget::<B>::set(&mut w, "error", 0.0);
+        while w.episode().0.len() >= SHOWN_STEPS {
+            Widget::<B>::act(&mut w, "new"); // a seed whose episode ends on screen
+        }
+        // With V̂ = V^{π,γ}, Σ_t γ^t δ_t telescopes to Σ_t γ^t r_t − V(s_0) on a finished episode.
+        let (r, d) = w.episode();
+        let v0 = w.model.critic(w.gamma, &CriticError::NONE)[w.state];
+        let (mut sr, mut sd, mut g) = (0.0, 0.0, 1.0);
+        for (ri, di) in r.iter().zip(d) {
+            sr += g * ri;
+            sd += g * di;
+            g *= w.gamma;
+        }
+        assert!((sd - (sr - v0)).abs() < 1e-9, "{sd} vs {}", sr - v0);
+    }
+
+    #[test]
+    fn renders_at_phone_and_desktop_widths() {
+        let w = GammaVsLambda::default();
+        for width in [360, 720] {
+            let svg = crate::render::widget_svg(&w, width).expect("draws");
+            for text in [
+                "value of γ or λ",
+                "gradient bias (rel.)",
+                "t (step of the sampled episode)",
+                "l (delay after (s_t, a_t), steps)",
+                "χ(l), exact",
+                "γ varies, λ = 1",
+                "λ varies, γ = 1",
+                "reward r_t",
+            ] {
+                assert!(svg.contains(text), "{width}px SVG lacks {text:?}");
+            }
+        }
+    }
+}
