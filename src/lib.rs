@@ -8,6 +8,8 @@
 pub mod env;
 pub mod envs;
 pub mod estimators;
+pub mod mdp;
+pub mod pg;
 pub mod rl;
 pub mod rng;
 
