@@ -56,8 +56,10 @@ fi
 
 # Node packages for the page smoke test: playwright-core drives /usr/bin/chromium and
 # never downloads a browser of its own; katex supplies the self-hosted math CSS and fonts.
-if [ ! -d node_modules/playwright-core ] || [ ! -d node_modules/katex ]; then
+lock_sum=$(sha256sum package-lock.json | cut -d' ' -f1)
+if [ "$(cat node_modules/.setup-stamp 2>/dev/null)" != "$lock_sum" ]; then
   log "installing npm packages (playwright-core, katex)"
   npm ci --no-audit --no-fund --silent
+  echo "$lock_sum" > node_modules/.setup-stamp
 fi
 log "all tools present"

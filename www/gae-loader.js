@@ -7,11 +7,12 @@
   const wasm = new URL("pkg/gae_explained_bg.wasm", here);
   const handles = [];
   let module = null;
+  let exports = null; // the wasm instance's exports (its memory, for the benchmark page)
 
   function load() {
     if (!module) {
       module = import(pkg.href).then(async (m) => {
-        await m.default({ module_or_path: wasm });
+        exports = await m.default({ module_or_path: wasm });
         return m;
       });
     }
@@ -60,5 +61,6 @@
     if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", go);
     else go();
   });
-  window.gaeWidgets = { mountAll, handles, ready, load };
+  const wasmBytes = () => (exports && exports.memory ? exports.memory.buffer.byteLength : 0);
+  window.gaeWidgets = { mountAll, handles, ready, load, wasmBytes };
 })();
