@@ -249,6 +249,15 @@ pub trait Widget<DB: DrawingBackend> {
     }
     /// Runs the button `id` (e.g. draws more samples).
     fn act(&mut self, _id: &str) {}
+    /// Does one small unit of pending work (e.g. one training iteration) and says whether more
+    /// remains. The page calls it between frames, so long computations never freeze it.
+    fn tick(&mut self) -> bool {
+        false
+    }
+    /// Whether background work is waiting for [`Widget::tick`].
+    fn pending(&self) -> bool {
+        false
+    }
     /// Numbers shown beside the chart.
     fn readouts(&self) -> Vec<Readout>;
     /// One line saying what is computed, and on how many samples.

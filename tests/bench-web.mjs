@@ -27,13 +27,17 @@ try {
       for (const input of el.querySelectorAll("input[type=range]")) {
         const key = input.dataset.key, lo = +input.min, hi = +input.max, orig = input.value;
         const xs = [];
-        for (let i = 0; i < 41; i++) xs.push(time(() => h.set(key, String(lo + ((i * 37) % 41) / 40 * (hi - lo)))));
+        const at = (i) => String(lo + ((i * 37) % 41) / 40 * (hi - lo));
+        // Warm-up first: the engine compiles hot wasm functions with its optimising tier.
+        for (let i = 0; i < 20; i++) h.set(key, at(i));
+        for (let i = 0; i < 41; i++) xs.push(time(() => h.set(key, at(i))));
         h.set(key, orig);
         out.sliders[key] = stats(xs.slice(1));
       }
       const buttons = Array.from(el.querySelectorAll(".gae-button"));
       for (const b of buttons) {
         const xs = [];
+        for (let i = 0; i < 5; i++) b.click();
         for (let i = 0; i < 21; i++) xs.push(time(() => b.click()));
         out.actions[b.textContent] = stats(xs.slice(1));
       }

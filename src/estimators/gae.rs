@@ -231,11 +231,7 @@ mod tests {
             );
         }
         // Hand-computed: episode one ends by termination at t = 2.
-        assert!(close(
-            returns[0],
-            1.0 + 0.95 * 0.5 + 0.95 * 0.95 * -1.0,
-            1e-15
-        ));
+        assert!(close(returns[0], 1.0 + 0.95 * 0.5 - 0.95 * 0.95, 1e-15));
     }
 
     #[test]
@@ -303,9 +299,8 @@ mod tests {
             let est = gae(&r, &v, &e, last, g, l);
             let deltas = td_residuals(&r, &v, &e, last, g);
             let naive = naive_gae(&deltas, &e, g, l);
-            for t in 0..r.len() {
-                prop_assert!(close(est.advantages[t], naive[t], 1e-9),
-                    "t={} sweep={} naive={}", t, est.advantages[t], naive[t]);
+            for (t, (a, b)) in est.advantages.iter().zip(&naive).enumerate() {
+                prop_assert!(close(*a, *b, 1e-9), "t={} sweep={} naive={}", t, a, b);
             }
         }
 
@@ -313,9 +308,8 @@ mod tests {
         fn sweep_equals_weighted_average_of_k_step((r, v, e, last, g, l) in batch_strategy()) {
             let est = gae(&r, &v, &e, last, g, l);
             let avg = weighted_average_gae(&r, &v, &e, last, g, l);
-            for t in 0..r.len() {
-                prop_assert!(close(est.advantages[t], avg[t], 1e-9),
-                    "t={} sweep={} average={}", t, est.advantages[t], avg[t]);
+            for (t, (a, b)) in est.advantages.iter().zip(&avg).enumerate() {
+                prop_assert!(close(*a, *b, 1e-9), "t={} sweep={} average={}", t, a, b);
             }
         }
 

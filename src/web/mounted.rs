@@ -13,6 +13,9 @@ use web_sys::{
     Element, Event, HtmlCanvasElement, HtmlElement, HtmlInputElement, HtmlSelectElement,
 };
 
+/// Milliseconds of background work per animation frame: leaves room to draw at 60 fps.
+const TICK_BUDGET_MS: f64 = 10.0;
+
 /// Narrowest and widest chart, in CSS pixels: readable on a 360 px phone, not sprawling on a desk.
 const MIN_WIDTH: f64 = 240.0;
 const MAX_WIDTH: f64 = 760.0;
@@ -35,6 +38,8 @@ struct Mounted {
     /// Time the last redraw took, in milliseconds.
     last_draw_ms: f64,
     draws: u32,
+    /// Background work is scheduled on animation frames.
+    pumping: bool,
 }
 
 impl Mounted {
@@ -133,6 +138,47 @@ impl Mounted {
     }
 }
 
+/// Runs the widget's background work a frame at a time, redrawing after each frame's share.
+fn pump(state: &Rc<RefCell<Mounted>>) {
+    let Ok(mut m) = state.try_borrow_mut() else {
+        return;
+    };
+    if m.pumping || !m.widget.pending() {
+        return;
+    }
+    m.pumping = true;
+    drop(m);
+    let slot: Rc<RefCell<Option<Closure<dyn FnMut()>>>> = Rc::new(RefCell::new(None));
+    let again = Rc::clone(&slot);
+    let st = Rc::clone(state);
+    *slot.borrow_mut() = Some(Closure::new(move || {
+        let more = {
+            let mut m = st.borrow_mut();
+            let start = dom::now_ms();
+            let mut more = true;
+            while more && dom::now_ms() - start < TICK_BUDGET_MS {
+                more = m.widget.tick();
+            }
+            m.redraw();
+            m.pumping = more;
+            more
+        };
+        if more {
+            request_frame(again.borrow().as_ref());
+        } else {
+            // Dropping the closure from inside itself is deferred to after it returns.
+            again.borrow_mut().take();
+        }
+    }));
+    request_frame(slot.borrow().as_ref());
+}
+
+fn request_frame(cb: Option<&Closure<dyn FnMut()>>) {
+    if let (Some(w), Some(cb)) = (web_sys::window(), cb) {
+        let _ = w.request_animation_frame(cb.as_ref().unchecked_ref());
+    }
+}
+
 fn set_input_value(input: &Element, spec: &ParamSpec, v: f64) {
     if let Some(i) = input.dyn_ref::<HtmlInputElement>() {
         let text = spec.format(v);
@@ -156,19 +202,42 @@ impl WidgetHandle {
     /// Sets parameter `key` from text as a control would (clamped, with a note if needed) and
     /// redraws. Returns the milliseconds the redraw took.
     pub fn set(&self, key: &str, value: &str) -> f64 {
-        let mut m = self.state.borrow_mut();
-        m.set_from_control(key, value);
-        m.last_draw_ms
+        let ms = {
+            let mut m = self.state.borrow_mut();
+            m.set_from_control(key, value);
+            m.last_draw_ms
+        };
+        pump(&self.state);
+        ms
     }
 
     /// Runs the button `id` and redraws; returns the milliseconds that took, model and drawing.
     pub fn act(&self, id: &str) -> f64 {
         let start = dom::now_ms();
-        let mut m = self.state.borrow_mut();
-        m.widget.act(id);
-        m.notes.clear();
-        m.redraw();
+        {
+            let mut m = self.state.borrow_mut();
+            m.widget.act(id);
+            m.notes.clear();
+            m.redraw();
+        }
+        pump(&self.state);
         dom::now_ms() - start
+    }
+
+    /// Runs all pending background work now (tests and benchmarks); returns the ticks taken.
+    pub fn finish(&self) -> u32 {
+        let mut m = self.state.borrow_mut();
+        let mut ticks = 0;
+        while m.widget.pending() && m.widget.tick() {
+            ticks += 1;
+        }
+        m.redraw();
+        ticks
+    }
+
+    /// Whether background work is still scheduled.
+    pub fn busy(&self) -> bool {
+        self.state.borrow().pumping
     }
 
     /// Redraws at the current size (after a resize or a device-pixel-ratio change).
@@ -303,6 +372,7 @@ pub(super) fn mount(
         notes,
         last_draw_ms: 0.0,
         draws: 0,
+        pumping: false,
     }));
 
     let mut listeners = Vec::new();
@@ -318,6 +388,7 @@ pub(super) fn mount(
         let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
             let raw = input_text(&el);
             st.borrow_mut().set_from_control(key, &raw);
+            pump(&st);
         });
         input
             .add_event_listener_with_callback(event, cb.as_ref().unchecked_ref())
@@ -327,10 +398,13 @@ pub(super) fn mount(
     for (id, button) in buttons {
         let st = Rc::clone(&state);
         let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
-            let mut m = st.borrow_mut();
-            m.widget.act(id);
-            m.notes.clear();
-            m.redraw();
+            {
+                let mut m = st.borrow_mut();
+                m.widget.act(id);
+                m.notes.clear();
+                m.redraw();
+            }
+            pump(&st);
         });
         button
             .add_event_listener_with_callback("click", cb.as_ref().unchecked_ref())
@@ -356,6 +430,7 @@ pub(super) fn mount(
         m.redraw();
         m.write_url();
     }
+    pump(&state);
     Ok(WidgetHandle {
         state,
         _listeners: listeners,

@@ -4,10 +4,12 @@ pub mod bench_params;
 pub mod gamma_vs_lambda;
 pub mod k_step;
 pub mod lambda_bars;
+pub mod lambda_learning;
 pub mod lambda_sweep;
 pub mod legend_strip;
 pub mod psi_choices;
 pub mod td_vs_mc;
+pub mod value_trust_region;
 pub mod weighted_average;
 
 use crate::widget::Widget;
@@ -52,6 +54,14 @@ pub const CATALOG: &[Entry] = &[
         name: "gamma-vs-lambda",
         title: "Why γ and λ differ: the bias each one costs",
     },
+    Entry {
+        name: "value-trust-region",
+        title: "Fitting the critic: eq. 30's trust region against an unconstrained fit",
+    },
+    Entry {
+        name: "lambda-learning",
+        title: "Cart-pole learning curves for different λ, trained live",
+    },
 ];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
@@ -64,6 +74,8 @@ pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
         "k-step" => Some(Box::new(k_step::KStep::default())),
         "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
         "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
+        "value-trust-region" => Some(Box::new(value_trust_region::ValueTrustRegion::default())),
+        "lambda-learning" => Some(Box::new(lambda_learning::LambdaLearning::default())),
         _ => None,
     }
 }

@@ -1,0 +1,392 @@
+//! "λ and learning": the paper's cart-pole experiment, trained live, one iteration per tick.
+//!
+//! Each curve is a set of independent TRPO runs (linear policy, 20-unit value network, 20
+//! trajectories per batch, as in the paper) that differ only in λ, or that use the paper's
+//! time-dependent baseline instead of a value function. Runs advance round-robin so all curves
+//! grow together while the page stays responsive.
+
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::envs::cartpole::CartPole;
+use crate::rl::agent::{Baseline, TrainConfig, Trainer};
+use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+const PARAMS: &[ParamSpec] = &[
+    ParamSpec::integer("seeds", "runs per curve", 1.0, 8.0, 3.0),
+    ParamSpec::integer("iterations", "iterations", 2.0, 50.0, 20.0),
+    ParamSpec::slider("gamma", "γ", 0.9, 1.0, 0.005, 0.99),
+    ParamSpec::integer("seed", "first seed", 0.0, 9999.0, 1.0),
+];
+
+const ACTIONS: &[Action] = &[
+    Action {
+        id: "run",
+        label: "Train",
+    },
+    Action {
+        id: "reset",
+        label: "Reset",
+    },
+];
+
+/// The curves: λ values from the paper's sweep, and `None` for "no value function".
+pub const CURVES: &[Option<f64>] = &[
+    Some(0.0),
+    Some(0.84),
+    Some(0.96),
+    Some(0.99),
+    Some(1.0),
+    None,
+];
+
+fn label(c: Option<f64>) -> String {
+    c.map_or("no value function".into(), |l| format!("λ = {l}"))
+}
+
+/// One training run and the mean return after each of its iterations.
+struct Run {
+    curve: usize,
+    trainer: Trainer<CartPole>,
+    returns: Vec<f64>,
+}
+
+/// The model: the runs of every curve, trained a step at a time.
+pub struct LambdaLearning {
+    seeds: usize,
+    iterations: usize,
+    gamma: f64,
+    seed: u64,
+    runs: Vec<Run>,
+    running: bool,
+}
+
+impl Default for LambdaLearning {
+    fn default() -> Self {
+        LambdaLearning {
+            seeds: PARAMS[0].default as usize,
+            iterations: PARAMS[1].default as usize,
+            gamma: PARAMS[2].default,
+            seed: PARAMS[3].default as u64,
+            runs: Vec::new(),
+            running: false,
+        }
+    }
+}
+
+/// Mean and standard error of `xs`.
+fn mean_se(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (m, 0.0);
+    }
+    let var = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+impl LambdaLearning {
+    /// Fresh runs for every curve and seed (seeds `seed`, `seed + 1`, …; the same seeds on every
+    /// curve, so curves differ only by λ).
+    pub fn start(&mut self) {
+        self.runs.clear();
+        for (curve, c) in CURVES.iter().enumerate() {
+            for k in 0..self.seeds {
+                let config = TrainConfig {
+                    gamma: self.gamma,
+                    lambda: c.unwrap_or(1.0),
+                    baseline: if c.is_some() {
+                        Baseline::ValueFunction
+                    } else {
+                        Baseline::TimeDependent
+                    },
+                    ..TrainConfig::default()
+                };
+                let trainer = Trainer::new(CartPole::default(), config, self.seed + k as u64);
+                self.runs.push(Run {
+                    curve,
+                    trainer,
+                    returns: Vec::new(),
+                });
+            }
+        }
+        self.running = true;
+    }
+
+    /// Stops and forgets every run.
+    pub fn reset(&mut self) {
+        self.runs.clear();
+        self.running = false;
+    }
+
+    /// Advances the run that is furthest behind by one iteration; false when all are done.
+    pub fn advance(&mut self) -> bool {
+        let target = self.iterations;
+        let Some(run) = self
+            .runs
+            .iter_mut()
+            .filter(|r| r.returns.len() < target)
+            .min_by_key(|r| r.returns.len())
+        else {
+            self.running = false;
+            return false;
+        };
+        let report = run.trainer.iterate();
+        run.returns.push(report.mean_return);
+        let more = self.runs.iter().any(|r| r.returns.len() < target);
+        self.running = more;
+        more
+    }
+
+    /// For each curve, per iteration, the mean and standard error over its runs (only the
+    /// iterations every run of the curve has reached).
+    pub fn curves(&self) -> Vec<Vec<(f64, f64)>> {
+        (0..CURVES.len())
+            .map(|c| {
+                let runs: Vec<&Run> = self.runs.iter().filter(|r| r.curve == c).collect();
+                let done = runs.iter().map(|r| r.returns.len()).min().unwrap_or(0);
+                (0..done)
+                    .map(|i| mean_se(&runs.iter().map(|r| r.returns[i]).collect::<Vec<_>>()))
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn iterations_done(&self) -> usize {
+        self.runs.iter().map(|r| r.returns.len()).sum()
+    }
+}
+
+impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "seeds" => self.seeds as f64,
+            "iterations" => self.iterations as f64,
+            "gamma" => self.gamma,
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "seeds" => self.seeds = value as usize,
+            // More iterations extend the current runs; fewer just stop them earlier.
+            "iterations" => {
+                self.iterations = value as usize;
+                self.running = self.runs.iter().any(|r| r.returns.len() < self.iterations);
+                return;
+            }
+            "gamma" => self.gamma = value,
+            "seed" => self.seed = value as u64,
+            _ => return,
+        }
+        // Anything else changes what the runs are: they must start again.
+        self.reset();
+    }
+
+    fn actions(&self) -> &'static [Action] {
+        ACTIONS
+    }
+
+    fn act(&mut self, id: &str) {
+        match id {
+            "run" => self.start(),
+            "reset" => self.reset(),
+            _ => {}
+        }
+    }
+
+    fn tick(&mut self) -> bool {
+        self.advance()
+    }
+
+    fn pending(&self) -> bool {
+        self.running
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let total = CURVES.len() * self.seeds * self.iterations;
+        let mut out = vec![Readout::new(
+            "iterations trained",
+            format!("{} of {total}", self.iterations_done()),
+        )];
+        for (c, pts) in self.curves().iter().enumerate() {
+            let value = pts.last().map_or("—".into(), |(m, se)| {
+                format!("{m:.0} ± {se:.0} (it. {})", pts.len())
+            });
+            out.push(Readout::new(format!("return, {}", label(CURVES[c])), value));
+        }
+        out
+    }
+
+    fn caption(&self) -> String {
+        format!(
+            "Cart-pole, trained live with TRPO: linear policy, 20-unit value net, 20 trajectories per batch, γ = {}, {} runs per curve (seeds {}…{}); mean ± standard error. Press Train.",
+            self.gamma,
+            self.seeds,
+            self.seed,
+            self.seed + self.seeds as u64 - 1
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        0.55
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        area.fill(&WHITE)?;
+        let curves = self.curves();
+        let top = curves
+            .iter()
+            .flatten()
+            .map(|(m, se)| m + se)
+            .fold(100.0f64, f64::max)
+            * 1.05;
+        let mut chart = ChartBuilder::on(area)
+            .margin(t.px(10.0))
+            .x_label_area_size(t.px(38.0))
+            .y_label_area_size(t.px(52.0))
+            .build_cartesian_2d(1f64..self.iterations.max(2) as f64, 0f64..top)?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(GRID)
+            .axis_style(INK)
+            .x_desc("iteration")
+            .y_desc("mean episode return (max 1000)")
+            .label_style(t.tick())
+            .axis_desc_style(t.label())
+            .x_labels(8)
+            .y_labels(6)
+            .draw()?;
+        for (c, pts) in curves.iter().enumerate() {
+            let colour = if CURVES[c].is_none() {
+                INK
+            } else {
+                PALETTE[c % PALETTE.len()]
+            };
+            let band: Vec<(f64, f64)> = pts
+                .iter()
+                .enumerate()
+                .map(|(i, (m, se))| ((i + 1) as f64, m + se))
+                .chain(
+                    pts.iter()
+                        .enumerate()
+                        .rev()
+                        .map(|(i, (m, se))| ((i + 1) as f64, m - se)),
+                )
+                .collect();
+            if pts.len() > 1 {
+                chart.draw_series(std::iter::once(Polygon::new(
+                    band,
+                    colour.mix(0.15).filled(),
+                )))?;
+            }
+            chart
+                .draw_series(LineSeries::new(
+                    pts.iter()
+                        .enumerate()
+                        .map(|(i, (m, _))| ((i + 1) as f64, *m)),
+                    colour.stroke_width(t.px(2.0)),
+                ))?
+                .label(label(CURVES[c]))
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 14, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(GRID)
+            .label_font(t.legend())
+            .draw()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::SVGBackend;
+
+    fn small() -> LambdaLearning {
+        LambdaLearning {
+            seeds: 1,
+            iterations: 3,
+            ..LambdaLearning::default()
+        }
+    }
+
+    #[test]
+    fn ticks_train_every_run_round_robin_then_stop() {
+        let mut w = small();
+        Widget::<SVGBackend>::act(&mut w, "run");
+        let mut ticks = 0;
+        while Widget::<SVGBackend>::pending(&w) {
+            Widget::<SVGBackend>::tick(&mut w);
+            ticks += 1;
+            // Round robin: no run is ever more than one iteration ahead of another.
+            let lens: Vec<usize> = w.runs.iter().map(|r| r.returns.len()).collect();
+            assert!(
+                lens.iter().max().unwrap() - lens.iter().min().unwrap() <= 1,
+                "{lens:?}"
+            );
+        }
+        assert_eq!(ticks, CURVES.len() * 3);
+        let curves = w.curves();
+        assert!(curves.iter().all(|c| c.len() == 3));
+        assert!(
+            curves
+                .iter()
+                .flatten()
+                .all(|(m, se)| m.is_finite() && *se == 0.0)
+        );
+    }
+
+    #[test]
+    fn curves_match_the_trainer_run_directly() {
+        let mut w = small();
+        w.start();
+        while w.advance() {}
+        let config = TrainConfig {
+            lambda: 0.96,
+            ..TrainConfig::default()
+        };
+        let mut direct = Trainer::new(CartPole::default(), config, 1);
+        let expect: Vec<f64> = (0..3).map(|_| direct.iterate().mean_return).collect();
+        let got: Vec<f64> = w.curves()[2].iter().map(|p| p.0).collect();
+        assert_eq!(got, expect, "the λ = 0.96 curve is that trainer's returns");
+    }
+
+    #[test]
+    fn mean_and_standard_error() {
+        let (m, se) = mean_se(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        assert!((se - (5.0f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn renders_with_labelled_axes_and_legend() {
+        let mut w = small();
+        w.start();
+        for _ in 0..12 {
+            w.advance();
+        }
+        let svg = crate::render::widget_svg(&w, 720).expect("draws");
+        for text in [
+            "iteration",
+            "mean episode return",
+            "λ = 0.96",
+            "no value function",
+        ] {
+            assert!(svg.contains(text), "SVG lacks {text:?}");
+        }
+    }
+}
