@@ -138,6 +138,9 @@ impl Mounted {
     }
 }
 
+/// The animation-frame callback, held where the callback itself can re-schedule or drop it.
+type FrameSlot = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
+
 /// Runs the widget's background work a frame at a time, redrawing after each frame's share.
 fn pump(state: &Rc<RefCell<Mounted>>) {
     let Ok(mut m) = state.try_borrow_mut() else {
@@ -148,7 +151,7 @@ fn pump(state: &Rc<RefCell<Mounted>>) {
     }
     m.pumping = true;
     drop(m);
-    let slot: Rc<RefCell<Option<Closure<dyn FnMut()>>>> = Rc::new(RefCell::new(None));
+    let slot: FrameSlot = Rc::new(RefCell::new(None));
     let again = Rc::clone(&slot);
     let st = Rc::clone(state);
     *slot.borrow_mut() = Some(Closure::new(move || {
