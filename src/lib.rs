@@ -5,6 +5,7 @@
 pub mod env;
 pub mod estimators;
 pub mod rng;
+pub mod walker;
 
 pub mod charts;
 #[cfg(target_arch = "wasm32")]

@@ -1,0 +1,437 @@
+//! The planar ragdoll: a torso and two three-segment legs on rapier2d, with PD joint motors.
+//!
+//! Built the way rapier's ragdoll example builds one: a table of parts, a table of joints, and
+//! two small helpers ([`insert_part`], [`insert_hinge`]) that turn a row into a rigid body or a
+//! revolute joint. The figure is about 1.74 m tall and 70 kg; the torso lumps trunk, head and
+//! arms together (about 67 % of body mass in people).
+//!
+//! | part        | size w × h (m) | mass (kg) | note                               |
+//! |-------------|----------------|-----------|------------------------------------|
+//! | torso       | 0.30 × 0.80    | 46.0      | trunk + head + arms; hips at bottom |
+//! | thigh (×2)  | 0.14 × 0.45    | 7.0       | hip to knee                        |
+//! | shin (×2)   | 0.10 × 0.43    | 3.5       | knee to ankle                      |
+//! | foot (×2)   | 0.26 × 0.06    | 1.5       | ankle 0.07 m in front of the heel  |
+//!
+//! Leg length (hip to sole) 0.94 m, standing height 1.74 m, total mass 70 kg.
+//!
+//! | joint  | parent → child | limits (rad)   | peak torque (N·m) |
+//! |--------|----------------|----------------|-------------------|
+//! | hip    | torso → thigh  | −0.50 … 1.60   | 150               |
+//! | knee   | thigh → shin   | −2.30 … 0.00   | 150               |
+//! | ankle  | shin → foot    | −0.80 … 0.50   | 80                |
+//!
+//! Angles are the child's rotation relative to the parent, counter-clockwise positive, with the
+//! walker facing +x: a positive hip angle swings the thigh forward, a negative knee angle bends
+//! the knee, a negative ankle angle points the toes down. Rapier works in `f32`; this module
+//! converts to `f64` at its surface.
+
+use rapier2d::prelude::*;
+
+/// One rigid part: a box of `width × height` metres with `mass` kilograms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartSpec {
+    /// Name, for rendering and messages.
+    pub name: &'static str,
+    /// Width along the part's local x axis, m.
+    pub width: f64,
+    /// Height along the part's local y axis (the limb's long axis), m.
+    pub height: f64,
+    /// Mass, kg.
+    pub mass: f64,
+}
+
+/// One revolute joint between two parts, with its limits and motor strength.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointSpec {
+    /// Name, for messages.
+    pub name: &'static str,
+    /// Index of the parent part in [`PARTS`].
+    pub parent: usize,
+    /// Index of the child part in [`PARTS`].
+    pub child: usize,
+    /// The hinge point in the parent's local frame, m.
+    pub anchor_parent: [f64; 2],
+    /// The hinge point in the child's local frame, m.
+    pub anchor_child: [f64; 2],
+    /// Lowest and highest child-relative-to-parent angle, rad.
+    pub limits: [f64; 2],
+    /// The motor's peak torque, N·m.
+    pub max_torque: f64,
+}
+
+/// Index of the torso in [`PARTS`].
+pub const TORSO: usize = 0;
+/// Indices of the left and right feet in [`PARTS`].
+pub const FEET: [usize; 2] = [3, 6];
+
+const TORSO_SPEC: PartSpec = PartSpec {
+    name: "torso",
+    width: 0.30,
+    height: 0.80,
+    mass: 46.0,
+};
+const THIGH: PartSpec = PartSpec {
+    name: "thigh",
+    width: 0.14,
+    height: 0.45,
+    mass: 7.0,
+};
+const SHIN: PartSpec = PartSpec {
+    name: "shin",
+    width: 0.10,
+    height: 0.43,
+    mass: 3.5,
+};
+const FOOT: PartSpec = PartSpec {
+    name: "foot",
+    width: 0.26,
+    height: 0.06,
+    mass: 1.5,
+};
+
+/// The parts: torso, then the left leg (thigh, shin, foot), then the right leg.
+pub const PARTS: [PartSpec; 7] = [TORSO_SPEC, THIGH, SHIN, FOOT, THIGH, SHIN, FOOT];
+
+/// Where the ankle sits on the foot, measured from the foot's centre: 0.07 m from the heel.
+const ANKLE_ON_FOOT: [f64; 2] = [-(FOOT.width / 2.0 - 0.07), FOOT.height / 2.0];
+
+const fn leg(first: usize) -> [JointSpec; 3] {
+    let (thigh, shin, foot) = (first, first + 1, first + 2);
+    [
+        JointSpec {
+            name: "hip",
+            parent: TORSO,
+            child: thigh,
+            anchor_parent: [0.0, -TORSO_SPEC.height / 2.0],
+            anchor_child: [0.0, THIGH.height / 2.0],
+            limits: [-0.5, 1.6],
+            max_torque: 150.0,
+        },
+        JointSpec {
+            name: "knee",
+            parent: thigh,
+            child: shin,
+            anchor_parent: [0.0, -THIGH.height / 2.0],
+            anchor_child: [0.0, SHIN.height / 2.0],
+            limits: [-2.3, 0.0],
+            max_torque: 150.0,
+        },
+        JointSpec {
+            name: "ankle",
+            parent: shin,
+            child: foot,
+            anchor_parent: [0.0, -SHIN.height / 2.0],
+            anchor_child: ANKLE_ON_FOOT,
+            limits: [-0.8, 0.5],
+            max_torque: 80.0,
+        },
+    ]
+}
+
+const LEFT: [JointSpec; 3] = leg(1);
+const RIGHT: [JointSpec; 3] = leg(4);
+
+/// The joints: left hip, knee, ankle, then right hip, knee, ankle (the action order).
+pub const JOINTS: [JointSpec; 6] = [LEFT[0], LEFT[1], LEFT[2], RIGHT[0], RIGHT[1], RIGHT[2]];
+
+/// Total mass of the figure, kg.
+pub fn total_mass() -> f64 {
+    PARTS.iter().map(|p| p.mass).sum()
+}
+
+/// How the joint motors track their targets (a force-based PD motor: torque = k·error − d·speed).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MotorGains {
+    /// Stiffness, N·m/rad.
+    pub stiffness: f64,
+    /// Damping, N·m·s/rad.
+    pub damping: f64,
+    /// Multiplies every joint's peak torque (1 = the table in the module docs).
+    pub torque_scale: f64,
+}
+
+impl Default for MotorGains {
+    fn default() -> Self {
+        MotorGains {
+            stiffness: 800.0,
+            damping: 40.0,
+            torque_scale: 1.0,
+        }
+    }
+}
+
+/// A part's pose and size, for drawing and for tests.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartPose {
+    /// Centre x, m.
+    pub x: f64,
+    /// Centre y (height above the ground), m.
+    pub y: f64,
+    /// Rotation, rad, counter-clockwise.
+    pub angle: f64,
+    /// Width along the local x axis, m.
+    pub width: f64,
+    /// Height along the local y axis, m.
+    pub height: f64,
+}
+
+impl PartPose {
+    /// The four corners of the part's box, counter-clockwise, in world metres.
+    pub fn corners(&self) -> [(f64, f64); 4] {
+        let (s, c) = (libm::sin(self.angle), libm::cos(self.angle));
+        let (hw, hh) = (self.width / 2.0, self.height / 2.0);
+        [(-hw, -hh), (hw, -hh), (hw, hh), (-hw, hh)]
+            .map(|(u, v)| (self.x + c * u - s * v, self.y + s * u + c * v))
+    }
+}
+
+/// The ragdoll in its own physics world with a flat ground.
+pub struct Ragdoll {
+    world: PhysicsWorld,
+    parts: Vec<RigidBodyHandle>,
+    colliders: Vec<ColliderHandle>,
+    joints: Vec<ImpulseJointHandle>,
+    ground: ColliderHandle,
+    gains: MotorGains,
+}
+
+/// Collision groups: the torso meets both legs and the ground; a leg meets the torso and the
+/// ground but never the other leg (in a plane the legs overlap visually all the time).
+fn groups_for(part: usize) -> InteractionGroups {
+    let ground_and_torso = Group::GROUP_1 | Group::GROUP_4;
+    match part {
+        TORSO => InteractionGroups::new(
+            Group::GROUP_1,
+            Group::GROUP_2 | Group::GROUP_3 | Group::GROUP_4,
+            InteractionTestMode::And,
+        ),
+        1..=3 => InteractionGroups::new(Group::GROUP_2, ground_and_torso, InteractionTestMode::And),
+        _ => InteractionGroups::new(Group::GROUP_3, ground_and_torso, InteractionTestMode::And),
+    }
+}
+
+fn v2(p: [f64; 2]) -> Vector {
+    Vector::new(p[0] as f32, p[1] as f32)
+}
+
+/// Inserts one part as a dynamic body with a box collider of the part's size and mass.
+pub fn insert_part(
+    world: &mut PhysicsWorld,
+    index: usize,
+    pose: &PartPose,
+) -> (RigidBodyHandle, ColliderHandle) {
+    let spec = &PARTS[index];
+    let body = RigidBodyBuilder::dynamic()
+        .translation(Vector::new(pose.x as f32, pose.y as f32))
+        .rotation(pose.angle as f32)
+        .can_sleep(false);
+    let collider = ColliderBuilder::cuboid((spec.width / 2.0) as f32, (spec.height / 2.0) as f32)
+        .mass(spec.mass as f32)
+        .friction(1.0)
+        .collision_groups(groups_for(index));
+    world.insert(body, collider)
+}
+
+/// Inserts one joint of [`JOINTS`] as a limited, motorised revolute joint holding `target` rad.
+pub fn insert_hinge(
+    world: &mut PhysicsWorld,
+    parts: &[RigidBodyHandle],
+    spec: &JointSpec,
+    gains: &MotorGains,
+    target: f64,
+) -> ImpulseJointHandle {
+    let joint = RevoluteJointBuilder::new()
+        .local_anchor1(v2(spec.anchor_parent))
+        .local_anchor2(v2(spec.anchor_child))
+        .limits([spec.limits[0] as f32, spec.limits[1] as f32])
+        .contacts_enabled(false)
+        .motor_model(MotorModel::ForceBased)
+        .motor_position(target as f32, gains.stiffness as f32, gains.damping as f32)
+        .motor_max_force((spec.max_torque * gains.torque_scale) as f32);
+    world.insert_impulse_joint(parts[spec.parent], parts[spec.child], joint)
+}
+
+/// The poses of all parts for a torso pose and joint angles (forward kinematics through the
+/// joint anchors), before lifting onto the ground.
+fn forward_kinematics(torso: (f64, f64, f64), angles: &[f64; 6]) -> Vec<PartPose> {
+    let mut poses = vec![
+        PartPose {
+            x: torso.0,
+            y: torso.1,
+            angle: torso.2,
+            width: 0.0,
+            height: 0.0,
+        };
+        PARTS.len()
+    ];
+    for (spec, q) in JOINTS.iter().zip(angles) {
+        let p = poses[spec.parent];
+        let angle = p.angle + q;
+        let rot = |a: f64, v: [f64; 2]| {
+            let (s, c) = (libm::sin(a), libm::cos(a));
+            (c * v[0] - s * v[1], s * v[0] + c * v[1])
+        };
+        let (ax, ay) = rot(p.angle, spec.anchor_parent);
+        let (bx, by) = rot(angle, spec.anchor_child);
+        poses[spec.child] = PartPose {
+            x: p.x + ax - bx,
+            y: p.y + ay - by,
+            angle,
+            width: 0.0,
+            height: 0.0,
+        };
+    }
+    for (pose, spec) in poses.iter_mut().zip(&PARTS) {
+        pose.width = spec.width;
+        pose.height = spec.height;
+    }
+    poses
+}
+
+impl Ragdoll {
+    /// A ragdoll with torso tilt `tilt` rad and joint angles `angles` (clamped to the limits),
+    /// lowered until its lowest corner is 5 mm above the ground, moving at `velocity` m/s.
+    pub fn new(tilt: f64, angles: &[f64; 6], velocity: [f64; 2], gains: MotorGains) -> Self {
+        let mut q = *angles;
+        for (qi, spec) in q.iter_mut().zip(&JOINTS) {
+            *qi = qi.clamp(spec.limits[0], spec.limits[1]);
+        }
+        let mut poses = forward_kinematics((0.0, 0.0, tilt), &q);
+        let lowest = poses
+            .iter()
+            .flat_map(|p| p.corners())
+            .map(|c| c.1)
+            .fold(f64::INFINITY, f64::min);
+        for p in &mut poses {
+            p.y += 0.005 - lowest;
+        }
+
+        let mut world = PhysicsWorld::new();
+        let ground = world.insert_collider(
+            ColliderBuilder::cuboid(10_000.0, 1.0)
+                .translation(Vector::new(0.0, -1.0))
+                .friction(1.0),
+            None,
+        );
+        let (parts, colliders): (Vec<_>, Vec<_>) = poses
+            .iter()
+            .enumerate()
+            .map(|(i, pose)| insert_part(&mut world, i, pose))
+            .unzip();
+        for &h in &parts {
+            if let Some(b) = world.bodies.get_mut(h) {
+                b.set_linvel(v2(velocity), true);
+            }
+        }
+        let joints = JOINTS
+            .iter()
+            .zip(&q)
+            .map(|(spec, &target)| insert_hinge(&mut world, &parts, spec, &gains, target))
+            .collect();
+        Ragdoll {
+            world,
+            parts,
+            colliders,
+            joints,
+            ground,
+            gains,
+        }
+    }
+
+    /// Sets the physics time step, s.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.world.integration_parameters.dt = dt as f32;
+    }
+
+    /// Sets how many constraint-solver iterations each physics step runs.
+    pub fn set_solver_iterations(&mut self, n: usize) {
+        self.world.integration_parameters.num_solver_iterations = n.max(1);
+    }
+
+    /// Points every motor at a target angle, rad (clamped to that joint's limits).
+    pub fn set_targets(&mut self, targets: &[f64]) {
+        for ((&h, spec), &t) in self.joints.iter().zip(&JOINTS).zip(targets) {
+            let t = t.clamp(spec.limits[0], spec.limits[1]);
+            if let Some(j) = self.world.impulse_joints.get_mut(h, true) {
+                j.data.set_motor_position(
+                    JointAxis::AngX,
+                    t as f32,
+                    self.gains.stiffness as f32,
+                    self.gains.damping as f32,
+                );
+            }
+        }
+    }
+
+    /// Advances the physics by one time step.
+    pub fn step(&mut self) {
+        self.world.step();
+    }
+
+    fn body(&self, part: usize) -> &RigidBody {
+        &self.world.bodies[self.parts[part]]
+    }
+
+    /// The pose and size of every part, in [`PARTS`] order.
+    pub fn poses(&self) -> Vec<PartPose> {
+        (0..PARTS.len())
+            .map(|i| {
+                let b = self.body(i);
+                let t = b.translation();
+                PartPose {
+                    x: t.x as f64,
+                    y: t.y as f64,
+                    angle: b.rotation().angle() as f64,
+                    width: PARTS[i].width,
+                    height: PARTS[i].height,
+                }
+            })
+            .collect()
+    }
+
+    /// The torso's centre (x, y) in m, its angle in rad, its velocity (vx, vy) in m/s and its
+    /// angular velocity in rad/s.
+    pub fn torso_state(&self) -> [f64; 6] {
+        let b = self.body(TORSO);
+        let (t, v) = (b.translation(), b.linvel());
+        [
+            t.x as f64,
+            t.y as f64,
+            b.rotation().angle() as f64,
+            v.x as f64,
+            v.y as f64,
+            b.angvel() as f64,
+        ]
+    }
+
+    /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad.
+    pub fn joint_angles(&self) -> [f64; 6] {
+        std::array::from_fn(|i| {
+            let (p, c) = (self.body(JOINTS[i].parent), self.body(JOINTS[i].child));
+            (p.rotation().inverse() * *c.rotation()).angle() as f64
+        })
+    }
+
+    /// Every joint's angular speed (child minus parent), rad/s.
+    pub fn joint_speeds(&self) -> [f64; 6] {
+        std::array::from_fn(|i| {
+            (self.body(JOINTS[i].child).angvel() - self.body(JOINTS[i].parent).angvel()) as f64
+        })
+    }
+
+    /// Whether each foot (left, right) touches the ground.
+    pub fn foot_contacts(&self) -> [bool; 2] {
+        FEET.map(|f| {
+            self.world
+                .contact_pair(self.colliders[f], self.ground)
+                .is_some_and(|p| p.has_any_active_contact())
+        })
+    }
+
+    /// Whether every body's state is finite (rapier quarantines bodies that are not).
+    pub fn is_finite(&self) -> bool {
+        self.world.quarantine().is_empty()
+            && self.torso_state().iter().all(|v| v.is_finite())
+            && self.joint_angles().iter().all(|v| v.is_finite())
+    }
+}

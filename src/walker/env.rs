@@ -1,0 +1,253 @@
+//! The walker task: the ragdoll as an [`Env`] with position-target actions and a
+//! walk-forward reward of the paper's form.
+//!
+//! # Actuation, and why
+//! An action is six numbers in [−1, 1], one per joint; each is mapped linearly onto that joint's
+//! range of motion and becomes the target angle of a PD motor (rapier's acceleration-based
+//! position motor, capped at the joint's peak torque). Position targets rather than raw torques
+//! because a random policy then moves the limbs through sensible postures instead of
+//! flailing, the motors hold the body up without the policy having to learn gravity
+//! compensation, and the same action means the same posture whatever the body's speed — all of
+//! which make the first useful gradients come much sooner. The policy acts at a lower rate
+//! than the physics (default: physics 60 Hz with 12 solver iterations so the joint limits stay
+//! within a few hundredths of a radian, each action held for 2 steps, control at 30 Hz):
+//! fewer decisions per second means shorter credit-assignment horizons for GAE and half the
+//! network evaluations per simulated second, with no loss of gait quality at walking speed.
+//!
+//! # Observation (19 numbers)
+//! torso height (m), torso angle (rad), torso velocity x, y (m/s), torso angular velocity
+//! (rad/s, ×0.1), six joint angles (rad), six joint speeds (rad/s, ×0.1), two foot contacts
+//! (0 or 1). Speeds are scaled so every entry is of order one for the network.
+//!
+//! # Reward and episode end
+//! Per control step: `v_fwd − ctrl_cost·‖a‖² + alive_bonus`, with `v_fwd` the torso's forward
+//! displacement over the step divided by its duration (m/s). The episode terminates when the
+//! torso's centre drops below `fall_height` or tilts beyond `fall_tilt`; it is truncated at
+//! `time_limit` seconds (bootstrapped, not a failure).
+//!
+//! # Bad numbers
+//! If a step produces a non-finite value, the step reports `terminated` with a non-finite
+//! observation (so a trainer that checks observations sees it) and the event is counted in
+//! [`WalkerEnv::nonfinite_events`].
+
+use super::body::{JOINTS, MotorGains, PartPose, Ragdoll};
+use crate::env::{Env, Step};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+/// Length of the observation vector.
+pub const OBS_DIM: usize = 19;
+/// Length of the action vector (one per joint).
+pub const ACT_DIM: usize = 6;
+
+/// Everything that defines the walker task; stored with a trained policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WalkerConfig {
+    /// Physics steps per second, Hz.
+    pub physics_hz: f64,
+    /// Physics steps per action (control rate = physics_hz / action_repeat).
+    pub action_repeat: usize,
+    /// Episode time limit, s.
+    pub time_limit: f64,
+    /// Weight of the squared action norm in the reward.
+    pub ctrl_cost: f64,
+    /// Reward per control step for not having fallen.
+    pub alive_bonus: f64,
+    /// Torso centre height below which the walker has fallen, m (standing: about 1.34 m).
+    pub fall_height: f64,
+    /// Torso tilt beyond which the walker has fallen, rad.
+    pub fall_tilt: f64,
+    /// Half-width of the uniform random perturbation of the initial joint angles, rad.
+    pub init_noise: f64,
+    /// Constraint-solver iterations per physics step (more keeps the joint limits stiffer).
+    pub solver_iterations: usize,
+    /// Motor gains.
+    pub gains: MotorGains,
+}
+
+impl Default for WalkerConfig {
+    fn default() -> Self {
+        WalkerConfig {
+            physics_hz: 60.0,
+            action_repeat: 2,
+            time_limit: 20.0,
+            ctrl_cost: 0.01,
+            alive_bonus: 1.0,
+            fall_height: 0.9,
+            fall_tilt: 1.0,
+            init_noise: 0.05,
+            solver_iterations: 12,
+            gains: MotorGains::default(),
+        }
+    }
+}
+
+impl WalkerConfig {
+    /// Duration of one control step, s.
+    pub fn control_dt(&self) -> f64 {
+        self.action_repeat as f64 / self.physics_hz
+    }
+
+    /// Control steps in a full episode.
+    pub fn max_steps(&self) -> usize {
+        (self.time_limit / self.control_dt()).round() as usize
+    }
+}
+
+/// The target angle, rad, that action value `a` ∈ [−1, 1] asks of joint `j`.
+pub fn action_to_target(j: usize, a: f64) -> f64 {
+    let [lo, hi] = JOINTS[j].limits;
+    let a = if a.is_finite() {
+        a.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    lo + (a + 1.0) / 2.0 * (hi - lo)
+}
+
+/// The walker environment.
+pub struct WalkerEnv {
+    config: WalkerConfig,
+    body: Ragdoll,
+    steps: usize,
+    nonfinite: usize,
+}
+
+impl WalkerEnv {
+    /// A walker with `config`, reset from seed 0.
+    pub fn new(config: WalkerConfig) -> Self {
+        let body = Ragdoll::new(0.0, &[0.0; 6], [0.0; 2], config.gains);
+        let mut env = WalkerEnv {
+            config,
+            body,
+            steps: 0,
+            nonfinite: 0,
+        };
+        env.reset(0);
+        env
+    }
+
+    /// The task's settings.
+    pub fn config(&self) -> &WalkerConfig {
+        &self.config
+    }
+
+    /// The ragdoll, for reading its state.
+    pub fn body(&self) -> &Ragdoll {
+        &self.body
+    }
+
+    /// The pose and size of every part, for drawing.
+    pub fn part_poses(&self) -> Vec<PartPose> {
+        self.body.poses()
+    }
+
+    /// The torso's x position, m: the distance walked from the start.
+    pub fn distance(&self) -> f64 {
+        self.body.torso_state()[0]
+    }
+
+    /// Simulated time since the reset, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.config.control_dt()
+    }
+
+    /// How many steps so far produced non-finite numbers.
+    pub fn nonfinite_events(&self) -> usize {
+        self.nonfinite
+    }
+
+    /// The current observation (see the module docs for the layout).
+    pub fn observe(&self) -> Vec<f64> {
+        let [_, y, angle, vx, vy, w] = self.body.torso_state();
+        let mut obs = Vec::with_capacity(OBS_DIM);
+        obs.extend([y, angle, vx, vy, 0.1 * w]);
+        obs.extend(self.body.joint_angles());
+        obs.extend(self.body.joint_speeds().map(|s| 0.1 * s));
+        obs.extend(self.body.foot_contacts().map(|c| if c { 1.0 } else { 0.0 }));
+        obs
+    }
+
+    /// Whether the torso is too low or too tilted to count as standing.
+    pub fn has_fallen(&self) -> bool {
+        let [_, y, angle, ..] = self.body.torso_state();
+        y < self.config.fall_height || angle.abs() > self.config.fall_tilt
+    }
+}
+
+impl Env for WalkerEnv {
+    fn observation_dim(&self) -> usize {
+        OBS_DIM
+    }
+
+    fn action_dim(&self) -> usize {
+        ACT_DIM
+    }
+
+    fn reset(&mut self, seed: u64) -> Vec<f64> {
+        let mut rng = crate::rng::seeded(seed);
+        let n = self.config.init_noise;
+        let mut jitter = |scale: f64| {
+            if scale > 0.0 {
+                rng.random_range(-scale..scale)
+            } else {
+                0.0
+            }
+        };
+        let angles: [f64; 6] = std::array::from_fn(|_| jitter(n));
+        let tilt = jitter(n);
+        let velocity = [jitter(2.0 * n), 0.0];
+        self.body = Ragdoll::new(tilt, &angles, velocity, self.config.gains);
+        self.body.set_dt(1.0 / self.config.physics_hz);
+        self.body
+            .set_solver_iterations(self.config.solver_iterations);
+        self.steps = 0;
+        self.observe()
+    }
+
+    fn step(&mut self, action: &[f64]) -> Step {
+        let targets: Vec<f64> = (0..ACT_DIM)
+            .map(|j| action_to_target(j, action.get(j).copied().unwrap_or(0.0)))
+            .collect();
+        self.body.set_targets(&targets);
+        let x0 = self.distance();
+        for _ in 0..self.config.action_repeat.max(1) {
+            self.body.step();
+        }
+        self.steps += 1;
+        let observation = self.observe();
+        let finite = self.body.is_finite() && observation.iter().all(|v| v.is_finite());
+        if !finite {
+            self.nonfinite += 1;
+            let mut observation = observation;
+            observation[0] = f64::NAN;
+            return Step {
+                observation,
+                reward: f64::NAN,
+                terminated: true,
+                truncated: false,
+            };
+        }
+        let v_fwd = (self.distance() - x0) / self.config.control_dt();
+        let effort: f64 = action
+            .iter()
+            .map(|a| {
+                let a = if a.is_finite() {
+                    a.clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                };
+                a * a
+            })
+            .sum();
+        let reward = v_fwd - self.config.ctrl_cost * effort + self.config.alive_bonus;
+        let terminated = self.has_fallen();
+        let truncated = !terminated && self.steps >= self.config.max_steps();
+        Step {
+            observation,
+            reward,
+            terminated,
+            truncated,
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! The 2D ragdoll walker: the body on rapier2d, the walking task as an `Env`, and its drawing.
+
+pub mod body;
+pub mod env;
+pub mod scene;
+
+pub use body::{MotorGains, PartPose, Ragdoll};
+pub use env::{ACT_DIM, OBS_DIM, WalkerConfig, WalkerEnv};
+pub use scene::{Frame, draw_frame};

@@ -1,0 +1,206 @@
+//! The walker environment, tested the way rapier tests its own scenes: fixed dt, step N times,
+//! assert with a message.
+
+use gae_explained::env::Env;
+use gae_explained::rng;
+use gae_explained::walker::body::{JOINTS, PARTS, total_mass};
+use gae_explained::walker::env::action_to_target;
+use gae_explained::walker::{ACT_DIM, Frame, OBS_DIM, WalkerConfig, WalkerEnv, draw_frame};
+use rand::RngExt;
+
+fn random_actions(seed: u64, n: usize) -> Vec<[f64; ACT_DIM]> {
+    let mut r = rng::seeded(seed);
+    (0..n)
+        .map(|_| std::array::from_fn(|_| r.random_range(-1.0..1.0)))
+        .collect()
+}
+
+#[test]
+fn body_is_human_scale() {
+    let m = total_mass();
+    assert!((60.0..=80.0).contains(&m), "total mass {m} kg");
+    let leg: f64 = PARTS[1..4].iter().map(|p| p.height).sum();
+    assert!((0.85..=0.98).contains(&leg), "leg length {leg} m");
+    let env = WalkerEnv::new(WalkerConfig::default());
+    let top = env
+        .part_poses()
+        .iter()
+        .flat_map(|p| p.corners())
+        .map(|c| c.1)
+        .fold(f64::MIN, f64::max);
+    assert!((1.6..=1.8).contains(&top), "standing height {top} m");
+}
+
+#[test]
+fn dimensions_match_the_trait() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    assert_eq!(env.observation_dim(), OBS_DIM);
+    assert_eq!(env.action_dim(), ACT_DIM);
+    assert_eq!(env.reset(3).len(), OBS_DIM);
+    let s = env.step(&[0.0; ACT_DIM]);
+    assert_eq!(s.observation.len(), OBS_DIM, "step observation length");
+}
+
+#[test]
+fn zero_action_falls_and_terminates() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    env.reset(11);
+    let limit = 90; // 3 s at 30 Hz
+    let end = (0..limit).find(|_| env.step(&[0.0; ACT_DIM]).terminated);
+    let t = end.unwrap_or_else(|| panic!("zero action still standing after {limit} steps"));
+    assert!(
+        env.has_fallen(),
+        "terminated at step {t} without having fallen"
+    );
+}
+
+#[test]
+fn joint_limits_hold_under_random_actions() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    env.reset(5);
+    let mut worst: f64 = 0.0;
+    for (t, a) in random_actions(9, 300).iter().enumerate() {
+        if env.step(a).terminated {
+            env.reset(t as u64);
+        }
+        for (q, spec) in env.body().joint_angles().iter().zip(&JOINTS) {
+            let over = (spec.limits[0] - q).max(q - spec.limits[1]);
+            worst = worst.max(over);
+            assert!(
+                over < 0.06,
+                "step {t}: {} at {q:.3} rad outside {:?}",
+                spec.name,
+                spec.limits
+            );
+        }
+    }
+    println!("worst limit violation {worst:.4} rad");
+}
+
+#[test]
+fn same_seed_and_actions_give_bit_identical_trajectories() {
+    let actions = random_actions(21, 120);
+    let run = || {
+        let mut env = WalkerEnv::new(WalkerConfig::default());
+        let mut trace = env.reset(42);
+        for a in &actions {
+            let s = env.step(a);
+            trace.extend(&s.observation);
+            trace.push(s.reward);
+            if s.terminated {
+                trace.extend(env.reset(43));
+            }
+        }
+        trace.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+    };
+    assert_eq!(
+        run(),
+        run(),
+        "two runs with the same seed and actions differ"
+    );
+}
+
+#[test]
+fn different_seeds_start_differently() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    let a = env.reset(1);
+    let b = env.reset(2);
+    assert_ne!(a, b, "the initial perturbation does not depend on the seed");
+}
+
+#[test]
+fn time_limit_truncates_without_terminating() {
+    let config = WalkerConfig {
+        time_limit: 0.2,
+        ..WalkerConfig::default()
+    };
+    let steps = config.max_steps();
+    assert_eq!(steps, 6, "0.2 s at 30 Hz");
+    let stand: [f64; ACT_DIM] = std::array::from_fn(|j| {
+        let [lo, hi] = JOINTS[j].limits;
+        2.0 * (0.0 - lo) / (hi - lo) - 1.0
+    });
+    let mut env = WalkerEnv::new(config);
+    env.reset(0);
+    for t in 1..=steps {
+        let s = env.step(&stand);
+        assert!(
+            !s.terminated,
+            "fell at step {t} while holding the standing pose"
+        );
+        assert_eq!(s.truncated, t == steps, "truncation flag at step {t}");
+    }
+}
+
+#[test]
+fn actions_map_onto_the_joint_ranges() {
+    for (j, spec) in JOINTS.iter().enumerate() {
+        assert_eq!(action_to_target(j, -1.0), spec.limits[0]);
+        assert_eq!(action_to_target(j, 1.0), spec.limits[1]);
+        assert_eq!(action_to_target(j, 7.0), spec.limits[1], "clamped");
+        let mid = (spec.limits[0] + spec.limits[1]) / 2.0;
+        assert!((action_to_target(j, 0.0) - mid).abs() < 1e-12);
+        assert_eq!(action_to_target(j, f64::NAN), mid, "NaN holds the middle");
+    }
+}
+
+#[test]
+fn reward_is_forward_speed_minus_effort_plus_alive() {
+    let config = WalkerConfig::default();
+    let mut env = WalkerEnv::new(config.clone());
+    env.reset(4);
+    let a = [0.5; ACT_DIM];
+    let x0 = env.distance();
+    let s = env.step(&a);
+    let v = (env.distance() - x0) / config.control_dt();
+    let want = v - config.ctrl_cost * 6.0 * 0.25 + config.alive_bonus;
+    assert!(
+        (s.reward - want).abs() < 1e-12,
+        "reward {} vs {want}",
+        s.reward
+    );
+}
+
+#[test]
+fn observations_are_finite_and_contacts_binary() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    env.reset(8);
+    for a in random_actions(2, 200) {
+        let s = env.step(&a);
+        assert!(
+            s.observation.iter().all(|v| v.is_finite()),
+            "{:?}",
+            s.observation
+        );
+        assert!(s.observation[17..].iter().all(|&c| c == 0.0 || c == 1.0));
+        if s.terminated {
+            env.reset(1);
+        }
+    }
+    assert_eq!(env.nonfinite_events(), 0);
+}
+
+#[test]
+fn a_frame_renders_ground_marks_and_every_part() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    env.reset(0);
+    for a in random_actions(3, 10) {
+        env.step(&a);
+    }
+    let frame = Frame::of(&env);
+    let svg = gae_explained::render::svg_with(600, 300, |area| {
+        draw_frame(area, &frame, &gae_explained::charts::Theme::default())
+    })
+    .expect("the frame draws");
+    let polygons = svg.matches("<polygon").count();
+    assert!(
+        polygons >= PARTS.len(),
+        "{polygons} polygons for {} parts",
+        PARTS.len()
+    );
+    assert!(
+        svg.contains("0 m") && svg.contains("1 m"),
+        "metre marks missing"
+    );
+    assert!(svg.contains("distance"), "caption missing");
+}
