@@ -204,3 +204,20 @@ fn a_frame_renders_ground_marks_and_every_part() {
     );
     assert!(svg.contains("distance"), "caption missing");
 }
+
+#[test]
+fn a_blown_up_state_is_reported_not_hidden() {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    env.reset(6);
+    env.step(&[0.0; ACT_DIM]);
+    env.inject_fault();
+    let s = env.step(&[0.0; ACT_DIM]);
+    assert!(s.terminated, "a non-finite state must end the episode");
+    assert!(
+        s.observation.iter().any(|v| !v.is_finite()),
+        "the observation must carry the non-finite value to the trainer"
+    );
+    assert_eq!(env.nonfinite_events(), 1);
+    let o = env.reset(6);
+    assert!(o.iter().all(|v| v.is_finite()), "a reset recovers");
+}

@@ -363,9 +363,19 @@ impl Ragdoll {
         }
     }
 
-    /// Advances the physics by one time step.
-    pub fn step(&mut self) {
+    /// Fault injection for tests: gives the torso a non-finite velocity, as a blown-up
+    /// simulation would.
+    pub fn poison(&mut self) {
+        if let Some(b) = self.world.bodies.get_mut(self.parts[TORSO]) {
+            b.set_linvel(Vector::new(f32::NAN, 0.0), true);
+        }
+    }
+
+    /// Advances the physics by one time step; false if rapier had to quarantine a body whose
+    /// state went non-finite (its report is cleared by the next step, so check every step).
+    pub fn step(&mut self) -> bool {
         self.world.step();
+        self.world.quarantine().is_empty()
     }
 
     fn body(&self, part: usize) -> &RigidBody {
@@ -428,10 +438,9 @@ impl Ragdoll {
         })
     }
 
-    /// Whether every body's state is finite (rapier quarantines bodies that are not).
+    /// Whether the torso's state and the joint angles are finite.
     pub fn is_finite(&self) -> bool {
-        self.world.quarantine().is_empty()
-            && self.torso_state().iter().all(|v| v.is_finite())
+        self.torso_state().iter().all(|v| v.is_finite())
             && self.joint_angles().iter().all(|v| v.is_finite())
     }
 }

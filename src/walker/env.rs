@@ -157,6 +157,11 @@ impl WalkerEnv {
         self.nonfinite
     }
 
+    /// Fault injection for tests: makes the physics state non-finite before the next step.
+    pub fn inject_fault(&mut self) {
+        self.body.poison();
+    }
+
     /// The current observation (see the module docs for the layout).
     pub fn observe(&self) -> Vec<f64> {
         let [_, y, angle, vx, vy, w] = self.body.torso_state();
@@ -211,12 +216,13 @@ impl Env for WalkerEnv {
             .collect();
         self.body.set_targets(&targets);
         let x0 = self.distance();
+        let mut healthy = true;
         for _ in 0..self.config.action_repeat.max(1) {
-            self.body.step();
+            healthy &= self.body.step();
         }
         self.steps += 1;
         let observation = self.observe();
-        let finite = self.body.is_finite() && observation.iter().all(|v| v.is_finite());
+        let finite = healthy && self.body.is_finite() && observation.iter().all(|v| v.is_finite());
         if !finite {
             self.nonfinite += 1;
             let mut observation = observation;

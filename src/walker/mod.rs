@@ -3,6 +3,7 @@
 pub mod body;
 pub mod env;
 pub mod scene;
+pub mod training;
 
 pub use body::{MotorGains, PartPose, Ragdoll};
 pub use env::{ACT_DIM, OBS_DIM, WalkerConfig, WalkerEnv};
