@@ -12,6 +12,7 @@ pub mod mdp;
 pub mod pg;
 pub mod rl;
 pub mod rng;
+pub mod walker;
 
 pub mod charts;
 #[cfg(target_arch = "wasm32")]
