@@ -7,8 +7,10 @@
 //!              [--out policy.json] [--csv stats.csv]
 //! walker eval POLICY.json [--episodes 5]
 //! walker bench [--steps N]
+//! walker render [POLICY.json] [--out PREFIX] [--every K] [--steps N]
 //! ```
 
+use gae_explained::charts::Theme;
 use gae_explained::env::Env;
 use gae_explained::rl::agent::{TrainConfig, Trainer};
 use gae_explained::rl::rollout::{self, BatchSize};
@@ -16,7 +18,7 @@ use gae_explained::rl::{trpo, value};
 use gae_explained::walker::training::{
     self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
 };
-use gae_explained::walker::{ACT_DIM, WalkerConfig, WalkerEnv};
+use gae_explained::walker::{ACT_DIM, Frame, WalkerConfig, WalkerEnv, draw_frame};
 use std::io::Write;
 use std::time::Instant;
 
@@ -337,6 +339,43 @@ fn bench(args: &Args) {
     );
 }
 
+fn render(args: &Args) {
+    let file = args.positional.first().map(|path| {
+        let text = std::fs::read_to_string(path).expect("can read the policy file");
+        PolicyFile::from_json(&text).unwrap_or_else(|e| {
+            eprintln!("{path}: {e}");
+            std::process::exit(1)
+        })
+    });
+    let cfg = file
+        .as_ref()
+        .map_or_else(|| env_config(args), |f| f.env.clone());
+    let prefix = args.text("out").unwrap_or_else(|| "walker-frame".into());
+    let every: usize = args.get("every", 15);
+    let steps: usize = args.get("steps", 300);
+    let mut env = WalkerEnv::new(cfg);
+    let mut obs = env.reset(args.get("seed", 1_000_000));
+    for t in 0..=steps {
+        if t % every == 0 {
+            let frame = Frame::of(&env);
+            let path = format!("{prefix}-{t:04}.png");
+            gae_explained::render::png_with(std::path::Path::new(&path), 600, 300, |area| {
+                draw_frame(area, &frame, &Theme::default())
+            })
+            .expect("the frame renders");
+        }
+        let a = file
+            .as_ref()
+            .map_or_else(|| vec![0.0; ACT_DIM], |f| f.agent.act(&obs));
+        let s = env.step(&a);
+        if s.terminated || s.truncated {
+            println!("episode ended at step {t}: fell {}", s.terminated);
+            break;
+        }
+        obs = s.observation;
+    }
+}
+
 fn main() {
     let raw: Vec<String> = std::env::args().skip(1).collect();
     let Some((cmd, rest)) = raw.split_first() else {
@@ -348,6 +387,7 @@ fn main() {
         "train" => train(&args),
         "eval" => eval(&args),
         "bench" => bench(&args),
+        "render" => render(&args),
         other => {
             eprintln!("unknown command {other:?}: use train, eval or bench");
             std::process::exit(2)

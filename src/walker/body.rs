@@ -16,9 +16,9 @@
 //!
 //! | joint  | parent → child | limits (rad)   | peak torque (N·m) |
 //! |--------|----------------|----------------|-------------------|
-//! | hip    | torso → thigh  | −0.50 … 1.60   | 150               |
-//! | knee   | thigh → shin   | −2.30 … 0.00   | 150               |
-//! | ankle  | shin → foot    | −0.80 … 0.50   | 80                |
+//! | hip    | torso → thigh  | −0.50 … 1.60   | 225               |
+//! | knee   | thigh → shin   | −2.30 … 0.00   | 225               |
+//! | ankle  | shin → foot    | −0.80 … 0.50   | 120               |
 //!
 //! Angles are the child's rotation relative to the parent, counter-clockwise positive, with the
 //! walker facing +x: a positive hip angle swings the thigh forward, a negative knee angle bends
@@ -105,7 +105,7 @@ const fn leg(first: usize) -> [JointSpec; 3] {
             anchor_parent: [0.0, -TORSO_SPEC.height / 2.0],
             anchor_child: [0.0, THIGH.height / 2.0],
             limits: [-0.5, 1.6],
-            max_torque: 150.0,
+            max_torque: 225.0,
         },
         JointSpec {
             name: "knee",
@@ -114,7 +114,7 @@ const fn leg(first: usize) -> [JointSpec; 3] {
             anchor_parent: [0.0, -THIGH.height / 2.0],
             anchor_child: [0.0, SHIN.height / 2.0],
             limits: [-2.3, 0.0],
-            max_torque: 150.0,
+            max_torque: 225.0,
         },
         JointSpec {
             name: "ankle",
@@ -123,7 +123,7 @@ const fn leg(first: usize) -> [JointSpec; 3] {
             anchor_parent: [0.0, -SHIN.height / 2.0],
             anchor_child: ANKLE_ON_FOOT,
             limits: [-0.8, 0.5],
-            max_torque: 80.0,
+            max_torque: 120.0,
         },
     ]
 }
@@ -153,8 +153,8 @@ pub struct MotorGains {
 impl Default for MotorGains {
     fn default() -> Self {
         MotorGains {
-            stiffness: 800.0,
-            damping: 40.0,
+            stiffness: 1500.0,
+            damping: 60.0,
             torque_scale: 1.0,
         }
     }

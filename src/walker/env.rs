@@ -72,7 +72,7 @@ impl Default for WalkerConfig {
             action_repeat: 2,
             time_limit: 20.0,
             ctrl_cost: 0.01,
-            alive_bonus: 1.0,
+            alive_bonus: 0.3,
             fall_height: 0.9,
             fall_tilt: 1.0,
             init_noise: 0.05,

@@ -15,16 +15,16 @@ pub const POLICY_FILE_KIND: &str = "gae-explained/walker-policy";
 /// The trainer settings the walker is trained with by default.
 pub fn default_train_config() -> TrainConfig {
     let mut c = TrainConfig {
-        policy_hidden: vec![64, 64],
-        value_hidden: vec![64, 64],
+        policy_hidden: vec![32, 32],
+        value_hidden: vec![32, 32],
         init_log_std: -0.5,
-        batch: BatchSize::Steps(20_000),
+        batch: BatchSize::Steps(5_000),
         gamma: 0.99,
         lambda: 0.95,
         normalize_observations: true,
         ..TrainConfig::default()
     };
-    c.trpo.max_kl = 0.02;
+    c.trpo.max_kl = 0.03;
     c.trpo.fvp_fraction = 0.2;
     c
 }

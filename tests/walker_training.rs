@@ -1,0 +1,110 @@
+//! The walker's policy file and evaluation protocol.
+
+use gae_explained::rl::agent::Trainer;
+use gae_explained::walker::training::{
+    self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
+};
+use gae_explained::walker::{WalkerConfig, WalkerEnv};
+
+fn untrained_file() -> PolicyFile {
+    let env = WalkerConfig::default();
+    let train = training::default_train_config();
+    let trainer = Trainer::new(WalkerEnv::new(env.clone()), train.clone(), 3);
+    PolicyFile {
+        kind: POLICY_FILE_KIND.into(),
+        format: POLICY_FILE_FORMAT,
+        env,
+        train,
+        training: TrainingRecord {
+            seed: 3,
+            iterations: 0,
+            total_steps: 0,
+            wall_seconds: 0.0,
+            how: "untrained, for a test".into(),
+            evaluation: None,
+        },
+        agent: trainer.agent().clone(),
+    }
+}
+
+#[test]
+fn policy_file_round_trips_exactly() {
+    let f = untrained_file();
+    let back = PolicyFile::from_json(&f.to_json()).expect("a written file reads back");
+    assert_eq!(back, f);
+}
+
+#[test]
+fn corrupt_truncated_and_wrong_files_are_refused_with_a_reason() {
+    let text = untrained_file().to_json();
+    let truncated = &text[..text.len() / 2];
+    let err = PolicyFile::from_json(truncated).unwrap_err();
+    assert!(err.contains("not a walker policy file"), "{err}");
+
+    let wrong_kind = text.replacen(POLICY_FILE_KIND, "something-else", 1);
+    let err = PolicyFile::from_json(&wrong_kind).unwrap_err();
+    assert!(err.contains("kind"), "{err}");
+
+    let mut f = untrained_file();
+    f.format = 99;
+    let err = PolicyFile::from_json(&f.to_json()).unwrap_err();
+    assert!(err.contains("format 99"), "{err}");
+
+    let mut f = untrained_file();
+    f.agent.policy.mean.params.pop();
+    let err = PolicyFile::from_json(&f.to_json()).unwrap_err();
+    assert!(err.contains("do not match"), "{err}");
+
+    let mut f = untrained_file();
+    f.agent.policy.log_std[0] = f64::INFINITY;
+    // JSON has no infinity: serde writes null, which must not parse as a number.
+    assert!(PolicyFile::from_json(&f.to_json()).is_err());
+
+    let other = {
+        let mut t = training::default_train_config();
+        t.policy_hidden = vec![4];
+        let env = gae_explained::envs::cartpole::CartPole::new(10);
+        Trainer::new(env, t, 1).agent().clone()
+    };
+    let mut f = untrained_file();
+    f.agent = other;
+    let err = PolicyFile::from_json(&f.to_json()).unwrap_err();
+    assert!(err.contains("the walker needs"), "{err}");
+}
+
+#[test]
+fn evaluation_runs_the_real_env_on_fixed_seeds() {
+    let f = untrained_file();
+    let config = WalkerConfig {
+        time_limit: 1.0,
+        ..WalkerConfig::default()
+    };
+    let a = training::evaluate(&f.agent, &config, 2);
+    let b = training::evaluate(&f.agent, &config, 2);
+    assert_eq!(a, b, "evaluation is deterministic");
+    assert_eq!(a.episodes.len(), 2);
+    assert_eq!(
+        a.episodes.iter().map(|e| e.seed).collect::<Vec<_>>(),
+        training::eval_seeds(2)
+    );
+    for e in &a.episodes {
+        assert!(
+            e.time <= 1.0 + 1e-9,
+            "episode ran past the limit: {}",
+            e.time
+        );
+        if !e.fell {
+            assert!(
+                (e.time - 1.0).abs() < 1e-9,
+                "no fall but ended at {} s",
+                e.time
+            );
+        }
+    }
+    let mean = a.episodes.iter().map(|e| e.distance).sum::<f64>() / 2.0;
+    assert_eq!(a.mean_distance, mean);
+    assert!(
+        !a.walks(10.0),
+        "an untrained policy does not walk 10 m in 1 s"
+    );
+}
