@@ -1,6 +1,16 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
+pub mod bench_params;
+pub mod gamma_vs_lambda;
+pub mod k_step;
 pub mod lambda_bars;
+pub mod lambda_learning;
+pub mod lambda_sweep;
+pub mod legend_strip;
+pub mod psi_choices;
+pub mod td_vs_mc;
+pub mod value_trust_region;
+pub mod weighted_average;
 
 use crate::widget::Widget;
 use plotters::prelude::DrawingBackend;
@@ -15,15 +25,57 @@ pub struct Entry {
 }
 
 /// All widgets, in the order the book first shows them.
-pub const CATALOG: &[Entry] = &[Entry {
-    name: "lambda-bars",
-    title: "GAE(γ, λ): the weight on each TD residual",
-}];
+pub const CATALOG: &[Entry] = &[
+    Entry {
+        name: "lambda-bars",
+        title: "GAE(γ, λ): the weight on each TD residual",
+    },
+    Entry {
+        name: "weighted-average",
+        title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
+    },
+    Entry {
+        name: "psi-choices",
+        title: "Choices of Ψ: variance and bias of the policy-gradient estimate",
+    },
+    Entry {
+        name: "td-vs-mc",
+        title: "TD residual vs Monte Carlo: bias against variance",
+    },
+    Entry {
+        name: "k-step",
+        title: "k-step estimators: real rewards, then one bootstrap",
+    },
+    Entry {
+        name: "lambda-sweep",
+        title: "Bias and variance of GAE across λ",
+    },
+    Entry {
+        name: "gamma-vs-lambda",
+        title: "Why γ and λ differ: the bias each one costs",
+    },
+    Entry {
+        name: "value-trust-region",
+        title: "Fitting the critic: eq. 30's trust region against an unconstrained fit",
+    },
+    Entry {
+        name: "lambda-learning",
+        title: "Cart-pole learning curves for different λ, trained live",
+    },
+];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
+        "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
+        "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
+        "k-step" => Some(Box::new(k_step::KStep::default())),
+        "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
+        "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
+        "value-trust-region" => Some(Box::new(value_trust_region::ValueTrustRegion::default())),
+        "lambda-learning" => Some(Box::new(lambda_learning::LambdaLearning::default())),
         _ => None,
     }
 }
