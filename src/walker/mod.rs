@@ -4,6 +4,8 @@ pub mod body;
 pub mod env;
 pub mod scene;
 pub mod training;
+pub mod session;
+pub mod curves;
 
 pub use body::{MotorGains, PartPose, Ragdoll};
 pub use env::{ACT_DIM, OBS_DIM, WalkerConfig, WalkerEnv};

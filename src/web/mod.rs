@@ -5,6 +5,7 @@
 
 mod dom;
 mod mounted;
+pub mod walker;
 
 use crate::widgets::CATALOG;
 use wasm_bindgen::prelude::*;

@@ -1,0 +1,100 @@
+//! The live training curves: mean return, episode length and evaluation distance per
+//! iteration, as three panels side by side.
+
+use super::session::IterationStats;
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE, PAPER};
+use crate::widget::DrawResult;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One panel: a title, a y-axis label, and the value to plot from each iteration.
+struct Panel {
+    title: &'static str,
+    y_label: &'static str,
+    value: fn(&IterationStats) -> f64,
+    colour: RGBColor,
+}
+
+const PANELS: [Panel; 3] = [
+    Panel {
+        title: "mean return",
+        y_label: "return",
+        value: |s| s.mean_return,
+        colour: PALETTE[0],
+    },
+    Panel {
+        title: "episode length",
+        y_label: "seconds",
+        value: |s| s.mean_length_s,
+        colour: PALETTE[1],
+    },
+    Panel {
+        title: "evaluation distance",
+        y_label: "metres",
+        value: |s| s.eval_distance,
+        colour: PALETTE[2],
+    },
+];
+
+fn range(values: &[f64]) -> (f64, f64) {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let lo = finite.clone().fold(f64::INFINITY, f64::min);
+    let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let lo = lo.min(0.0);
+    let pad = ((hi - lo) * 0.05).max(1e-6);
+    (lo, hi + pad)
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    history: &[IterationStats],
+    p: &Panel,
+    theme: &Theme,
+) -> DrawResult {
+    let ys: Vec<f64> = history.iter().map(p.value).collect();
+    let (lo, hi) = range(&ys);
+    let n = history.len().max(2) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .caption(p.title, theme.label())
+        .margin(theme.px(6.0))
+        .x_label_area_size(theme.px(30.0))
+        .y_label_area_size(theme.px(44.0))
+        .build_cartesian_2d(1.0..n, lo..hi)?;
+    chart
+        .configure_mesh()
+        .light_line_style(GRID)
+        .bold_line_style(GRID)
+        .axis_style(INK)
+        .x_labels(4)
+        .y_labels(4)
+        .label_style(theme.tick())
+        .axis_desc_style(theme.tick())
+        .x_desc("iteration")
+        .y_desc(p.y_label)
+        .draw()?;
+    let pts = history
+        .iter()
+        .zip(&ys)
+        .filter(|(_, y)| y.is_finite())
+        .map(|(s, &y)| (s.iteration as f64, y));
+    chart.draw_series(LineSeries::new(pts, p.colour.stroke_width(theme.px(2.0))))?;
+    Ok(())
+}
+
+/// Draws the three curves of `history` side by side filling `area`.
+pub fn draw_curves<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    history: &[IterationStats],
+    theme: &Theme,
+) -> DrawResult {
+    area.fill(&PAPER)?;
+    let cells = area.split_evenly((1, PANELS.len()));
+    for (cell, p) in cells.iter().zip(&PANELS) {
+        panel(cell, history, p, theme)?;
+    }
+    Ok(())
+}

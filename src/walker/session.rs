@@ -1,0 +1,265 @@
+//! A training session as the page runs it: the trainer plus settings that can change mid-run
+//! (keeping the weights), discarding of batches with non-finite numbers, one evaluation
+//! episode per iteration for the distance curve, and compact JSON messages.
+
+use super::env::{WalkerConfig, WalkerEnv};
+use super::training::{self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord};
+use crate::rl::agent::{IterationReport, TrainConfig, Trainer};
+use crate::rl::rollout::BatchSize;
+use serde::{Deserialize, Serialize};
+
+/// The settings a reader can change, with their allowed ranges.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Trainer seed (weights, episode starts, action noise).
+    pub seed: u64,
+    /// Discount γ, in [0.9, 0.999].
+    pub gamma: f64,
+    /// GAE λ, in [0, 1].
+    pub lambda: f64,
+    /// δ_KL, nats, in [0.001, 0.1].
+    pub max_kl: f64,
+    /// Steps per batch, in [1000, 50000].
+    pub batch: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        let c = training::default_train_config();
+        let batch = match c.batch {
+            BatchSize::Steps(n) => n,
+            BatchSize::Trajectories(_) => 5_000,
+        };
+        Settings {
+            seed: 1,
+            gamma: c.gamma,
+            lambda: c.lambda,
+            max_kl: c.trpo.max_kl,
+            batch,
+        }
+    }
+}
+
+impl Settings {
+    /// The settings with every value brought into its range (non-finite values take the
+    /// default), and a note for each value that had to change.
+    pub fn clamped(self) -> (Settings, Vec<String>) {
+        let d = Settings::default();
+        let mut notes = Vec::new();
+        let mut fix = |name: &str, v: f64, lo: f64, hi: f64, def: f64| -> f64 {
+            let c = if v.is_finite() { v.clamp(lo, hi) } else { def };
+            if c != v {
+                notes.push(format!("{name} {v} is outside [{lo}, {hi}]; using {c}"));
+            }
+            c
+        };
+        let s = Settings {
+            seed: self.seed,
+            gamma: fix("γ", self.gamma, 0.9, 0.999, d.gamma),
+            lambda: fix("λ", self.lambda, 0.0, 1.0, d.lambda),
+            max_kl: fix("δ_KL", self.max_kl, 0.001, 0.1, d.max_kl),
+            batch: fix("batch", self.batch as f64, 1000.0, 50_000.0, d.batch as f64) as usize,
+        };
+        (s, notes)
+    }
+
+    fn train_config(&self) -> TrainConfig {
+        let mut c = training::default_train_config();
+        c.gamma = self.gamma;
+        c.lambda = self.lambda;
+        c.trpo.max_kl = self.max_kl;
+        c.batch = BatchSize::Steps(self.batch);
+        c
+    }
+}
+
+/// One iteration's numbers, as the page plots and shows them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IterationStats {
+    /// 1 for the first iteration of the session.
+    pub iteration: usize,
+    /// Steps collected so far in the session.
+    pub total_steps: usize,
+    /// Mean return of the batch's finished episodes.
+    pub mean_return: f64,
+    /// Mean length of those episodes, s.
+    pub mean_length_s: f64,
+    /// Distance of one deterministic evaluation episode after the update, m.
+    pub eval_distance: f64,
+    /// Whether that episode fell.
+    pub eval_fell: bool,
+    /// Whether the policy step was kept.
+    pub accepted: bool,
+    /// Why not, if it was not.
+    pub rejection: Option<String>,
+    /// Mean KL of the step, nats.
+    pub kl: f64,
+    /// Line-search backtracks.
+    pub backtracks: usize,
+    /// CG residual norms of the policy step.
+    pub cg_residuals: Vec<f64>,
+    /// Full-step scale β = √(2δ/sᵀFs).
+    pub beta: f64,
+    /// Expected and actual surrogate improvement of the kept (or last tried) step.
+    pub expected_improvement: f64,
+    /// Actual surrogate improvement.
+    pub actual_improvement: f64,
+    /// Policy entropy, nats.
+    pub entropy: f64,
+    /// Value explained variance before and after the fit.
+    pub vf_explained_variance: [f64; 2],
+    /// Eq. 30's constraint value after the value fit and its bound ε.
+    pub vf_constraint: [f64; 2],
+    /// Batches discarded so far because of non-finite numbers.
+    pub discarded: usize,
+}
+
+/// The trainer with the page's bookkeeping around it.
+pub struct Session {
+    trainer: Trainer<WalkerEnv>,
+    env: WalkerConfig,
+    settings: Settings,
+    iteration: usize,
+    total_steps: usize,
+    discarded: usize,
+    faults: usize,
+}
+
+fn nonfinite(r: &IterationReport) -> bool {
+    let bad = |s: &Option<String>| s.as_deref().is_some_and(|m| m.contains("non-finite"));
+    bad(&r.trpo.rejection) || r.value.as_ref().is_some_and(|v| bad(&v.rejection))
+}
+
+impl Session {
+    /// A fresh session (new weights from `settings.seed`).
+    pub fn new(settings: Settings) -> Self {
+        let (settings, _) = settings.clamped();
+        let env = WalkerConfig::default();
+        let trainer = Trainer::new(
+            WalkerEnv::new(env.clone()),
+            settings.train_config(),
+            settings.seed,
+        );
+        Session {
+            trainer,
+            env,
+            settings,
+            iteration: 0,
+            total_steps: 0,
+            discarded: 0,
+            faults: 0,
+        }
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> Settings {
+        self.settings
+    }
+
+    /// Iterations run in this session.
+    pub fn iteration(&self) -> usize {
+        self.iteration
+    }
+
+    /// Changes γ, λ, δ_KL and the batch size, keeping the weights; returns notes about
+    /// clamped values. The seed cannot change mid-run (it names the run); start a new one.
+    pub fn set_settings(&mut self, settings: Settings) -> Vec<String> {
+        let (mut s, notes) = settings.clamped();
+        s.seed = self.settings.seed;
+        if s != self.settings {
+            self.settings = s;
+            self.rebuild(self.trainer.agent().clone());
+        }
+        notes
+    }
+
+    fn rebuild(&mut self, agent: crate::rl::agent::Agent) {
+        // A fresh noise stream per rebuild, still a pure function of the seed and the count.
+        let seed = self.settings.seed ^ (self.iteration as u64).wrapping_mul(0x2545_F491_4F6C_DD1D);
+        self.trainer = Trainer::from_agent(
+            WalkerEnv::new(self.env.clone()),
+            self.settings.train_config(),
+            agent,
+            seed,
+        );
+    }
+
+    /// Makes the next batch contain a non-finite observation (fault-injection for tests and
+    /// for the page's "inject a NaN" button).
+    pub fn inject_fault(&mut self) {
+        self.faults += 1;
+    }
+
+    /// Runs one iteration. A batch with non-finite numbers is discarded: the agent (policy,
+    /// value function, observation statistics) is restored and the event counted.
+    pub fn iterate(&mut self) -> IterationStats {
+        let before = self.trainer.agent().clone();
+        if self.faults > 0 {
+            self.faults -= 1;
+            self.trainer.env_mut().inject_fault();
+        }
+        let r = self.trainer.iterate();
+        self.iteration += 1;
+        self.total_steps += r.steps;
+        let poisoned = nonfinite(&r) || !self.trainer.agent().policy.params().iter().all(|v| v.is_finite());
+        if poisoned {
+            self.discarded += 1;
+            self.rebuild(before);
+        }
+        let eval = training::run_episode(
+            self.trainer.agent(),
+            &self.env,
+            training::eval_seeds(1)[0],
+        );
+        let dt = self.env.control_dt();
+        let (ev, cons) = r.value.as_ref().map_or(([f64::NAN; 2], [f64::NAN; 2]), |v| {
+            (
+                [v.explained_variance_before, v.explained_variance_after],
+                [v.constraint, v.epsilon],
+            )
+        });
+        IterationStats {
+            iteration: self.iteration,
+            total_steps: self.total_steps,
+            mean_return: r.mean_return,
+            mean_length_s: r.mean_length * dt,
+            eval_distance: eval.distance,
+            eval_fell: eval.fell,
+            accepted: r.trpo.accepted && !poisoned,
+            rejection: if poisoned {
+                Some("batch discarded: non-finite numbers; parameters restored".into())
+            } else {
+                r.trpo.rejection.clone()
+            },
+            kl: r.trpo.kl,
+            backtracks: r.trpo.backtracks,
+            cg_residuals: r.trpo.cg_residuals.clone(),
+            beta: r.trpo.beta,
+            expected_improvement: r.trpo.expected_improvement,
+            actual_improvement: r.trpo.actual_improvement,
+            entropy: r.trpo.entropy,
+            vf_explained_variance: ev,
+            vf_constraint: cons,
+            discarded: self.discarded,
+        }
+    }
+
+    /// The current policy as a walker policy file (JSON), recording how it was trained.
+    pub fn policy_file(&self, how: &str) -> PolicyFile {
+        PolicyFile {
+            kind: POLICY_FILE_KIND.into(),
+            format: POLICY_FILE_FORMAT,
+            env: self.env.clone(),
+            train: self.settings.train_config(),
+            training: TrainingRecord {
+                seed: self.settings.seed,
+                iterations: self.iteration,
+                total_steps: self.total_steps,
+                wall_seconds: 0.0,
+                how: how.into(),
+                evaluation: None,
+            },
+            agent: self.trainer.agent().clone(),
+        }
+    }
+}

@@ -1,0 +1,82 @@
+//! The page's training session: clamped settings, settings changes that keep the weights,
+//! discarding a batch with a NaN, and the curves chart.
+
+use gae_explained::walker::curves::draw_curves;
+use gae_explained::walker::session::{Session, Settings};
+
+fn small() -> Settings {
+    Settings {
+        batch: 1000,
+        ..Settings::default()
+    }
+}
+
+fn params(s: &Session) -> Vec<f64> {
+    s.policy_file("test").agent.policy.params()
+}
+
+#[test]
+fn out_of_range_settings_are_clamped_with_a_note() {
+    let (s, notes) = Settings {
+        gamma: 1.5,
+        lambda: f64::NAN,
+        max_kl: 0.0,
+        batch: 10,
+        seed: 4,
+    }
+    .clamped();
+    let d = Settings::default();
+    assert_eq!(s.gamma, 0.999);
+    assert_eq!(s.lambda, d.lambda, "NaN takes the default");
+    assert_eq!(s.max_kl, 0.001);
+    assert_eq!(s.batch, 1000);
+    assert_eq!(notes.len(), 4, "{notes:?}");
+    let (same, none) = d.clamped();
+    assert_eq!(same, d);
+    assert!(none.is_empty());
+}
+
+#[test]
+fn changing_settings_mid_run_keeps_the_weights() {
+    let mut s = Session::new(small());
+    s.iterate();
+    let before = params(&s);
+    let notes = s.set_settings(Settings {
+        gamma: 0.98,
+        lambda: 0.9,
+        ..s.settings()
+    });
+    assert!(notes.is_empty());
+    assert_eq!(s.settings().gamma, 0.98);
+    assert_eq!(params(&s), before, "weights changed with the settings");
+}
+
+#[test]
+fn a_batch_with_a_nan_is_discarded_and_the_parameters_restored() {
+    let mut s = Session::new(small());
+    s.iterate();
+    let before = s.policy_file("test").agent;
+    s.inject_fault();
+    let stats = s.iterate();
+    assert_eq!(stats.discarded, 1, "the poisoned batch was not counted");
+    assert!(!stats.accepted);
+    assert_eq!(s.policy_file("test").agent, before, "parameters not restored");
+    let next = s.iterate();
+    assert_eq!(next.discarded, 1);
+    assert!(next.mean_return.is_finite(), "training goes on");
+    assert!(params(&s).iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_curves_draw_three_labelled_panels() {
+    let mut s = Session::new(small());
+    let history = vec![s.iterate(), s.iterate()];
+    let svg = gae_explained::render::svg_with(900, 250, |area| {
+        draw_curves(area, &history, &gae_explained::charts::Theme::default())
+    })
+    .expect("the curves draw");
+    for label in ["mean return", "episode length", "evaluation distance", "iteration"] {
+        assert!(svg.contains(label), "missing {label}");
+    }
+    assert!(svg.matches("<polyline").count() >= 3, "three curves");
+}

@@ -1,0 +1,43 @@
+// The walker's trainer in a module Web Worker: one iteration at a time, posting the statistics
+// and a policy snapshot after each, so the page stays responsive and can pause between them.
+import init, { WalkerTrainer } from "./pkg/gae_explained.js";
+
+const ready = init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+let trainer = null;
+let running = false;
+
+async function loop() {
+  while (running && trainer) {
+    const t0 = performance.now();
+    let stats;
+    try {
+      stats = JSON.parse(trainer.iterate());
+    } catch (e) {
+      running = false;
+      postMessage({ type: "error", message: String(e && e.message || e) });
+      return;
+    }
+    postMessage({ type: "iteration", stats, ms: performance.now() - t0, policy: trainer.policy_json() });
+    await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
+  }
+}
+
+onmessage = async (e) => {
+  await ready;
+  const m = e.data;
+  if (m.type === "reset") {
+    running = false;
+    trainer = new WalkerTrainer(m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
+    postMessage({ type: "settings", settings: JSON.parse(trainer.settings()) });
+  } else if (m.type === "train") {
+    if (!trainer) trainer = new WalkerTrainer(m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
+    if (!running) { running = true; loop(); }
+  } else if (m.type === "pause") {
+    running = false;
+  } else if (m.type === "settings" && trainer) {
+    const notes = trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
+    postMessage({ type: "settings", settings: JSON.parse(trainer.settings()), notes });
+  } else if (m.type === "fault" && trainer) {
+    trainer.inject_fault();
+  }
+};

@@ -1,0 +1,146 @@
+// The walker page's main thread: replays the latest policy at 60 fps, draws the curves when new
+// statistics arrive, and talks to the training worker.
+import init, { WalkerPlayer, walker_draw_curves } from "./pkg/gae_explained.js";
+
+const $ = (id) => document.getElementById(id);
+const STORE = "gae-walker-policy";
+const note = (text) => { $("note").textContent = text || ""; $("note").hidden = !text; };
+
+function fit(canvas) {
+  const dpr = window.devicePixelRatio || 1;
+  const w = Math.round(canvas.clientWidth * dpr), h = Math.round(canvas.clientHeight * dpr);
+  if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
+  return dpr;
+}
+
+async function main() {
+  await init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+  const player = new WalkerPlayer();
+  const history = [];
+  let lastPolicy = null;
+  let training = false;
+  const frameTimes = [];
+
+  function show(json, source) {
+    try {
+      const how = player.load(json);
+      lastPolicy = json;
+      $("how").textContent = source + ": " + how;
+      return true;
+    } catch (e) {
+      note("That policy file was refused (" + (e.message || e) + "); the current policy is kept.");
+      return false;
+    }
+  }
+
+  async function shipped() {
+    try {
+      const r = await fetch("assets/walker-policy.json");
+      if (!r.ok) throw new Error("HTTP " + r.status);
+      show(await r.text(), "Shipped policy");
+    } catch (e) {
+      $("how").textContent = "No shipped policy could be loaded (" + e.message + "): press Train.";
+    }
+  }
+  const saved = localStorage.getItem(STORE);
+  if (!(saved && show(saved, "Last policy (kept in this browser)"))) await shipped();
+
+  const worker = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
+  const settings = () => ({
+    seed: Number($("seed").value), gamma: Number($("gamma").value), lambda: Number($("lambda").value),
+    kl: Number($("kl").value), batch: Number($("batch").value),
+  });
+  worker.onmessage = (e) => {
+    const m = e.data;
+    if (m.type === "iteration") {
+      history.push(m.stats);
+      player.update(m.policy);
+      lastPolicy = m.policy;
+      try { localStorage.setItem(STORE, m.policy); } catch (_) { /* storage full or disabled */ }
+      $("how").textContent = "Training in this browser: iteration " + m.stats.iteration + ", " + m.stats.total_steps.toLocaleString() + " steps";
+      drawCurves();
+      describe(m.stats, m.ms);
+    } else if (m.type === "settings") {
+      const s = m.settings;
+      $("gamma").value = s.gamma; $("lambda").value = s.lambda; $("kl").value = s.max_kl; $("batch").value = s.batch;
+      note(m.notes || "");
+    } else if (m.type === "error") {
+      note("Training stopped: " + m.message);
+    }
+  };
+
+  function describe(s, ms) {
+    const cg = s.cg_residuals.map((r) => r.toExponential(1)).join(" ");
+    $("update").textContent =
+      `iteration ${s.iteration}: ${s.accepted ? "step kept" : "step rejected (" + (s.rejection || "") + ")"}\n` +
+      `mean KL ${s.kl.toFixed(4)} nats (bound ${$("kl").value}), line-search backtracks ${s.backtracks}, full-step scale β ${s.beta.toExponential(2)}\n` +
+      `surrogate improvement: expected ${s.expected_improvement.toExponential(2)}, actual ${s.actual_improvement.toExponential(2)}\n` +
+      `CG residuals: ${cg}\n` +
+      `value fit: explained variance ${s.vf_explained_variance[0].toFixed(2)} → ${s.vf_explained_variance[1].toFixed(2)}, eq. 30 constraint ${s.vf_constraint[0].toExponential(2)} ≤ ε ${s.vf_constraint[1]}\n` +
+      `policy entropy ${s.entropy.toFixed(2)} nats; evaluation episode ${s.eval_distance.toFixed(1)} m${s.eval_fell ? " (fell)" : ""}\n` +
+      `batches discarded for NaN/inf: ${s.discarded}; iteration took ${(ms / 1000).toFixed(2)} s in the worker`;
+  }
+
+  function drawCurves() {
+    const c = $("curves");
+    try { walker_draw_curves(c, JSON.stringify(history), fit(c)); } catch (e) { note(String(e.message || e)); }
+  }
+
+  $("train").onclick = () => {
+    worker.postMessage({ type: "train", ...settings() });
+    training = true; $("train").disabled = true; $("pause").disabled = false;
+  };
+  $("pause").onclick = () => {
+    worker.postMessage({ type: "pause" });
+    training = false; $("train").disabled = false; $("pause").disabled = true;
+  };
+  $("reset").onclick = () => {
+    worker.postMessage({ type: "reset", ...settings() });
+    history.length = 0; drawCurves();
+    training = false; $("train").disabled = false; $("pause").disabled = true;
+    $("update").textContent = "New run (seed " + $("seed").value + "): press Train.";
+  };
+  for (const id of ["gamma", "lambda", "kl", "batch"]) {
+    $(id).onchange = () => worker.postMessage({ type: "settings", ...settings() });
+  }
+  $("fault").onclick = () => worker.postMessage({ type: "fault" });
+  $("shipped").onclick = shipped;
+  $("save").onclick = () => {
+    if (!lastPolicy) { note("No policy to save yet."); return; }
+    const a = document.createElement("a");
+    a.href = URL.createObjectURL(new Blob([lastPolicy], { type: "application/json" }));
+    a.download = "walker-policy.json";
+    a.click();
+    URL.revokeObjectURL(a.href);
+  };
+  $("load").onchange = async (e) => {
+    const file = e.target.files[0];
+    if (!file) return;
+    if (show(await file.text(), "Loaded " + file.name)) note("");
+    e.target.value = "";
+  };
+
+  let last = performance.now(), owed = 0;
+  function frame(now) {
+    const t0 = performance.now();
+    owed += Math.min(0.1, (now - last) / 1000) * Number($("speed").value);
+    last = now;
+    const dt = player.control_dt();
+    while (owed >= dt) { player.step(); owed -= dt; }
+    const c = $("stage");
+    try { player.draw(c, fit(c)); } catch (e) { note(String(e.message || e)); }
+    frameTimes.push(performance.now() - t0);
+    if (frameTimes.length >= 600) {
+      const sorted = frameTimes.slice().sort((a, b) => a - b);
+      $("measured").textContent = `main-thread frame work p95 ${sorted[Math.floor(0.95 * sorted.length)].toFixed(2)} ms over the last ${sorted.length} frames` + (training ? " (while training)" : "");
+      frameTimes.length = 0;
+    }
+    requestAnimationFrame(frame);
+  }
+  requestAnimationFrame(frame);
+  drawCurves();
+}
+
+main().catch((e) => {
+  document.getElementById("how").textContent = "The walker could not start (" + (e.message || e) + "). Serve the site over http, not file://.";
+});
