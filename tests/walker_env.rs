@@ -221,3 +221,12 @@ fn a_blown_up_state_is_reported_not_hidden() {
     let o = env.reset(6);
     assert!(o.iter().all(|v| v.is_finite()), "a reset recovers");
 }
+
+#[test]
+fn fingerprint_is_repeatable_and_written_for_the_browser_check() {
+    let a = gae_explained::walker::env::trajectory_fingerprint(7, 60);
+    assert_eq!(a, gae_explained::walker::env::trajectory_fingerprint(7, 60));
+    assert_eq!(a.len(), 60);
+    // The page test compares the browser's fingerprint with this file.
+    std::fs::write("target/walker-fingerprint-native.txt", a.join(" ")).expect("target/ is writable");
+}

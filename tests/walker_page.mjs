@@ -2,6 +2,7 @@
 // iterations from the worker, a corrupt policy file is refused, and frame times are measured.
 // Usage: node tests/walker_page.mjs SITE_DIR [SECONDS_OF_TRAINING]
 import { serve, launch } from "./smoke.mjs";
+import { readFile } from "node:fs/promises";
 
 const dir = process.argv[2] || "site";
 const trainSeconds = Number(process.argv[3] || 60);
@@ -16,6 +17,17 @@ page.on("response", (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.stat
 await page.goto(url, { waitUntil: "load" });
 await page.waitForFunction(() => /Shipped policy|Last policy/.test(document.getElementById("how").textContent), null, { timeout: 30000 });
 console.log("policy:", await page.textContent("#how"));
+
+// Physics alone: the browser's torso trajectory against the native one (cargo test writes it).
+try {
+  const native = (await readFile(new URL("../target/walker-fingerprint-native.txt", import.meta.url), "utf8")).split(" ");
+  const web = (await page.evaluate(async () => (await import("./pkg/gae_explained.js")).walker_fingerprint(7, 60))).split(" ");
+  const first = native.findIndex((v, i) => v !== web[i]);
+  console.log(first < 0 ? `physics: native and browser trajectories identical over ${native.length} steps`
+    : `physics: native and browser trajectories first differ at control step ${first + 1}`);
+} catch (e) {
+  console.log("physics comparison skipped: " + e.message);
+}
 
 // Refuse a corrupt file and keep the current policy.
 await page.setInputFiles("#load", { name: "bad.json", mimeType: "application/json", buffer: Buffer.from('{"kind": "gae-explained/walker-policy", "format": 1, "agent": ') });
@@ -38,6 +50,16 @@ const measured = await page.textContent("#measured");
 console.log(`after ${(Date.now() - t0) / 1000} s of training: ${how}`);
 console.log(update);
 console.log(measured);
+// Seed 1 in the browser must retrace the native seed-1 run bit for bit (same code, same seeds):
+// compare the mean return of every iteration with the native CSV.
+const browser_returns = await page.evaluate(() => window.walkerHistory.map((s) => s.mean_return));
+const csv = (await readFile(new URL("../www/assets/walker-train-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
+const cols = csv[0].split(",");
+const native = csv.slice(1).map((l) => Number(l.split(",")[cols.indexOf("mean_return")]));
+const n = Math.min(native.length, browser_returns.length);
+let same = 0;
+for (let i = 0; i < n; i++) if (native[i] === browser_returns[i]) same++; else { problems.push(`iteration ${i + 1}: native mean return ${native[i]} vs browser ${browser_returns[i]}`); break; }
+console.log(`native vs browser: ${same}/${n} iterations with identical mean return`);
 await page.screenshot({ path: "/tmp/walker-page.png", fullPage: true });
 if (!/iteration \d+/.test(how)) problems.push("no training iteration arrived: " + how);
 await browser.close();

@@ -17,6 +17,7 @@ async function main() {
   await init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
   const player = new WalkerPlayer();
   const history = [];
+  window.walkerHistory = history; // for the page test: native and browser runs must agree
   let lastPolicy = null;
   let training = false;
   const frameTimes = [];

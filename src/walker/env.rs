@@ -257,3 +257,22 @@ impl Env for WalkerEnv {
         }
     }
 }
+
+/// The torso state (x, y, angle) after each of `steps` control steps from `seed`, with a fixed
+/// deterministic action pattern, as hex bit patterns: compare native and wasm runs with it.
+pub fn trajectory_fingerprint(seed: u64, steps: usize) -> Vec<String> {
+    let mut env = WalkerEnv::new(WalkerConfig::default());
+    env.reset(seed);
+    (0..steps)
+        .map(|t| {
+            let a: Vec<f64> = (0..ACT_DIM)
+                .map(|j| if (t / 8 + j) % 2 == 0 { 0.6 } else { -0.4 })
+                .collect();
+            if env.step(&a).terminated {
+                env.reset(seed + t as u64);
+            }
+            let [x, y, angle, ..] = env.body.torso_state();
+            format!("{:016x}{:016x}{:016x}", x.to_bits(), y.to_bits(), angle.to_bits())
+        })
+        .collect()
+}

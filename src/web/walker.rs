@@ -212,3 +212,9 @@ pub fn walker_draw_curves(canvas: HtmlCanvasElement, history: &str, dpr: f64) ->
     draw_curves(&area, &h, &Theme::new(dpr)).map_err(|e| JsError::new(&e.0))?;
     area.present().map_err(|e| JsError::new(&e.to_string()))
 }
+
+/// [`crate::walker::env::trajectory_fingerprint`] joined by spaces (native/wasm comparison).
+#[wasm_bindgen]
+pub fn walker_fingerprint(seed: u32, steps: u32) -> String {
+    crate::walker::env::trajectory_fingerprint(u64::from(seed), steps as usize).join(" ")
+}
