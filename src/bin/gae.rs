@@ -1,1 +1,449 @@
-fn main() {}
+//! The command line: reproduces the paper's cart-pole experiments natively and writes their
+//! CSV data, figures and a results table into the book.
+//!
+//! ```text
+//! cargo run --release --bin gae -- cartpole-lambda [--seeds 21] [--iterations 50] [--out DIR]
+//! cargo run --release --bin gae -- cartpole-grid   [--seeds 5]  [--iterations 20] [--out DIR]
+//! ```
+
+use gae_explained::charts::Theme;
+use gae_explained::charts::theme::{GRID, INK};
+use gae_explained::envs::cartpole::MAX_STEPS;
+use gae_explained::render;
+use gae_explained::rl::agent::TrainConfig;
+use gae_explained::rl::experiment::{self, CurveStats, PAPER_LAMBDAS, Variant};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// The γ rows of the grid (the paper's best range is γ ∈ [0.96, 0.99]).
+const GRID_GAMMAS: [f64; 7] = [0.9, 0.95, 0.96, 0.97, 0.98, 0.99, 1.0];
+
+struct Options {
+    seeds: usize,
+    iterations: usize,
+    out: PathBuf,
+    md: PathBuf,
+}
+
+fn parse(args: &[String], seeds: usize, iterations: usize) -> Result<Options, String> {
+    let mut o = Options {
+        seeds,
+        iterations,
+        out: PathBuf::from("book/src/figures"),
+        md: PathBuf::from("book/src/generated"),
+    };
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
+        let number = || {
+            value
+                .parse::<usize>()
+                .map_err(|e| format!("{flag} {value}: {e}"))
+        };
+        match flag.as_str() {
+            "--seeds" => o.seeds = number()?.max(1),
+            "--iterations" => o.iterations = number()?.max(1),
+            "--out" => o.out = PathBuf::from(value),
+            "--md" => o.md = PathBuf::from(value),
+            _ => return Err(format!("unknown option {flag}")),
+        }
+    }
+    Ok(o)
+}
+
+/// Runs `job(i)` for i in 0..count on both cores; results come back in index order, so the
+/// output does not depend on the scheduling.
+fn parallel<T: Send>(count: usize, job: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let next = AtomicUsize::new(0);
+    let slots: Mutex<Vec<Option<T>>> = Mutex::new((0..count).map(|_| None).collect());
+    let workers = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(count.max(1));
+    std::thread::scope(|s| {
+        for _ in 0..workers {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= count {
+                        break;
+                    }
+                    let r = job(i);
+                    slots.lock().expect("no worker panicked")[i] = Some(r);
+                }
+            });
+        }
+    });
+    slots
+        .into_inner()
+        .expect("workers done")
+        .into_iter()
+        .map(|r| r.expect("every job ran"))
+        .collect()
+}
+
+/// A viridis-like colour for u ∈ [0, 1] (dark purple → green → yellow), linear between stops.
+fn viridis(u: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let x = u.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |p: f64, q: f64| (p + f * (q - p)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Seed of run `s` (the same seeds for every variant: common random numbers).
+fn seed_of(s: usize) -> u64 {
+    1000 + s as u64
+}
+
+fn lambda_sweep(o: &Options) -> Result<(), String> {
+    let variants = experiment::lambda_variants();
+    let start = Instant::now();
+    let curves = parallel(variants.len() * o.seeds, |j| {
+        let (v, s) = (j / o.seeds, j % o.seeds);
+        experiment::learning_curve(&variants[v].config, seed_of(s), o.iterations, MAX_STEPS)
+    });
+    let secs = start.elapsed().as_secs_f64();
+    let stats: Vec<CurveStats> = curves.chunks(o.seeds).map(experiment::summarize).collect();
+    std::fs::create_dir_all(&o.out).map_err(|e| e.to_string())?;
+    write_lambda_csv(&o.out.join("cartpole-lambda.csv"), &variants, &stats)?;
+    let fig = o.out.join("cartpole-lambda.png");
+    render::png_with(&fig, 1600, 1000, |a| {
+        draw_curves(a, &Theme::new(2.0), &variants, &stats)
+    })
+    .map_err(|e| e.to_string())?;
+    let svg = render::svg_with(800, 500, |a| {
+        draw_curves(a, &Theme::default(), &variants, &stats)
+    })
+    .map_err(|e| e.to_string())?;
+    std::fs::write(o.out.join("cartpole-lambda.svg"), svg).map_err(|e| e.to_string())?;
+    let md = lambda_markdown(&variants, &stats, o, secs);
+    std::fs::create_dir_all(&o.md).map_err(|e| e.to_string())?;
+    std::fs::write(o.md.join("cartpole-lambda.md"), &md).map_err(|e| e.to_string())?;
+    combine_markdown(&o.md)?;
+    println!("{md}");
+    println!(
+        "λ sweep: {} runs × {} iterations in {secs:.1} s",
+        curves.len(),
+        o.iterations
+    );
+    Ok(())
+}
+
+fn write_lambda_csv(path: &Path, variants: &[Variant], stats: &[CurveStats]) -> Result<(), String> {
+    let mut s = String::from("variant,iteration,mean_return,stderr\n");
+    for (v, st) in variants.iter().zip(stats) {
+        for (i, (m, e)) in st.mean.iter().zip(&st.stderr).enumerate() {
+            s.push_str(&format!("{},{},{m:.4},{e:.4}\n", v.label, i + 1));
+        }
+    }
+    std::fs::write(path, s).map_err(|e| e.to_string())
+}
+
+fn variant_color(i: usize, n: usize, is_baseline: bool) -> RGBColor {
+    if is_baseline {
+        INK
+    } else {
+        viridis(i as f64 / (n.max(2) - 1) as f64 * 0.9)
+    }
+}
+
+fn draw_curves<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &Theme,
+    variants: &[Variant],
+    stats: &[CurveStats],
+) -> Result<(), gae_explained::widget::DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    area.fill(&WHITE)?;
+    let iters = stats[0].mean.len();
+    let top = stats
+        .iter()
+        .flat_map(|s| s.mean.iter().zip(&s.stderr).map(|(m, e)| m + e))
+        .fold(0.0, f64::max);
+    let mut chart = ChartBuilder::on(area)
+        .margin(t.px(12.0))
+        .x_label_area_size(t.px(40.0))
+        .y_label_area_size(t.px(56.0))
+        .caption(
+            "Cart-pole: mean episode return vs iteration (mean ± s.e. over seeds)",
+            t.label(),
+        )
+        .build_cartesian_2d(1f64..iters as f64, 0f64..(top * 1.05).max(1.0))?;
+    chart
+        .configure_mesh()
+        .light_line_style(GRID)
+        .bold_line_style(GRID)
+        .axis_style(INK)
+        .x_desc("iteration (20 episodes each)")
+        .y_desc("mean return = steps balanced (max 1000)")
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .draw()?;
+    let n = variants.len() - 1;
+    for (i, (v, s)) in variants.iter().zip(stats).enumerate() {
+        let base = v.config.baseline == gae_explained::rl::agent::Baseline::TimeDependent;
+        let c = variant_color(i, n, base);
+        let mut band: Vec<(f64, f64)> = (0..iters)
+            .map(|k| ((k + 1) as f64, s.mean[k] + s.stderr[k]))
+            .collect();
+        band.extend(
+            (0..iters)
+                .rev()
+                .map(|k| ((k + 1) as f64, s.mean[k] - s.stderr[k])),
+        );
+        chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.12).filled())))?;
+        let style = ShapeStyle {
+            color: c.to_rgba(),
+            filled: false,
+            stroke_width: t.px(if base { 2.5 } else { 1.6 }),
+        };
+        chart
+            .draw_series(LineSeries::new(
+                (0..iters).map(|k| ((k + 1) as f64, s.mean[k])),
+                style,
+            ))?
+            .label(v.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(GRID)
+        .label_font(t.legend())
+        .draw()?;
+    Ok(())
+}
+
+/// Mean of a curve's last `k` iterations (a steadier score than the last one alone).
+fn tail_mean(xs: &[f64], k: usize) -> f64 {
+    let k = k.min(xs.len()).max(1);
+    xs[xs.len() - k..].iter().sum::<f64>() / k as f64
+}
+
+fn lambda_markdown(variants: &[Variant], stats: &[CurveStats], o: &Options, secs: f64) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "### λ sweep (γ = 0.99, {} seeds, {} iterations of 20 episodes)\n\n",
+        o.seeds, o.iterations
+    ));
+    s.push_str("| variant | return at last iteration (± s.e.) | mean of last 10 iterations | mean over all iterations |\n|---|---|---|---|\n");
+    let mut ranked: Vec<(f64, &str)> = Vec::new();
+    for (v, st) in variants.iter().zip(stats) {
+        let last = *st.mean.last().unwrap_or(&f64::NAN);
+        let se = *st.stderr.last().unwrap_or(&f64::NAN);
+        let all = tail_mean(&st.mean, st.mean.len());
+        ranked.push((all, &v.label));
+        s.push_str(&format!(
+            "| {} | {last:.1} ± {se:.1} | {:.1} | {all:.1} |\n",
+            v.label,
+            tail_mean(&st.mean, 10)
+        ));
+    }
+    ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let best: Vec<&str> = ranked.iter().take(3).map(|r| r.1).collect();
+    s.push_str(&format!(
+        "\nBest three by mean over all iterations (area under the curve): {}.\n\n\
+         The paper reports the best λ in [0.92, 0.98] (figure caption; [0.92, 0.99] in the text), \
+         and that the value function always helped. Compare the table above with that claim \
+         directly; it was not tuned to agree.\n\nWall time: {secs:.1} s on 2 cores (native release build).\n",
+        best.join(", ")
+    ));
+    s
+}
+
+fn grid_sweep(o: &Options) -> Result<(), String> {
+    let lambdas = PAPER_LAMBDAS;
+    let cells = GRID_GAMMAS.len() * lambdas.len();
+    let start = Instant::now();
+    let scores = parallel(cells * o.seeds, |j| {
+        let (cell, s) = (j / o.seeds, j % o.seeds);
+        let (gi, li) = (cell / lambdas.len(), cell % lambdas.len());
+        let cfg = TrainConfig {
+            gamma: GRID_GAMMAS[gi],
+            lambda: lambdas[li],
+            ..TrainConfig::default()
+        };
+        *experiment::learning_curve(&cfg, seed_of(s), o.iterations, MAX_STEPS)
+            .last()
+            .expect("≥ 1 iteration")
+    });
+    let secs = start.elapsed().as_secs_f64();
+    let means: Vec<f64> = scores
+        .chunks(o.seeds)
+        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .collect();
+    std::fs::create_dir_all(&o.out).map_err(|e| e.to_string())?;
+    let mut csv = String::from("gamma,lambda,mean_return_at_last_iteration\n");
+    for (c, m) in means.iter().enumerate() {
+        csv.push_str(&format!(
+            "{},{},{m:.4}\n",
+            GRID_GAMMAS[c / lambdas.len()],
+            lambdas[c % lambdas.len()]
+        ));
+    }
+    std::fs::write(o.out.join("cartpole-grid.csv"), csv).map_err(|e| e.to_string())?;
+    render::png_with(&o.out.join("cartpole-grid.png"), 1600, 1100, |a| {
+        draw_grid(a, &Theme::new(2.0), &means, o.iterations)
+    })
+    .map_err(|e| e.to_string())?;
+    let svg = render::svg_with(800, 550, |a| {
+        draw_grid(a, &Theme::default(), &means, o.iterations)
+    })
+    .map_err(|e| e.to_string())?;
+    std::fs::write(o.out.join("cartpole-grid.svg"), svg).map_err(|e| e.to_string())?;
+    let md = grid_markdown(&means, o, secs);
+    std::fs::create_dir_all(&o.md).map_err(|e| e.to_string())?;
+    std::fs::write(o.md.join("cartpole-grid.md"), &md).map_err(|e| e.to_string())?;
+    combine_markdown(&o.md)?;
+    println!("{md}");
+    println!(
+        "grid: {} runs × {} iterations in {secs:.1} s",
+        scores.len(),
+        o.iterations
+    );
+    Ok(())
+}
+
+fn draw_grid<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &Theme,
+    means: &[f64],
+    iterations: usize,
+) -> Result<(), gae_explained::widget::DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    area.fill(&WHITE)?;
+    let (nl, ng) = (PAPER_LAMBDAS.len(), GRID_GAMMAS.len());
+    let (lo, hi) = means
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &m| (a.min(m), b.max(m)));
+    let caption = format!("Cart-pole: mean return after {iterations} iterations, by (γ, λ)");
+    let mut chart = ChartBuilder::on(area)
+        .margin(t.px(12.0))
+        .x_label_area_size(t.px(40.0))
+        .y_label_area_size(t.px(56.0))
+        .caption(caption, t.label())
+        .build_cartesian_2d(0f64..nl as f64, 0f64..ng as f64)?;
+    let lx = |x: &f64| {
+        PAPER_LAMBDAS
+            .get(*x as usize)
+            .map_or(String::new(), |l| format!("{l}"))
+    };
+    let gy = |y: &f64| {
+        GRID_GAMMAS
+            .get(*y as usize)
+            .map_or(String::new(), |g| format!("{g}"))
+    };
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .axis_style(INK)
+        .x_labels(nl + 1)
+        .y_labels(ng + 1)
+        .x_label_formatter(&lx)
+        .y_label_formatter(&gy)
+        .x_desc("λ")
+        .y_desc("γ")
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .draw()?;
+    for (c, &m) in means.iter().enumerate() {
+        let (x, y) = ((c % nl) as f64, (c / nl) as f64);
+        let u = if hi > lo { (m - lo) / (hi - lo) } else { 0.5 };
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x, y), (x + 1.0, y + 1.0)],
+            viridis(u).filled(),
+        )))?;
+        let ink = if u > 0.6 { INK } else { WHITE };
+        let style = t
+            .font(11.0)
+            .color(&ink)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            ));
+        chart.draw_series(std::iter::once(Text::new(
+            format!("{m:.0}"),
+            (x + 0.5, y + 0.5),
+            style,
+        )))?;
+    }
+    Ok(())
+}
+
+fn grid_markdown(means: &[f64], o: &Options, secs: f64) -> String {
+    let nl = PAPER_LAMBDAS.len();
+    let mut s = format!(
+        "### (γ, λ) grid (score: mean return at iteration {}, {} seeds per cell)\n\n| γ \\ λ |",
+        o.iterations, o.seeds
+    );
+    for l in PAPER_LAMBDAS {
+        s.push_str(&format!(" {l} |"));
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(nl));
+    s.push('\n');
+    for (gi, g) in GRID_GAMMAS.iter().enumerate() {
+        s.push_str(&format!("| {g} |"));
+        for m in &means[gi * nl..(gi + 1) * nl] {
+            s.push_str(&format!(" {m:.0} |"));
+        }
+        s.push('\n');
+    }
+    let best = means
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |b| b.0);
+    s.push_str(&format!(
+        "\nBest cell: γ = {}, λ = {} (score {:.0}). The paper's best region: γ ∈ [0.96, 0.99], \
+         λ ∈ [0.92, 0.99].\n\nWall time: {secs:.1} s on 2 cores (native release build).\n",
+        GRID_GAMMAS[best / nl],
+        PAPER_LAMBDAS[best % nl],
+        means[best]
+    ));
+    s
+}
+
+/// cartpole-results.md = the λ table and the grid table, whichever exist.
+fn combine_markdown(dir: &Path) -> Result<(), String> {
+    let mut s = String::from(
+        "<!-- Generated by `cargo run --release --bin gae -- cartpole-lambda` and `-- cartpole-grid`; do not edit. -->\n\n",
+    );
+    for part in ["cartpole-lambda.md", "cartpole-grid.md"] {
+        if let Ok(text) = std::fs::read_to_string(dir.join(part)) {
+            s.push_str(&text);
+            s.push('\n');
+        }
+    }
+    std::fs::write(dir.join("cartpole-results.md"), s).map_err(|e| e.to_string())
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("cartpole-lambda") => parse(&args[1..], 21, 50).and_then(|o| lambda_sweep(&o)),
+        Some("cartpole-grid") => parse(&args[1..], 5, 20).and_then(|o| grid_sweep(&o)),
+        _ => Err("usage: gae (cartpole-lambda | cartpole-grid) [--seeds N] [--iterations N] [--out DIR] [--md DIR]".into()),
+    };
+    if let Err(e) = result {
+        eprintln!("{e}");
+        std::process::exit(1);
+    }
+}

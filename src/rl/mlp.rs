@@ -35,11 +35,42 @@ impl Trace {
     }
 }
 
+/// `w` (rows × cols, row-major) transposed to cols × rows.
+fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+    let mut t = vec![0.0; w.len()];
+    for r in 0..rows {
+        for c in 0..cols {
+            t[c * rows + r] = w[r * cols + c];
+        }
+    }
+    t
+}
+
+/// Whether a layer's products should run with the outputs innermost (an axpy over `n_out`
+/// contiguous values, which the compiler vectorises) rather than as dot products over `n_in`.
+fn outputs_innermost(n: usize, n_in: usize, n_out: usize) -> bool {
+    n >= 4 && n_out > n_in
+}
+
 /// `out[i][j] = b[j] + Σ_k x[i][k] w[j][k]`: one dense layer over a batch (x·Wᵀ + b).
 ///
-/// Both `x` rows and `w` rows are contiguous, so the inner loop is a streaming dot product.
+/// Wide layers loop over outputs innermost (using Wᵀ); narrow ones take streaming dot products
+/// of contiguous rows. Either way the order of additions depends only on the sizes, so results
+/// are the same on every target.
 fn dense(x: &[f64], n: usize, w: &[f64], b: &[f64], n_in: usize, n_out: usize) -> Vec<f64> {
     let mut out = vec![0.0; n * n_out];
+    if outputs_innermost(n, n_in, n_out) {
+        let wt = transpose(w, n_out, n_in);
+        for (xi, oi) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
+            oi.copy_from_slice(b);
+            for (a, wk) in xi.iter().zip(wt.chunks_exact(n_out)) {
+                for (o, c) in oi.iter_mut().zip(wk) {
+                    *o += a * c;
+                }
+            }
+        }
+        return out;
+    }
     for (xi, oi) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
         for ((o, wj), bj) in oi.iter_mut().zip(w.chunks_exact(n_in)).zip(b) {
             let mut s = *bj;
@@ -50,6 +81,43 @@ fn dense(x: &[f64], n: usize, w: &[f64], b: &[f64], n_in: usize, n_out: usize) -
         }
     }
     out
+}
+
+/// Adds δᵀ·x to `gw` (n_out × n_in) and the column sums of δ to `gb`: a layer's parameter
+/// gradient, Σ_i δ_i x_iᵀ, accumulated with the longer dimension innermost.
+fn accumulate_outer(
+    gw: &mut [f64],
+    gb: &mut [f64],
+    x: &[f64],
+    delta: &[f64],
+    n: usize,
+    n_in: usize,
+    n_out: usize,
+) {
+    for di in delta.chunks_exact(n_out) {
+        gb.iter_mut().zip(di).for_each(|(g, d)| *g += d);
+    }
+    if outputs_innermost(n, n_in, n_out) {
+        let mut gwt = vec![0.0; n_in * n_out];
+        for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
+            for (a, gk) in xi.iter().zip(gwt.chunks_exact_mut(n_out)) {
+                for (g, d) in gk.iter_mut().zip(di) {
+                    *g += a * d;
+                }
+            }
+        }
+        gw.iter_mut()
+            .zip(transpose(&gwt, n_in, n_out))
+            .for_each(|(g, t)| *g += t);
+        return;
+    }
+    for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
+        for (gwj, dij) in gw.chunks_exact_mut(n_in).zip(di) {
+            for (g, a) in gwj.iter_mut().zip(xi) {
+                *g += dij * a;
+            }
+        }
+    }
 }
 
 impl Mlp {
@@ -140,23 +208,53 @@ impl Mlp {
     /// Reverse mode: Σ_i (dL/dy_i)·∂y_i/∂θ, the gradient of a scalar loss w.r.t. `params`,
     /// given `dout` = dL/d(output) for every sample (row-major `n × n_out`).
     pub fn backward(&self, trace: &Trace, dout: &[f64]) -> Vec<f64> {
-        let n = trace.n;
-        assert_eq!(dout.len(), n * self.n_out());
+        assert_eq!(dout.len(), trace.n * self.n_out());
         let mut grad = vec![0.0; self.params.len()];
+        let k = self.n_out();
+        for (start, end) in blocks(trace.n) {
+            let acts = block_acts(self, trace, start, end);
+            self.backward_block(&acts, end - start, &dout[start * k..end * k], &mut grad);
+        }
+        grad
+    }
+
+    /// Forward mode: (∂y_i/∂θ)·v for every sample, row-major `n × n_out`, at the point of
+    /// `trace`. `v` has one entry per parameter.
+    pub fn jvp(&self, trace: &Trace, v: &[f64]) -> Vec<f64> {
+        assert_eq!(v.len(), self.params.len());
+        let mut out = Vec::with_capacity(trace.n * self.n_out());
+        for (start, end) in blocks(trace.n) {
+            let acts = block_acts(self, trace, start, end);
+            out.extend(self.jvp_block(&acts, end - start, v));
+        }
+        out
+    }
+
+    /// Σ_i J_iᵀ diag(w) J_i v with J_i = ∂y_i/∂θ: a Gauss-Newton (or Fisher) matrix times `v`,
+    /// with `w` one weight per output. Fuses the JVP and the reverse pass block by block, so
+    /// the intermediate arrays stay in cache.
+    pub fn jtwj_vp(&self, trace: &Trace, v: &[f64], w: &[f64]) -> Vec<f64> {
+        assert_eq!(w.len(), self.n_out());
+        let mut out = vec![0.0; self.params.len()];
+        for (start, end) in blocks(trace.n) {
+            let acts = block_acts(self, trace, start, end);
+            let mut jv = self.jvp_block(&acts, end - start, v);
+            for (k, x) in jv.iter_mut().enumerate() {
+                *x *= w[k % w.len()];
+            }
+            self.backward_block(&acts, end - start, &jv, &mut out);
+        }
+        out
+    }
+
+    fn backward_block(&self, acts: &[&[f64]], n: usize, dout: &[f64], grad: &mut [f64]) {
         let mut delta = dout.to_vec(); // dL/dz of the current layer (pre-activation)
         for l in (0..self.layers()).rev() {
             let (w0, b0, b1) = self.offsets(l);
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
-            let x = &trace.acts[l];
+            let x = acts[l];
             let (gw, gb) = grad[w0..b1].split_at_mut(b0 - w0);
-            for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
-                for ((gwj, gbj), dij) in gw.chunks_exact_mut(n_in).zip(gb.iter_mut()).zip(di) {
-                    *gbj += dij;
-                    for (g, a) in gwj.iter_mut().zip(xi) {
-                        *g += dij * a;
-                    }
-                }
-            }
+            accumulate_outer(gw, gb, x, &delta, n, n_in, n_out);
             if l == 0 {
                 break;
             }
@@ -175,27 +273,22 @@ impl Mlp {
             }
             delta = dx;
         }
-        grad
     }
 
-    /// Forward mode: (∂y_i/∂θ)·v for every sample, row-major `n × n_out`, at the point of
-    /// `trace`. `v` has one entry per parameter.
-    pub fn jvp(&self, trace: &Trace, v: &[f64]) -> Vec<f64> {
-        assert_eq!(v.len(), self.params.len());
-        let n = trace.n;
+    fn jvp_block(&self, acts: &[&[f64]], n: usize, v: &[f64]) -> Vec<f64> {
         let mut dx: Option<Vec<f64>> = None; // tangent of the layer input (0 for the data)
         for l in 0..self.layers() {
             let (w0, b0, b1) = self.offsets(l);
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
             // dz = x·dWᵀ + db (+ dx·Wᵀ when the input itself moves).
-            let mut dz = dense(&trace.acts[l], n, &v[w0..b0], &v[b0..b1], n_in, n_out);
+            let mut dz = dense(acts[l], n, &v[w0..b0], &v[b0..b1], n_in, n_out);
             if let Some(dx) = &dx {
                 let zero = vec![0.0; n_out];
                 let through = dense(dx, n, &self.params[w0..b0], &zero, n_in, n_out);
                 dz.iter_mut().zip(&through).for_each(|(a, b)| *a += b);
             }
             if l + 1 < self.layers() {
-                for (d, h) in dz.iter_mut().zip(&trace.acts[l + 1]) {
+                for (d, h) in dz.iter_mut().zip(acts[l + 1]) {
                     *d *= 1.0 - h * h;
                 }
             }
@@ -203,6 +296,24 @@ impl Mlp {
         }
         dx.expect("at least one layer")
     }
+}
+
+/// Rows per block of the reverse and forward-mode passes: small enough that a block's
+/// intermediate arrays stay in cache.
+const BLOCK: usize = 256;
+
+fn blocks(n: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..n).step_by(BLOCK).map(move |s| (s, (s + BLOCK).min(n)))
+}
+
+/// Rows `start..end` of every layer's activations.
+fn block_acts<'a>(net: &Mlp, trace: &'a Trace, start: usize, end: usize) -> Vec<&'a [f64]> {
+    trace
+        .acts
+        .iter()
+        .zip(&net.sizes)
+        .map(|(a, &w)| &a[start * w..end * w])
+        .collect()
 }
 
 #[cfg(test)]
@@ -279,6 +390,28 @@ mod tests {
                     jv[i]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn fused_gauss_newton_product_equals_jvp_then_backward() {
+        let net = Mlp::new(&[3, 7, 2], 1.0, &mut seeded(11));
+        let n = 600; // more than one block
+        let x = batch(n, 3, 12);
+        let tr = net.forward_trace(&x, n);
+        let v = batch(1, net.params.len(), 13);
+        let w = [0.5, 2.0];
+        let mut jv = net.jvp(&tr, &v);
+        jv.iter_mut().enumerate().for_each(|(k, x)| *x *= w[k % 2]);
+        let want = net.backward(&tr, &jv);
+        let got = net.jtwj_vp(&tr, &v, &w);
+        for k in 0..want.len() {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-10 * (1.0 + want[k].abs()),
+                "{k}: {} vs {}",
+                got[k],
+                want[k]
+            );
         }
     }
 

@@ -3,6 +3,7 @@
 
 pub mod agent;
 pub mod cg;
+pub mod experiment;
 pub mod mlp;
 pub mod policy;
 pub mod rollout;

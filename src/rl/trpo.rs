@@ -137,13 +137,13 @@ pub fn fisher_vector_product(
     damping: f64,
 ) -> Vec<f64> {
     let m = policy.mean.params.len();
-    let d = policy.act_dim();
-    let mut jv = policy.mean.jvp(trace, &v[..m]);
     let scale = 1.0 / trace.n as f64;
-    for (k, x) in jv.iter_mut().enumerate() {
-        *x *= libm::exp(-2.0 * policy.log_std[k % d]) * scale;
-    }
-    let mut out = policy.mean.backward(trace, &jv);
+    let w: Vec<f64> = policy
+        .log_std
+        .iter()
+        .map(|l| libm::exp(-2.0 * l) * scale)
+        .collect();
+    let mut out = policy.mean.jtwj_vp(trace, &v[..m], &w);
     out.extend(v[m..].iter().map(|x| 2.0 * x));
     out.iter_mut().zip(v).for_each(|(o, x)| *o += damping * x);
     out

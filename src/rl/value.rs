@@ -144,28 +144,18 @@ pub fn constraint_value(new: &[f64], old: &[f64], sigma2: f64) -> f64 {
 }
 
 fn finished(
-    vf: &ValueFunction,
-    obs: &[f64],
+    new: &[f64],
     targets: &[f64],
-    n: usize,
     old: &[f64],
     mut d: ValueDiagnostics,
 ) -> ValueDiagnostics {
-    let new = vf.predict(obs, n);
     d.loss_after = mse(&new, targets);
     d.constraint = constraint_value(&new, old, d.loss_before);
     d.explained_variance_after = explained_variance(&new, targets);
     d
 }
 
-fn start(
-    vf: &ValueFunction,
-    obs: &[f64],
-    targets: &[f64],
-    n: usize,
-    cfg: &ValueConfig,
-) -> (Vec<f64>, ValueDiagnostics) {
-    let old = vf.predict(obs, n);
+fn start(old: Vec<f64>, targets: &[f64], cfg: &ValueConfig) -> (Vec<f64>, ValueDiagnostics) {
     let d = ValueDiagnostics {
         loss_before: mse(&old, targets),
         explained_variance_before: explained_variance(&old, targets),
@@ -184,7 +174,8 @@ pub fn fit_trust_region(
     n: usize,
     cfg: &ValueConfig,
 ) -> ValueDiagnostics {
-    let (old, mut d) = start(vf, obs, targets, n, cfg);
+    let trace = vf.net.forward_trace(obs, n);
+    let (old, mut d) = start(trace.output().to_vec(), targets, cfg);
     let reject = |mut d: ValueDiagnostics, why: &str| {
         d.rejection = Some(why.into());
         d.loss_after = d.loss_before;
@@ -198,14 +189,12 @@ pub fn fit_trust_region(
     if sigma2 <= 1e-300 || !sigma2.is_finite() {
         return reject(d, "the value function already fits the targets");
     }
-    let trace = vf.net.forward_trace(obs, n);
     let resid: Vec<f64> = old.iter().zip(targets).map(|(v, t)| v - t).collect();
     // g = ∇ (1/N)Σ(V − V̂)² = (2/N) Σ (V − V̂) j_n.
     let dout: Vec<f64> = resid.iter().map(|r| 2.0 * r / n as f64).collect();
     let g = vf.net.backward(&trace, &dout);
     let h_apply = |v: &[f64]| {
-        let jv: Vec<f64> = vf.net.jvp(&trace, v).iter().map(|x| x / n as f64).collect();
-        let mut out = vf.net.backward(&trace, &jv);
+        let mut out = vf.net.jtwj_vp(&trace, v, &[1.0 / n as f64]);
         out.iter_mut()
             .zip(v)
             .for_each(|(o, x)| *o += cfg.cg_damping * x);
@@ -230,7 +219,7 @@ pub fn fit_trust_region(
             d.accepted = true;
             d.backoffs = k;
             d.alpha = alpha;
-            return finished(vf, obs, targets, n, &old, d);
+            return finished(&new, targets, &old, d);
         }
         alpha *= 0.5;
     }
@@ -249,10 +238,10 @@ pub fn fit_unconstrained(
     cfg: &ValueConfig,
     rng: &mut Rng,
 ) -> ValueDiagnostics {
-    let (old, mut d) = start(vf, obs, targets, n, cfg);
+    let (old, mut d) = start(vf.predict(obs, n), targets, cfg);
     if n == 0 || !obs.iter().chain(targets).all(|x| x.is_finite()) {
         d.rejection = Some("empty batch or non-finite data".into());
-        return finished(vf, obs, targets, n, &old, d);
+        return finished(&old, targets, &old, d);
     }
     let dim = vf.net.n_in();
     let p = vf.net.params.len();
@@ -288,7 +277,7 @@ pub fn fit_unconstrained(
     }
     d.accepted = true;
     d.alpha = 1.0;
-    finished(vf, obs, targets, n, &old, d)
+    finished(&vf.predict(obs, n), targets, &old, d)
 }
 
 /// Runs the fit `cfg.fit` names.
