@@ -1,6 +1,8 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
 pub mod lambda_bars;
+pub mod lambda_learning;
+pub mod value_trust_region;
 
 use crate::widget::Widget;
 use plotters::prelude::DrawingBackend;
@@ -15,15 +17,27 @@ pub struct Entry {
 }
 
 /// All widgets, in the order the book first shows them.
-pub const CATALOG: &[Entry] = &[Entry {
-    name: "lambda-bars",
-    title: "GAE(γ, λ): the weight on each TD residual",
-}];
+pub const CATALOG: &[Entry] = &[
+    Entry {
+        name: "lambda-bars",
+        title: "GAE(γ, λ): the weight on each TD residual",
+    },
+    Entry {
+        name: "value-trust-region",
+        title: "Fitting V: the eq.-30 trust region vs an unconstrained fit",
+    },
+    Entry {
+        name: "lambda-learning",
+        title: "Cart-pole learning curves for several λ, trained live",
+    },
+];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "value-trust-region" => Some(Box::new(value_trust_region::ValueTrustRegion::default())),
+        "lambda-learning" => Some(Box::new(lambda_learning::LambdaLearning::default())),
         _ => None,
     }
 }
