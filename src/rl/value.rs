@@ -149,9 +149,9 @@ fn finished(
     old: &[f64],
     mut d: ValueDiagnostics,
 ) -> ValueDiagnostics {
-    d.loss_after = mse(&new, targets);
-    d.constraint = constraint_value(&new, old, d.loss_before);
-    d.explained_variance_after = explained_variance(&new, targets);
+    d.loss_after = mse(new, targets);
+    d.constraint = constraint_value(new, old, d.loss_before);
+    d.explained_variance_after = explained_variance(new, targets);
     d
 }
 

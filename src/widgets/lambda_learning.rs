@@ -285,11 +285,13 @@ mod tests {
     use super::*;
 
     fn tiny() -> LambdaLearning {
-        let mut m = LambdaLearning::default();
-        m.seeds = 1;
-        m.episodes = 3;
-        m.max_steps = 60;
-        m.iterations = 2;
+        let mut m = LambdaLearning {
+            seeds: 1,
+            episodes: 3,
+            max_steps: 60,
+            iterations: 2,
+            ..LambdaLearning::default()
+        };
         m.reset();
         m
     }
