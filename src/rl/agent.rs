@@ -218,7 +218,13 @@ impl<E: Env> Trainer<E> {
             cfg.batch,
             &mut self.rng,
         );
-        let advantages = self.advantages(&batch);
+        // V_φ(s_t) once: for GAE now, and as V_old (with its trace) for the fit after TRPO.
+        let value_trace = self
+            .agent
+            .value
+            .as_ref()
+            .map(|vf| vf.net.forward_trace(&batch.obs, batch.n));
+        let advantages = self.advantages(&batch, value_trace.as_ref().map(|t| t.output()));
         let pb = PolicyBatch {
             obs: &batch.obs,
             actions: &batch.actions,
@@ -226,10 +232,19 @@ impl<E: Env> Trainer<E> {
             n: batch.n,
         };
         let trpo = trpo_step(&mut self.agent.policy, &pb, &cfg.trpo);
-        let value = self.agent.value.as_mut().map(|vf| {
-            let targets = rollout::value_targets(&batch, cfg.gamma);
-            value::fit(vf, &batch.obs, &targets, batch.n, &cfg.value, &mut self.rng)
-        });
+        let value = match (self.agent.value.as_mut(), value_trace) {
+            (Some(vf), Some(trace)) => {
+                let targets = rollout::value_targets(&batch, cfg.gamma);
+                Some(value::fit_traced(
+                    vf,
+                    &trace,
+                    &targets,
+                    &cfg.value,
+                    &mut self.rng,
+                ))
+            }
+            _ => None,
+        };
         if let Some(norm) = self.agent.obs_norm.as_mut() {
             norm.update(&batch.raw_obs, batch.n);
         }
@@ -256,13 +271,11 @@ impl<E: Env> Trainer<E> {
     }
 
     /// The advantages the policy step uses, standardised if configured.
-    fn advantages(&self, batch: &Batch) -> Vec<f64> {
+    /// `values` are V(s_t) for the batch, or `None` for the time-dependent baseline.
+    fn advantages(&self, batch: &Batch, values: Option<&[f64]>) -> Vec<f64> {
         let cfg = &self.config;
-        let raw = match &self.agent.value {
-            Some(vf) => {
-                let values = vf.predict(&batch.obs, batch.n);
-                rollout::gae_advantages(batch, &values, cfg.gamma, cfg.lambda)
-            }
+        let raw = match values {
+            Some(values) => rollout::gae_advantages(batch, values, cfg.gamma, cfg.lambda),
             None => rollout::time_baseline_advantages(batch, cfg.gamma),
         };
         if cfg.standardize_advantages {

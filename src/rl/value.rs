@@ -7,7 +7,7 @@
 //! H = (1/N) Σ j_n j_nᵀ; CG on H gives the direction, which is scaled to the boundary.
 
 use crate::rl::cg::{conjugate_gradient, dot};
-use crate::rl::mlp::Mlp;
+use crate::rl::mlp::{Mlp, Trace};
 use crate::rng::Rng;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -175,6 +175,18 @@ pub fn fit_trust_region(
     cfg: &ValueConfig,
 ) -> ValueDiagnostics {
     let trace = vf.net.forward_trace(obs, n);
+    fit_trust_region_traced(vf, &trace, targets, cfg)
+}
+
+/// [`fit_trust_region`] given the forward trace of `vf` on the batch (its output is V_old),
+/// for callers that already computed it to get the values for GAE.
+pub fn fit_trust_region_traced(
+    vf: &mut ValueFunction,
+    trace: &Trace,
+    targets: &[f64],
+    cfg: &ValueConfig,
+) -> ValueDiagnostics {
+    let (obs, n) = (&trace.acts[0][..], trace.n);
     let (old, mut d) = start(trace.output().to_vec(), targets, cfg);
     let reject = |mut d: ValueDiagnostics, why: &str| {
         d.rejection = Some(why.into());
@@ -192,9 +204,9 @@ pub fn fit_trust_region(
     let resid: Vec<f64> = old.iter().zip(targets).map(|(v, t)| v - t).collect();
     // g = ∇ (1/N)Σ(V − V̂)² = (2/N) Σ (V − V̂) j_n.
     let dout: Vec<f64> = resid.iter().map(|r| 2.0 * r / n as f64).collect();
-    let g = vf.net.backward(&trace, &dout);
+    let g = vf.net.backward(trace, &dout);
     let h_apply = |v: &[f64]| {
-        let mut out = vf.net.jtwj_vp(&trace, v, &[1.0 / n as f64]);
+        let mut out = vf.net.jtwj_vp(trace, v, &[1.0 / n as f64]);
         out.iter_mut()
             .zip(v)
             .for_each(|(o, x)| *o += cfg.cg_damping * x);
@@ -292,6 +304,22 @@ pub fn fit(
     match cfg.fit {
         ValueFit::TrustRegion => fit_trust_region(vf, obs, targets, n, cfg),
         ValueFit::Unconstrained => fit_unconstrained(vf, obs, targets, n, cfg, rng),
+    }
+}
+
+/// [`fit`] given the forward trace of `vf` on the batch (see [`fit_trust_region_traced`]).
+pub fn fit_traced(
+    vf: &mut ValueFunction,
+    trace: &Trace,
+    targets: &[f64],
+    cfg: &ValueConfig,
+    rng: &mut Rng,
+) -> ValueDiagnostics {
+    match cfg.fit {
+        ValueFit::TrustRegion => fit_trust_region_traced(vf, trace, targets, cfg),
+        ValueFit::Unconstrained => {
+            fit_unconstrained(vf, &trace.acts[0], targets, trace.n, cfg, rng)
+        }
     }
 }
 
