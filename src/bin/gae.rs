@@ -109,12 +109,12 @@ fn seed_of(s: usize) -> u64 {
 
 fn lambda_sweep(o: &Options) -> Result<(), String> {
     let variants = experiment::lambda_variants();
-    let start = Instant::now();
-    let curves = parallel(variants.len() * o.seeds, |j| {
-        let (v, s) = (j / o.seeds, j % o.seeds);
-        experiment::learning_curve(&variants[v].config, seed_of(s), o.iterations, MAX_STEPS)
+    let (curves, time) = timed(|| {
+        parallel(variants.len() * o.seeds, |j| {
+            let (v, s) = (j / o.seeds, j % o.seeds);
+            experiment::learning_curve(&variants[v].config, seed_of(s), o.iterations, MAX_STEPS)
+        })
     });
-    let secs = start.elapsed().as_secs_f64();
     let stats: Vec<CurveStats> = curves.chunks(o.seeds).map(experiment::summarize).collect();
     std::fs::create_dir_all(&o.out).map_err(|e| e.to_string())?;
     write_lambda_csv(&o.out.join("cartpole-lambda.csv"), &variants, &stats)?;
@@ -128,16 +128,11 @@ fn lambda_sweep(o: &Options) -> Result<(), String> {
     })
     .map_err(|e| e.to_string())?;
     std::fs::write(o.out.join("cartpole-lambda.svg"), svg).map_err(|e| e.to_string())?;
-    let md = lambda_markdown(&variants, &stats, o, secs);
+    let md = lambda_markdown(&variants, &curves, o, &time);
     std::fs::create_dir_all(&o.md).map_err(|e| e.to_string())?;
     std::fs::write(o.md.join("cartpole-lambda.md"), &md).map_err(|e| e.to_string())?;
     combine_markdown(&o.md)?;
     println!("{md}");
-    println!(
-        "λ sweep: {} runs × {} iterations in {secs:.1} s",
-        curves.len(),
-        o.iterations
-    );
     Ok(())
 }
 
@@ -235,42 +230,102 @@ fn tail_mean(xs: &[f64], k: usize) -> f64 {
     xs[xs.len() - k..].iter().sum::<f64>() / k as f64
 }
 
-fn lambda_markdown(variants: &[Variant], stats: &[CurveStats], o: &Options, secs: f64) -> String {
-    let mut s = String::new();
-    s.push_str(&format!(
-        "### λ sweep (γ = 0.99, {} seeds, {} iterations of 20 episodes)\n\n",
+/// Mean and standard error across seeds of each seed's mean return over all iterations.
+fn auc(curves: &[Vec<f64>]) -> (f64, f64) {
+    let per_seed: Vec<Vec<f64>> = curves.iter().map(|c| vec![tail_mean(c, c.len())]).collect();
+    let st = experiment::summarize(&per_seed);
+    (st.mean[0], st.stderr[0])
+}
+
+fn lambda_markdown(variants: &[Variant], curves: &[Vec<f64>], o: &Options, time: &Timing) -> String {
+    let stats: Vec<CurveStats> = curves.chunks(o.seeds).map(experiment::summarize).collect();
+    let mut s = format!(
+        "### λ sweep (γ = 0.99, {} seeds, {} iterations of 20 episodes, episodes ≤ 1000 steps)\n\n",
         o.seeds, o.iterations
+    );
+    let at = |k: usize| k.min(o.iterations);
+    let (q1, q2) = (at(10), at(25));
+    s.push_str(&format!(
+        "| variant | mean return over all iterations (± s.e.) | return at iteration {q1} | at {q2} | at {} (± s.e.) |\n|---|---|---|---|---|\n",
+        o.iterations
     ));
-    s.push_str("| variant | return at last iteration (± s.e.) | mean of last 10 iterations | mean over all iterations |\n|---|---|---|---|\n");
-    let mut ranked: Vec<(f64, &str)> = Vec::new();
-    for (v, st) in variants.iter().zip(stats) {
-        let last = *st.mean.last().unwrap_or(&f64::NAN);
-        let se = *st.stderr.last().unwrap_or(&f64::NAN);
-        let all = tail_mean(&st.mean, st.mean.len());
-        ranked.push((all, &v.label));
+    let mut ranked: Vec<(f64, f64, &Variant)> = Vec::new();
+    for ((v, st), runs) in variants.iter().zip(&stats).zip(curves.chunks(o.seeds)) {
+        let (m, e) = auc(runs);
+        ranked.push((m, e, v));
         s.push_str(&format!(
-            "| {} | {last:.1} ± {se:.1} | {:.1} | {all:.1} |\n",
+            "| {} | {m:.1} ± {e:.1} | {:.1} | {:.1} | {:.1} ± {:.1} |\n",
             v.label,
-            tail_mean(&st.mean, 10)
+            st.mean[q1 - 1],
+            st.mean[q2 - 1],
+            st.mean[o.iterations - 1],
+            st.stderr[o.iterations - 1]
         ));
     }
     ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let best: Vec<&str> = ranked.iter().take(3).map(|r| r.1).collect();
+    let best = ranked[0].2;
+    let in_range = best.config.baseline == gae_explained::rl::agent::Baseline::ValueFunction
+        && (0.92..=0.99).contains(&best.config.lambda);
+    let top3: Vec<String> = ranked.iter().take(3).map(|r| format!("{} ({:.1} ± {:.1})", r.2.label, r.0, r.1)).collect();
+    let no_vf_rank = 1 + ranked.iter().position(|r| r.2.label == "no value function").unwrap_or(0);
     s.push_str(&format!(
-        "\nBest three by mean over all iterations (area under the curve): {}.\n\n\
-         The paper reports the best λ in [0.92, 0.98] (figure caption; [0.92, 0.99] in the text), \
-         and that the value function always helped. Compare the table above with that claim \
-         directly; it was not tuned to agree.\n\nWall time: {secs:.1} s on 2 cores (native release build).\n",
-        best.join(", ")
+        "\nRanked by mean return over all iterations (the area under the learning curve), the best \
+         three are {}. The paper's cart-pole figure puts the best λ in [0.92, 0.98] (its text says \
+         [0.92, 0.99]); here the best is {}, which **{}** that range. The \"no value function\" \
+         baseline ranks {no_vf_rank} of {}. Where neighbouring entries differ by less than their \
+         standard errors, the ranking between them is not resolved by {} seeds. Nothing here was \
+         tuned toward the paper's answer.\n\n\
+         Set-up differences from the paper worth knowing: reward +1 per step balanced (so a return is \
+         an episode length, at most 1000); force = 10 N × the action clipped to [−1, 1]; initial \
+         policy σ = 1; advantages standardised per batch; value function fitted by the eq.-30 trust \
+         region with ε = 0.01.\n\n{}\n",
+        top3.join(", "),
+        best.label,
+        if in_range { "lies inside" } else { "lies outside" },
+        variants.len(),
+        o.seeds,
+        time.describe(curves.len(), o.iterations)
     ));
     s
+}
+
+/// Wall and CPU time of a sweep.
+struct Timing {
+    wall: f64,
+    cpu: Option<f64>,
+}
+
+impl Timing {
+    fn describe(&self, runs: usize, iterations: usize) -> String {
+        let cpu = self.cpu.map_or(String::new(), |c| format!(", {c:.0} s of CPU time"));
+        format!(
+            "Time: {runs} training runs × {iterations} iterations took {:.0} s wall-clock{cpu} \
+             (native release build, 2 threads, on a 2-core machine shared with other jobs).",
+            self.wall
+        )
+    }
+}
+
+/// This process's user + system CPU time in seconds, from /proc (Linux only).
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+fn timed<T>(f: impl FnOnce() -> T) -> (T, Timing) {
+    let (start, cpu0) = (Instant::now(), cpu_seconds());
+    let out = f();
+    let cpu = cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
+    (out, Timing { wall: start.elapsed().as_secs_f64(), cpu })
 }
 
 fn grid_sweep(o: &Options) -> Result<(), String> {
     let lambdas = PAPER_LAMBDAS;
     let cells = GRID_GAMMAS.len() * lambdas.len();
-    let start = Instant::now();
-    let scores = parallel(cells * o.seeds, |j| {
+    let (scores, time) = timed(|| parallel(cells * o.seeds, |j| {
         let (cell, s) = (j / o.seeds, j % o.seeds);
         let (gi, li) = (cell / lambdas.len(), cell % lambdas.len());
         let cfg = TrainConfig {
@@ -281,8 +336,7 @@ fn grid_sweep(o: &Options) -> Result<(), String> {
         *experiment::learning_curve(&cfg, seed_of(s), o.iterations, MAX_STEPS)
             .last()
             .expect("≥ 1 iteration")
-    });
-    let secs = start.elapsed().as_secs_f64();
+    }));
     let means: Vec<f64> = scores
         .chunks(o.seeds)
         .map(|c| c.iter().sum::<f64>() / c.len() as f64)
@@ -306,16 +360,11 @@ fn grid_sweep(o: &Options) -> Result<(), String> {
     })
     .map_err(|e| e.to_string())?;
     std::fs::write(o.out.join("cartpole-grid.svg"), svg).map_err(|e| e.to_string())?;
-    let md = grid_markdown(&means, o, secs);
+    let md = grid_markdown(&means, o, &time, scores.len());
     std::fs::create_dir_all(&o.md).map_err(|e| e.to_string())?;
     std::fs::write(o.md.join("cartpole-grid.md"), &md).map_err(|e| e.to_string())?;
     combine_markdown(&o.md)?;
     println!("{md}");
-    println!(
-        "grid: {} runs × {} iterations in {secs:.1} s",
-        scores.len(),
-        o.iterations
-    );
     Ok(())
 }
 
@@ -387,7 +436,7 @@ where
     Ok(())
 }
 
-fn grid_markdown(means: &[f64], o: &Options, secs: f64) -> String {
+fn grid_markdown(means: &[f64], o: &Options, time: &Timing, runs: usize) -> String {
     let nl = PAPER_LAMBDAS.len();
     let mut s = format!(
         "### (γ, λ) grid (score: mean return at iteration {}, {} seeds per cell)\n\n| γ \\ λ |",
@@ -411,12 +460,19 @@ fn grid_markdown(means: &[f64], o: &Options, secs: f64) -> String {
         .enumerate()
         .max_by(|a, b| a.1.total_cmp(b.1))
         .map_or(0, |b| b.0);
+    let (g, l) = (GRID_GAMMAS[best / nl], PAPER_LAMBDAS[best % nl]);
+    let inside = (0.96..=0.99).contains(&g) && (0.92..=0.99).contains(&l);
+    let near = means.iter().filter(|m| **m >= 0.95 * means[best]).count();
     s.push_str(&format!(
-        "\nBest cell: γ = {}, λ = {} (score {:.0}). The paper's best region: γ ∈ [0.96, 0.99], \
-         λ ∈ [0.92, 0.99].\n\nWall time: {secs:.1} s on 2 cores (native release build).\n",
-        GRID_GAMMAS[best / nl],
-        PAPER_LAMBDAS[best % nl],
-        means[best]
+        "\nBest cell: γ = {g}, λ = {l} (score {:.0}), which lies **{}** the paper's best region \
+         γ ∈ [0.96, 0.99], λ ∈ [0.92, 0.99]. {near} of {} cells score within 5 % of the best, so \
+         with {} seeds per cell the optimum is {}.\n\n{}\n",
+        means[best],
+        if inside { "inside" } else { "outside" },
+        means.len(),
+        o.seeds,
+        if near > 3 { "a broad plateau rather than a sharp point" } else { "fairly well defined" },
+        time.describe(runs, o.iterations)
     ));
     s
 }

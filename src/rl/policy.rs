@@ -100,7 +100,12 @@ impl GaussianPolicy {
             .chunks_exact(d)
             .zip(actions.chunks_exact(d))
             .map(|(m, a)| {
-                let q: f64 = (0..d).map(|j| ((a[j] - m[j]) * inv_std[j]).powi(2)).sum();
+                let q: f64 = (0..d)
+                    .map(|j| {
+                        let z = (a[j] - m[j]) * inv_std[j];
+                        z * z
+                    })
+                    .sum();
                 -0.5 * q - norm
             })
             .collect()
