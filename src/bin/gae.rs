@@ -237,7 +237,12 @@ fn auc(curves: &[Vec<f64>]) -> (f64, f64) {
     (st.mean[0], st.stderr[0])
 }
 
-fn lambda_markdown(variants: &[Variant], curves: &[Vec<f64>], o: &Options, time: &Timing) -> String {
+fn lambda_markdown(
+    variants: &[Variant],
+    curves: &[Vec<f64>],
+    o: &Options,
+    time: &Timing,
+) -> String {
     let stats: Vec<CurveStats> = curves.chunks(o.seeds).map(experiment::summarize).collect();
     let mut s = format!(
         "### λ sweep (γ = 0.99, {} seeds, {} iterations of 20 episodes, episodes ≤ 1000 steps)\n\n",
@@ -266,8 +271,15 @@ fn lambda_markdown(variants: &[Variant], curves: &[Vec<f64>], o: &Options, time:
     let best = ranked[0].2;
     let in_range = best.config.baseline == gae_explained::rl::agent::Baseline::ValueFunction
         && (0.92..=0.99).contains(&best.config.lambda);
-    let top3: Vec<String> = ranked.iter().take(3).map(|r| format!("{} ({:.1} ± {:.1})", r.2.label, r.0, r.1)).collect();
-    let no_vf_rank = 1 + ranked.iter().position(|r| r.2.label == "no value function").unwrap_or(0);
+    let top3: Vec<String> = ranked
+        .iter()
+        .take(3)
+        .map(|r| format!("{} ({:.1} ± {:.1})", r.2.label, r.0, r.1))
+        .collect();
+    let no_vf_rank = 1 + ranked
+        .iter()
+        .position(|r| r.2.label == "no value function")
+        .unwrap_or(0);
     s.push_str(&format!(
         "\nRanked by mean return over all iterations (the area under the learning curve), the best \
          three are {}. The paper's cart-pole figure puts the best λ in [0.92, 0.98] (its text says \
@@ -297,7 +309,9 @@ struct Timing {
 
 impl Timing {
     fn describe(&self, runs: usize, iterations: usize) -> String {
-        let cpu = self.cpu.map_or(String::new(), |c| format!(", {c:.0} s of CPU time"));
+        let cpu = self
+            .cpu
+            .map_or(String::new(), |c| format!(", {c:.0} s of CPU time"));
         format!(
             "Time: {runs} training runs × {iterations} iterations took {:.0} s wall-clock{cpu} \
              (native release build, 2 threads, on a 2-core machine shared with other jobs).",
@@ -319,24 +333,32 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, Timing) {
     let (start, cpu0) = (Instant::now(), cpu_seconds());
     let out = f();
     let cpu = cpu_seconds().zip(cpu0).map(|(b, a)| b - a);
-    (out, Timing { wall: start.elapsed().as_secs_f64(), cpu })
+    (
+        out,
+        Timing {
+            wall: start.elapsed().as_secs_f64(),
+            cpu,
+        },
+    )
 }
 
 fn grid_sweep(o: &Options) -> Result<(), String> {
     let lambdas = PAPER_LAMBDAS;
     let cells = GRID_GAMMAS.len() * lambdas.len();
-    let (scores, time) = timed(|| parallel(cells * o.seeds, |j| {
-        let (cell, s) = (j / o.seeds, j % o.seeds);
-        let (gi, li) = (cell / lambdas.len(), cell % lambdas.len());
-        let cfg = TrainConfig {
-            gamma: GRID_GAMMAS[gi],
-            lambda: lambdas[li],
-            ..TrainConfig::default()
-        };
-        *experiment::learning_curve(&cfg, seed_of(s), o.iterations, MAX_STEPS)
-            .last()
-            .expect("≥ 1 iteration")
-    }));
+    let (scores, time) = timed(|| {
+        parallel(cells * o.seeds, |j| {
+            let (cell, s) = (j / o.seeds, j % o.seeds);
+            let (gi, li) = (cell / lambdas.len(), cell % lambdas.len());
+            let cfg = TrainConfig {
+                gamma: GRID_GAMMAS[gi],
+                lambda: lambdas[li],
+                ..TrainConfig::default()
+            };
+            *experiment::learning_curve(&cfg, seed_of(s), o.iterations, MAX_STEPS)
+                .last()
+                .expect("≥ 1 iteration")
+        })
+    });
     let means: Vec<f64> = scores
         .chunks(o.seeds)
         .map(|c| c.iter().sum::<f64>() / c.len() as f64)
@@ -471,7 +493,11 @@ fn grid_markdown(means: &[f64], o: &Options, time: &Timing, runs: usize) -> Stri
         if inside { "inside" } else { "outside" },
         means.len(),
         o.seeds,
-        if near > 3 { "a broad plateau rather than a sharp point" } else { "fairly well defined" },
+        if near > 3 {
+            "a broad plateau rather than a sharp point"
+        } else {
+            "fairly well defined"
+        },
         time.describe(runs, o.iterations)
     ));
     s

@@ -49,7 +49,7 @@ fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
 /// Whether a layer's products should run with the outputs innermost (an axpy over `n_out`
 /// contiguous values, which the compiler vectorises) rather than as dot products over `n_in`.
 fn outputs_innermost(n: usize, n_in: usize, n_out: usize) -> bool {
-    n >= 4 && n_out > n_in
+    n >= 4 && (n_out > n_in || n_out >= 16)
 }
 
 /// `out[i][j] = b[j] + Σ_k x[i][k] w[j][k]`: one dense layer over a batch (x·Wᵀ + b).
@@ -344,7 +344,7 @@ mod tests {
 
     #[test]
     fn gradient_matches_finite_differences() {
-        for sizes in [vec![3, 2], vec![3, 5, 2], vec![4, 6, 5, 3]] {
+        for sizes in [vec![3, 2], vec![3, 5, 2], vec![4, 6, 5, 3], vec![5, 17, 16]] {
             let net = Mlp::new(&sizes, 1.0, &mut seeded(1));
             let n = 7;
             let x = batch(n, sizes[0], 2);
@@ -369,7 +369,7 @@ mod tests {
 
     #[test]
     fn jvp_matches_finite_differences() {
-        for sizes in [vec![3, 2], vec![3, 5, 2], vec![4, 6, 5, 3]] {
+        for sizes in [vec![3, 2], vec![3, 5, 2], vec![4, 6, 5, 3], vec![5, 17, 16]] {
             let net = Mlp::new(&sizes, 1.0, &mut seeded(4));
             let n = 5;
             let x = batch(n, sizes[0], 5);
