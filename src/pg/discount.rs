@@ -67,17 +67,36 @@ impl DiscountBias {
 
     /// E[ĝ] for GAE(γ, λ) advantages with the critic V̂ = V^{π,γ} + `error`.
     pub fn expected_estimate(&self, gamma: f64, lambda: f64, error: &CriticError) -> Vec<f64> {
-        let v_hat = self.critic(gamma, error);
-        let psi = expected_gae(&self.problem.mdp, &self.policy, &v_hat, gamma, lambda)
+        self.expected_estimate_with(&self.critic(gamma, error), gamma, lambda)
+    }
+
+    /// E[ĝ] for GAE(γ, λ) advantages with the critic `v_hat` (per state, 0 when terminal).
+    pub fn expected_estimate_with(&self, v_hat: &[f64], gamma: f64, lambda: f64) -> Vec<f64> {
+        let psi = expected_gae(&self.problem.mdp, &self.policy, v_hat, gamma, lambda)
             .expect("I − γλP is invertible on the episodic chain");
         expected_gradient(&self.policy, &self.visits, &psi)
     }
 
     /// ‖E[ĝ] − ∇J‖ / ‖∇J‖ for GAE(γ, λ) with the critic V̂ = V^{π,γ} + `error`.
     pub fn relative_bias(&self, gamma: f64, lambda: f64, error: &CriticError) -> f64 {
-        let g = self.expected_estimate(gamma, lambda, error);
+        self.relative_bias_with(&self.critic(gamma, error), gamma, lambda)
+    }
+
+    /// ‖E[ĝ] − ∇J‖ / ‖∇J‖ for GAE(γ, λ) with the critic `v_hat`.
+    pub fn relative_bias_with(&self, v_hat: &[f64], gamma: f64, lambda: f64) -> f64 {
+        let g = self.expected_estimate_with(v_hat, gamma, lambda);
         let gap: Vec<f64> = g.iter().zip(&self.gradient).map(|(a, b)| a - b).collect();
         norm(&gap) / self.norm
+    }
+
+    /// The relative bias of GAE(γ, λ) for every λ in `lambdas` at one γ and critic error
+    /// (the critic is solved once for the whole curve).
+    pub fn lambda_curve(&self, gamma: f64, lambdas: &[f64], error: &CriticError) -> Vec<f64> {
+        let v_hat = self.critic(gamma, error);
+        lambdas
+            .iter()
+            .map(|l| self.relative_bias_with(&v_hat, gamma, *l))
+            .collect()
     }
 }
 
@@ -117,6 +136,17 @@ mod tests {
         assert!(d.relative_bias(1.0, 0.9, &noise(2.0)) > 3.0 * from_lambda);
         let g2 = d.relative_bias(0.9, 1.0, &noise(2.0));
         assert!((g2 - from_gamma).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_curve_equals_its_points() {
+        let d = DiscountBias::new(0.4);
+        let err = noise(0.7);
+        let lambdas = [0.0, 0.3, 0.9, 1.0];
+        let curve = d.lambda_curve(0.97, &lambdas, &err);
+        for (l, c) in lambdas.iter().zip(&curve) {
+            assert_eq!(*c, d.relative_bias(0.97, *l, &err));
+        }
     }
 
     #[test]

@@ -124,18 +124,19 @@ impl GammaVsLambda {
     }
 
     fn refresh_critic_curves(&mut self) {
-        let err = self.critic_error();
-        self.lambda_curve = grid()
-            .map(|x| (x, self.model.relative_bias(1.0, x, &err)))
-            .collect();
+        self.lambda_curve = self.curve(1.0);
         self.refresh_both_curve();
     }
 
     fn refresh_both_curve(&mut self) {
-        let err = self.critic_error();
-        self.both_curve = grid()
-            .map(|x| (x, self.model.relative_bias(self.gamma, x, &err)))
-            .collect();
+        self.both_curve = self.curve(self.gamma);
+    }
+
+    /// The bias of GAE(γ, λ) over the λ grid at `gamma`, with the current critic error.
+    fn curve(&self, gamma: f64) -> Vec<(f64, f64)> {
+        let xs: Vec<f64> = grid().collect();
+        let ys = self.model.lambda_curve(gamma, &xs, &self.critic_error());
+        xs.into_iter().zip(ys).collect()
     }
 
     fn refresh_response(&mut self) {
