@@ -9,8 +9,13 @@ use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE};
 use crate::estimators::kstep::k_step;
 use crate::estimators::{StepEnd, gae, td_residuals};
+use crate::mdp::{
+    ChainSpec, CriticError, ErrorKind, Mdp, Policy, Start, Trajectories, chain, chain_policy,
+    sample_into, solve_values,
+};
 use crate::rng;
 use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widgets::legend_strip::{Swatch, legend_strip};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rand_distr::{Distribution, StandardNormal};
@@ -27,21 +32,22 @@ const ACTIONS: &[Action] = &[Action {
     label: "New trajectory",
 }];
 
-/// A finite stretch of experience: rewards, the critic's values, and the value it bootstraps
-/// from after the last step.
+/// A finite stretch of experience: rewards, the critic's values, and how it ends.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
     /// r_t … r_{t+n−1}, in reward units.
     pub rewards: Vec<f64>,
     /// V(s_t) … V(s_{t+n−1}), in reward units.
     pub values: Vec<f64>,
-    /// V(s_{t+n}): the stretch was cut by the batch, so the last residual bootstraps from it.
-    pub last_value: f64,
+    /// How the last step ends: a termination (bootstrap 0) or a cut that bootstraps from
+    /// V(s_{t+n}).
+    pub end: StepEnd,
 }
 
 impl Trajectory {
     /// A random stretch of `n` steps from `seed`: rewards and values drawn from wide normals,
-    /// so that no term of either sum is negligible by accident.
+    /// so that no term of either sum is negligible by accident; one in four ends in a
+    /// termination, the others are cut and bootstrap.
     pub fn random(seed: u64, n: usize) -> Self {
         let mut r = rng::seeded(seed);
         let mut normal = |scale: f64| -> f64 {
@@ -50,11 +56,16 @@ impl Trajectory {
         };
         let rewards = (0..n).map(|_| normal(1.0)).collect();
         let values = (0..n).map(|_| normal(3.0)).collect();
-        let last_value = normal(3.0);
+        let next_value = normal(3.0);
+        let end = if seed % 4 == 0 {
+            StepEnd::Terminated
+        } else {
+            StepEnd::Truncated { next_value }
+        };
         Trajectory {
             rewards,
             values,
-            last_value,
+            end,
         }
     }
 
@@ -68,19 +79,90 @@ impl Trajectory {
         self.rewards.is_empty()
     }
 
+    /// The value the last step bootstraps from: 0 after a termination, V(s_{t+n}) after a cut.
+    pub fn bootstrap(&self) -> f64 {
+        match self.end {
+            StepEnd::Truncated { next_value } => next_value,
+            _ => 0.0,
+        }
+    }
+
     /// The TD residuals δ_t … δ_{t+n−1} for discount γ (from the spine's estimator).
     pub fn deltas(&self, gamma: f64) -> Vec<f64> {
-        td_residuals(
-            &self.rewards,
-            &self.values,
-            &self.ends(),
-            self.last_value,
-            gamma,
-        )
+        td_residuals(&self.rewards, &self.values, &self.ends(), 0.0, gamma)
     }
 
     fn ends(&self) -> Vec<StepEnd> {
-        vec![StepEnd::Continues; self.len()]
+        let mut ends = vec![StepEnd::Continues; self.len()];
+        if let Some(last) = ends.last_mut() {
+            *last = self.end;
+        }
+        ends
+    }
+}
+
+/// Where the widget's trajectories come from: episodes of the bench's chain under its default
+/// policy, with a critic V̂ = V^{π,γ} + a seeded noise field of size [`CRITIC_NOISE`].
+#[derive(Clone, Debug)]
+struct ChainSource {
+    mdp: Mdp,
+    policy: Policy,
+    path: Trajectories,
+    seed: u64,
+}
+
+/// Start state of the sampled episodes (three moves from the goal, so some end on screen).
+const START: usize = 7;
+/// Size of the critic's error (a noise field, reward units).
+pub const CRITIC_NOISE: f64 = 0.5;
+
+impl ChainSource {
+    fn new() -> Self {
+        let mdp = chain(&ChainSpec::default());
+        let policy = chain_policy(&mdp);
+        ChainSource {
+            mdp,
+            policy,
+            path: Trajectories::new(),
+            seed: 0,
+        }
+    }
+
+    /// Samples the first `steps` steps of an episode from `seed`.
+    fn sample(&mut self, seed: u64, steps: usize) {
+        self.seed = seed;
+        self.path.clear();
+        let start = Start::State(START);
+        sample_into(
+            &mut self.path,
+            &self.mdp,
+            &self.policy,
+            start,
+            steps,
+            seed,
+            (0, 1),
+        );
+    }
+
+    /// The sampled stretch with the critic of discount γ.
+    fn trajectory(&self, gamma: f64) -> Trajectory {
+        let v = solve_values(&self.mdp, &self.policy, gamma)
+            .expect("the chain's episodes end")
+            .v;
+        let v_hat = CriticError::of_kind(ErrorKind::Noise, CRITIC_NOISE, self.seed)
+            .apply(&v, self.mdp.terminal());
+        let p = self.path.path(0);
+        Trajectory {
+            rewards: p.rewards.to_vec(),
+            values: p.states.iter().map(|s| v_hat[*s as usize]).collect(),
+            end: if p.terminated {
+                StepEnd::Terminated
+            } else {
+                StepEnd::Truncated {
+                    next_value: v_hat[p.last_state],
+                }
+            },
+        }
     }
 }
 
@@ -129,7 +211,7 @@ pub fn check(traj: &Trajectory, gamma: f64, lambda: f64) -> Check {
         &traj.rewards,
         &traj.values,
         &traj.ends(),
-        traj.last_value,
+        0.0,
         gamma,
         lambda,
     )
@@ -150,7 +232,7 @@ pub fn check(traj: &Trajectory, gamma: f64, lambda: f64) -> Check {
 }
 
 /// The widget's state: γ, λ, the trajectory and its seed.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct WeightedAverage {
     /// Discount γ ∈ [0, 1].
     pub gamma: f64,
@@ -160,6 +242,7 @@ pub struct WeightedAverage {
     pub steps: usize,
     /// Seed of the current trajectory.
     pub seed: u64,
+    source: ChainSource,
     traj: Trajectory,
 }
 
@@ -167,13 +250,16 @@ impl Default for WeightedAverage {
     fn default() -> Self {
         let seed = PARAMS[3].default as u64;
         let steps = PARAMS[2].default as usize;
-        WeightedAverage {
+        let mut w = WeightedAverage {
             gamma: PARAMS[0].default,
             lambda: PARAMS[1].default,
             steps,
             seed,
-            traj: Trajectory::random(seed, steps),
-        }
+            source: ChainSource::new(),
+            traj: Trajectory::random(seed, 0),
+        };
+        w.resample();
+        w
     }
 }
 
@@ -189,7 +275,26 @@ impl WeightedAverage {
     }
 
     fn resample(&mut self) {
-        self.traj = Trajectory::random(self.seed, self.steps);
+        self.source.sample(self.seed, self.steps);
+        self.revalue();
+    }
+
+    /// How the stretch ends, for the reader.
+    fn ending(&self) -> String {
+        match self.traj.end {
+            StepEnd::Truncated { next_value } => {
+                format!(
+                    "cut after {} steps; bootstraps V̂ = {next_value:.3}",
+                    self.traj.len()
+                )
+            }
+            _ => format!("episode reached the goal after {} steps", self.traj.len()),
+        }
+    }
+
+    /// Recomputes the critic's values for the current γ on the same episode.
+    fn revalue(&mut self) {
+        self.traj = self.source.trajectory(self.gamma);
     }
 }
 
@@ -210,7 +315,10 @@ impl<DB: DrawingBackend> Widget<DB> for WeightedAverage {
 
     fn set(&mut self, key: &str, value: f64) {
         match key {
-            "gamma" => self.gamma = value,
+            "gamma" => {
+                self.gamma = value;
+                self.revalue();
+            }
             "lambda" => self.lambda = value,
             "steps" => {
                 self.steps = (value as usize).max(1);
@@ -252,27 +360,32 @@ impl<DB: DrawingBackend> Widget<DB> for WeightedAverage {
                 format!("{:.1e}", (c.by_k_step - c.by_residuals).abs()),
             ),
             Readout::new(
-                format!("largest |difference| over all {} starts", self.steps),
+                format!("largest |difference| over all {} starts", self.traj.len()),
                 format!("{:.1e}", c.max_gap),
             ),
             Readout::new(
                 "tail weight λ^(n−1) on Â^(n)",
                 format!(
                     "{:.4}",
-                    k_step_weights(self.lambda, self.steps)
+                    k_step_weights(self.lambda, self.traj.len())
                         .last()
                         .copied()
                         .unwrap_or(1.0)
                 ),
             ),
+            Readout::new("how the stretch ends", self.ending()),
         ]
     }
 
     fn caption(&self) -> String {
         format!(
-            "GAE at the first step of one random {}-step trajectory (seed {}), γ = {:.3}, λ = {:.2}: \
-             weights on the k-step estimators (top) and on the TD residuals (bottom), both sums evaluated exactly.",
-            self.steps, self.seed, self.gamma, self.lambda
+            "GAE at the first step of one sampled {}-step stretch of a chain episode from s = {START} \
+             (seed {}, critic V^(π,γ) + noise {CRITIC_NOISE}), γ = {:.3}, λ = {:.2}: weights on the k-step \
+             estimators (top) and on the TD residuals (bottom), both sums evaluated exactly.",
+            self.traj.len(),
+            self.seed,
+            self.gamma,
+            self.lambda
         )
     }
 
@@ -283,7 +396,7 @@ impl<DB: DrawingBackend> Widget<DB> for WeightedAverage {
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
         area.fill(&WHITE)?;
         let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 / 2);
-        let n = self.steps;
+        let n = self.traj.len();
         let c = self.check();
         let kw = k_step_weights(self.lambda, n);
         let bars: Vec<(f64, f64, bool)> = kw
@@ -335,10 +448,22 @@ fn panel<DB: DrawingBackend>(
     names: [&str; 3],
 ) -> DrawResult {
     let x_range = (first - 0.5)..(first + bars.len() as f64 - 0.5);
-    let top = bars.iter().map(|b| b.1).fold(0.0, f64::max).max(1e-3) * 1.3;
-    let mut chart = ChartBuilder::on(area)
+    let top = bars.iter().map(|b| b.1).fold(0.0, f64::max).max(1e-3) * 1.1;
+    let (plain, tail, dot) = (PALETTE[0], PALETTE[1], INK);
+    let mut entries = vec![(names[0], Swatch::Block(plain))];
+    if bars.iter().any(|b| b.2) {
+        entries.push((names[1], Swatch::Block(tail)));
+    }
+    entries.push((names[2], Swatch::Dot(dot)));
+    let (head, body) = area.split_vertically(t.px(20.0));
+    head.draw(&Text::new(
+        title.to_string(),
+        (t.ipx(8.0), t.ipx(3.0)),
+        t.font(13.0).color(&INK),
+    ))?;
+    let body = legend_strip(&body, &entries, t)?;
+    let mut chart = ChartBuilder::on(&body)
         .margin(t.px(8.0))
-        .caption(title, t.font(13.0))
         .x_label_area_size(t.px(34.0))
         .y_label_area_size(t.px(44.0))
         .right_y_label_area_size(t.px(44.0))
@@ -370,33 +495,14 @@ fn panel<DB: DrawingBackend>(
     let rect = |b: &(f64, f64, bool), c: RGBColor| {
         Rectangle::new([(b.0 - half, 0.0), (b.0 + half, b.1)], c.mix(0.8).filled())
     };
-    let (plain, tail, dot) = (PALETTE[0], PALETTE[1], INK);
-    chart
-        .draw_series(bars.iter().filter(|b| !b.2).map(|b| rect(b, plain)))?
-        .label(names[0])
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], plain.filled()));
-    if bars.iter().any(|b| b.2) {
-        chart
-            .draw_series(bars.iter().filter(|b| b.2).map(|b| rect(b, tail)))?
-            .label(names[1])
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], tail.filled()));
-    }
+    chart.draw_series(bars.iter().filter(|b| !b.2).map(|b| rect(b, plain)))?;
+    chart.draw_series(bars.iter().filter(|b| b.2).map(|b| rect(b, tail)))?;
     let r = t.px(3.5);
-    chart
-        .draw_secondary_series(
-            bars.iter()
-                .zip(values)
-                .map(|(b, v)| Circle::new((b.0, *v), r, dot.filled())),
-        )?
-        .label(names[2])
-        .legend(move |(x, y)| Circle::new((x + 6, y), 4, dot.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(GRID)
-        .label_font(t.legend())
-        .draw()?;
+    chart.draw_secondary_series(
+        bars.iter()
+            .zip(values)
+            .map(|(b, v)| Circle::new((b.0, *v), r, dot.filled())),
+    )?;
     Ok(())
 }
 
@@ -405,7 +511,7 @@ fn value_range(values: &[f64]) -> std::ops::Range<f64> {
     let lo = values.iter().copied().fold(0.0, f64::min);
     let hi = values.iter().copied().fold(0.0, f64::max);
     let pad = ((hi - lo) * 0.1).max(1e-3);
-    (lo - pad)..(hi + (hi - lo) * 0.6 + pad)
+    (lo - pad)..(hi + pad)
 }
 
 #[cfg(test)]
@@ -449,6 +555,27 @@ mod tests {
     }
 
     #[test]
+    fn the_two_averages_agree_on_chain_episodes() {
+        let mut w = WeightedAverage::default();
+        let mut ended = 0;
+        for seed in 0..40 {
+            w.seed = seed;
+            w.steps = 1 + (seed as usize * 7) % 40;
+            w.resample();
+            for (g, l) in [(0.99, 0.95), (0.9, 0.3), (1.0, 1.0)] {
+                let c = check(&w.traj, g, l);
+                assert!(c.max_gap < 1e-9, "seed {seed}: {}", c.max_gap);
+            }
+            ended += usize::from(w.traj.end == StepEnd::Terminated);
+            assert!(w.traj.len() <= w.steps);
+        }
+        assert!(
+            ended > 0 && ended < 40,
+            "both endings occur: {ended} of 40 terminated"
+        );
+    }
+
+    #[test]
     fn edge_lambdas_recover_td_and_monte_carlo() {
         let traj = Trajectory::random(3, 9);
         let g = 0.9;
@@ -461,7 +588,7 @@ mod tests {
             mc += w * r;
             w *= g;
         }
-        mc += w * traj.last_value;
+        mc += w * traj.bootstrap();
         let c = check(&traj, g, 1.0);
         assert!((c.by_k_step - mc).abs() < 1e-9, "{} vs {mc}", c.by_k_step);
         assert!((c.by_residuals - mc).abs() < 1e-9);
@@ -479,7 +606,12 @@ mod tests {
         assert_eq!(w.get("seed"), seed + 1.0);
         assert!(w.caption().contains(&format!("seed {}", seed + 1.0)));
         w.set("steps", 5.0);
-        assert!(w.caption().contains("5-step"));
+        let n = w.readouts()[3].label.clone();
+        assert!(n.contains("over all 5 starts") || w.readouts()[5].value.contains("goal"));
+        let values = |w: &Box<W>| w.readouts()[0].value.clone();
+        let before = values(&w);
+        w.set("gamma", 0.9);
+        assert_ne!(values(&w), before, "a new γ re-solves the critic's values");
     }
 
     #[test]
