@@ -35,16 +35,19 @@ fn psi(c: &mut Criterion) {
         },
     );
     let mut w = PsiChoices::default();
-    for _ in 0..9 {
+    for _ in 0..49 {
         Widget::<B>::act(&mut w, "sample100");
     }
     let mut flip = false;
-    c.bench_function("psi-choices: critic slider, 1000 episodes re-scored", |b| {
-        b.iter(|| {
-            toggle(&mut w, "error", 0.5, 1.5, &mut flip);
-            black_box(w.experiment().episodes())
-        })
-    });
+    c.bench_function(
+        "psi-choices: critic slider at 5000 episodes (the cap)",
+        |b| {
+            b.iter(|| {
+                toggle(&mut w, "error", 0.5, 1.5, &mut flip);
+                black_box(w.experiment().episodes())
+            })
+        },
+    );
     c.bench_function(
         "psi-choices: β slider, 100 episodes redrawn + FD check",
         |b| {

@@ -157,6 +157,95 @@ impl GradientStats {
     }
 }
 
+/// Sums that give the statistics of "δ with V̂" for any critic V̂ = V^π + e without revisiting
+/// the episodes.
+///
+/// δ̂_t = δ_t + e(s_{t+1}) − e(s_t), so an episode's estimate is linear in e:
+/// g_i(e) = g_i(0) + M_i e with M_i = Σ_t ∇log π(a_t|s_t) (1_{s_{t+1}} − 1_{s_t})ᵀ (D×S), and
+/// g_i(0) is the estimate with V^π. Its per-component sums and sums of squares then need only
+/// Σ M_i, Σ g_i(0)_j M_i[j,·] and Σ M_i[j,·]ᵀ M_i[j,·].
+#[derive(Clone, Debug, PartialEq)]
+struct CriticMoments {
+    dim: usize,
+    states: usize,
+    /// Σ_i M_i, D×S row-major.
+    m: Vec<f64>,
+    /// Σ_i g_i(0)_j M_i[j,·], D×S.
+    gm: Vec<f64>,
+    /// Σ_i M_i[j,·]ᵀ M_i[j,·] for each j, D×S×S.
+    mm: Vec<f64>,
+    /// Scratch for one episode's M_i.
+    one: Vec<f64>,
+}
+
+impl CriticMoments {
+    fn new(dim: usize, states: usize) -> Self {
+        CriticMoments {
+            dim,
+            states,
+            m: vec![0.0; dim * states],
+            gm: vec![0.0; dim * states],
+            mm: vec![0.0; dim * states * states],
+            one: vec![0.0; dim * states],
+        }
+    }
+
+    fn clear(&mut self) {
+        for v in [&mut self.m, &mut self.gm, &mut self.mm] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+
+    /// Adds one episode, given its estimate with V^π (`g0`).
+    fn push(&mut self, policy: &Policy, path: &Path, g0: &[f64]) {
+        let (na, ns) = (policy.n_actions(), self.states);
+        self.one.iter_mut().for_each(|x| *x = 0.0);
+        for t in 0..path.rewards.len() {
+            let (s, a) = (path.states[t] as usize, path.actions[t] as usize);
+            let next = path
+                .states
+                .get(t + 1)
+                .map_or(path.last_state, |x| *x as usize);
+            for b in 0..na {
+                let phi = policy.softmax_grad_log_prob(s, a, b);
+                let row = (s * na + b) * ns;
+                self.one[row + next] += phi;
+                self.one[row + s] -= phi;
+            }
+        }
+        for j in 0..self.dim {
+            let row = &self.one[j * ns..(j + 1) * ns];
+            if row.iter().all(|x| *x == 0.0) {
+                continue; // a state the episode never visited
+            }
+            for (k, x) in row.iter().enumerate() {
+                self.m[j * ns + k] += x;
+                self.gm[j * ns + k] += g0[j] * x;
+                for (l, y) in row.iter().enumerate() {
+                    self.mm[(j * ns + k) * ns + l] += x * y;
+                }
+            }
+        }
+    }
+
+    /// The statistics of δ with V^π + `e`, from those of δ with V^π (`base`).
+    fn stats(&self, base: &GradientStats, e: &[f64]) -> GradientStats {
+        let ns = self.states;
+        let mut out = base.clone();
+        for j in 0..self.dim {
+            let dot = |v: &[f64]| v.iter().zip(e).map(|(a, b)| a * b).sum::<f64>();
+            let me = dot(&self.m[j * ns..(j + 1) * ns]);
+            let gme = dot(&self.gm[j * ns..(j + 1) * ns]);
+            let quad: f64 = (0..ns)
+                .map(|k| e[k] * dot(&self.mm[(j * ns + k) * ns..(j * ns + k + 1) * ns]))
+                .sum();
+            out.sum[j] += me;
+            out.sum_sq[j] += 2.0 * gme + quad;
+        }
+        out
+    }
+}
+
 /// The per-step Ψ_t of every choice along one episode, reused between episodes.
 #[derive(Clone, Debug, Default)]
 struct Scratch {
@@ -201,10 +290,6 @@ impl Context<'_> {
     fn prepare(&self, path: &Path, sc: &mut Scratch) {
         let n = path.rewards.len();
         let states = || path.states.iter().map(|s| *s as usize);
-        sc.v_true.clear();
-        sc.v_true.extend(states().map(|s| self.exact.value(s)));
-        sc.v_hat.clear();
-        sc.v_hat.extend(states().map(|s| self.critic[s]));
         let end = |v: f64| {
             if path.terminated {
                 StepEnd::Terminated
@@ -214,9 +299,13 @@ impl Context<'_> {
         };
         sc.ends.clear();
         sc.ends.resize(n, StepEnd::Continues);
+        sc.v_true.clear();
+        sc.v_true.extend(states().map(|s| self.exact.value(s)));
         sc.ends[n - 1] = end(self.exact.value(path.last_state));
         sc.to_go = discounted_returns(path.rewards, &sc.ends, 0.0, 1.0);
         sc.delta = td_residuals(path.rewards, &sc.v_true, &sc.ends, 0.0, 1.0);
+        sc.v_hat.clear();
+        sc.v_hat.extend(states().map(|s| self.critic[s]));
         sc.ends[n - 1] = end(self.critic[path.last_state]);
         sc.delta_hat = td_residuals(path.rewards, &sc.v_hat, &sc.ends, 0.0, 1.0);
     }
@@ -224,8 +313,11 @@ impl Context<'_> {
 
 /// Longest episode, in steps: the chain ends long before (tens of steps on average).
 const MAX_STEPS: usize = 5000;
-/// Most episodes kept; "Sample" stops adding beyond it so memory stays bounded.
-pub const MAX_EPISODES: usize = 20_000;
+/// Most episodes kept; "Sample" stops adding beyond it, so memory stays bounded (the chain's
+/// episodes average about fifty steps of 16 bytes each).
+pub const MAX_EPISODES: usize = 5_000;
+/// A new policy or seed redraws at most this many episodes, for the same reason.
+pub const REDRAW: usize = 100;
 
 /// The Ψ experiment: a softmax policy on the chain, sampled episodes, and the statistics of
 /// every Ψ's gradient estimate against the exact gradient.
@@ -241,6 +333,7 @@ pub struct PsiExperiment {
     seed: u64,
     paths: Trajectories,
     stats: Vec<GradientStats>,
+    moments: CriticMoments,
 }
 
 impl PsiExperiment {
@@ -256,6 +349,7 @@ impl PsiExperiment {
             gradient: vec![0.0; dim],
             critic: Vec::new(),
             stats: vec![GradientStats::new(dim); Psi::ALL.len()],
+            moments: CriticMoments::new(dim, problem.mdp.n_states()),
             paths: Trajectories::new(),
             problem,
             beta,
@@ -267,7 +361,7 @@ impl PsiExperiment {
     }
 
     /// Changes the policy's preference β for "right" (logits); the episodes are redrawn from
-    /// scratch, as many as there were.
+    /// scratch, as many as there were up to [`REDRAW`].
     pub fn set_beta(&mut self, beta: f64) {
         self.beta = beta;
         let theta = preference_theta(self.problem.mdp.n_states(), beta);
@@ -282,16 +376,22 @@ impl PsiExperiment {
         self.redraw();
     }
 
-    /// Changes the critic's error; only δ with V̂ is re-scored, on the same episodes.
+    /// Changes the critic's error; only δ with V̂ changes, and its statistics come from sums
+    /// kept while sampling (no episode is revisited, so the cost does not grow with their number).
     pub fn set_critic(&mut self, critic_error: CriticError) {
         self.critic_error = critic_error;
         self.refresh_critic();
-        let k = Psi::TdCritic.index();
-        self.stats[k].clear();
-        self.score(0, &[Psi::TdCritic]);
+        let e: Vec<f64> = self
+            .critic
+            .iter()
+            .zip(&self.exact.v)
+            .map(|(c, v)| c - v)
+            .collect();
+        let base = &self.stats[Psi::TdExact.index()];
+        self.stats[Psi::TdCritic.index()] = self.moments.stats(base, &e);
     }
 
-    /// Changes the seed; the episodes are redrawn, as many as there were.
+    /// Changes the seed; the episodes are redrawn, as many as there were up to [`REDRAW`].
     pub fn set_seed(&mut self, seed: u64) {
         self.seed = seed;
         self.redraw();
@@ -314,13 +414,14 @@ impl PsiExperiment {
                 (i as u64, 1),
             );
         }
-        self.score(from, &Psi::ALL);
+        self.score(from);
     }
 
     /// Forgets every episode.
     pub fn reset(&mut self) {
         self.paths.clear();
         self.stats.iter_mut().for_each(GradientStats::clear);
+        self.moments.clear();
     }
 
     /// Number of episodes sampled.
@@ -394,13 +495,13 @@ impl PsiExperiment {
     }
 
     fn redraw(&mut self) {
-        let n = self.paths.len();
+        let n = self.paths.len().min(REDRAW);
         self.reset();
         self.sample(n);
     }
 
-    /// Adds the estimates of `which` for episodes `from…` to the statistics.
-    fn score(&mut self, from: usize, which: &[Psi]) {
+    /// Adds every Ψ's estimates for episodes `from…` to the statistics.
+    fn score(&mut self, from: usize) {
         let ctx = Context {
             policy: &self.policy,
             exact: &self.exact,
@@ -414,9 +515,12 @@ impl PsiExperiment {
                 continue;
             }
             ctx.prepare(&path, &mut sc);
-            for psi in which {
-                ctx.gradient(&path, *psi, &mut sc, &mut g);
+            for psi in Psi::ALL {
+                ctx.gradient(&path, psi, &mut sc, &mut g);
                 self.stats[psi.index()].push(&g);
+                if psi == Psi::TdExact {
+                    self.moments.push(&self.policy, &path, &g);
+                }
             }
         }
     }
@@ -431,7 +535,8 @@ mod tests {
     fn unbiased_choices_converge_to_the_exact_gradient() {
         let critic = CriticError::of_kind(ErrorKind::Noise, 2.0, 3);
         let mut e = PsiExperiment::new(0.6, critic, 11);
-        e.sample(3000);
+        e.sample(2000);
+        assert_eq!(e.episodes(), 2000);
         let g = e.exact_gradient().to_vec();
         for psi in Psi::ALL {
             let s = e.stats(psi);
@@ -464,6 +569,28 @@ mod tests {
     }
 
     #[test]
+    fn critic_changes_match_scoring_from_scratch() {
+        // The moment sums give the same statistics as sampling afresh with the new critic.
+        let mut e = PsiExperiment::new(0.5, CriticError::NONE, 9);
+        e.sample(300);
+        for (kind, size) in [
+            (ErrorKind::Noise, 1.3),
+            (ErrorKind::Offset, -2.0),
+            (ErrorKind::Scale, 0.4),
+        ] {
+            let c = CriticError::of_kind(kind, size, 21);
+            e.set_critic(c);
+            let mut fresh = PsiExperiment::new(0.5, c, 9);
+            fresh.sample(300);
+            let (x, y) = (e.stats(Psi::TdCritic), fresh.stats(Psi::TdCritic));
+            let g = e.exact_gradient();
+            assert!((x.bias(g) - y.bias(g)).abs() < 1e-9, "{kind:?}");
+            let (vx, vy) = (x.total_variance(), y.total_variance());
+            assert!((vx - vy).abs() < 1e-8 * vy, "{kind:?}: {vx} vs {vy}");
+        }
+    }
+
+    #[test]
     fn a_perfect_critic_makes_both_deltas_agree() {
         let mut e = PsiExperiment::new(0.6, CriticError::NONE, 5);
         e.sample(200);
@@ -488,10 +615,16 @@ mod tests {
         a.set_critic(c);
         let mut fresh = PsiExperiment::new(0.8, c, 2);
         fresh.sample(100);
-        assert_eq!(
-            a.stats(Psi::TdCritic).mean(),
-            fresh.stats(Psi::TdCritic).mean()
-        );
+        let (x, y) = (a.stats(Psi::TdCritic), fresh.stats(Psi::TdCritic));
+        for (p, q) in x.mean().iter().zip(y.mean()) {
+            assert!((p - q).abs() < 1e-9 * (1.0 + q.abs()), "mean {p} vs {q}");
+        }
+        for (p, q) in x.variances().iter().zip(y.variances()) {
+            assert!(
+                (p - q).abs() < 1e-7 * (1.0 + q.abs()),
+                "variance {p} vs {q}"
+            );
+        }
         a.reset();
         assert_eq!(a.episodes(), 0);
         assert_eq!(a.stats(Psi::Q).n, 0);

@@ -4,7 +4,7 @@
 use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE};
 use crate::mdp::{CriticError, ErrorKind};
-use crate::pg::{Psi, PsiExperiment};
+use crate::pg::{MAX_EPISODES, Psi, PsiExperiment};
 use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
 use crate::widgets::legend_strip::{Swatch, legend_strip};
 use plotters::coord::Shift;
@@ -167,7 +167,11 @@ impl<DB: DrawingBackend> Widget<DB> for PsiChoices {
         let mut out = vec![
             Readout::new(
                 "episodes sampled (seed)",
-                format!("{} ({})", self.exp.episodes(), self.seed),
+                if self.exp.episodes() >= MAX_EPISODES {
+                    format!("{} — the most kept ({})", self.exp.episodes(), self.seed)
+                } else {
+                    format!("{} ({})", self.exp.episodes(), self.seed)
+                },
             ),
             Readout::new("steps sampled", self.exp.steps()),
             Readout::new(
@@ -395,8 +399,8 @@ mod tests {
         assert_ne!(before.last(), after.last());
         Widget::<B>::set(&mut w, "beta", 1.0);
         assert!(
-            caption(&w).contains("200 sampled"),
-            "a new policy keeps the sample count"
+            caption(&w).contains("100 sampled"),
+            "a new policy redraws up to 100 episodes"
         );
         Widget::<B>::act(&mut w, "reset");
         assert!(caption(&w).contains(" 0 sampled"));
