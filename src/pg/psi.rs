@@ -213,14 +213,14 @@ impl CriticMoments {
                 self.one[row + s] -= phi;
             }
         }
-        for j in 0..self.dim {
+        for (j, g) in g0.iter().enumerate().take(self.dim) {
             let row = &self.one[j * ns..(j + 1) * ns];
             if row.iter().all(|x| *x == 0.0) {
                 continue; // a state the episode never visited
             }
             for (k, x) in row.iter().enumerate() {
                 self.m[j * ns + k] += x;
-                self.gm[j * ns + k] += g0[j] * x;
+                self.gm[j * ns + k] += g * x;
                 for (l, y) in row.iter().enumerate() {
                     self.mm[(j * ns + k) * ns + l] += x * y;
                 }

@@ -608,10 +608,14 @@ mod tests {
         w.set("steps", 5.0);
         let n = w.readouts()[3].label.clone();
         assert!(n.contains("over all 5 starts") || w.readouts()[5].value.contains("goal"));
-        let values = |w: &Box<W>| w.readouts()[0].value.clone();
-        let before = values(&w);
+        let values = |w: &W| w.readouts()[0].value.clone();
+        let before = values(w.as_ref());
         w.set("gamma", 0.9);
-        assert_ne!(values(&w), before, "a new γ re-solves the critic's values");
+        assert_ne!(
+            values(w.as_ref()),
+            before,
+            "a new γ re-solves the critic's values"
+        );
     }
 
     #[test]
