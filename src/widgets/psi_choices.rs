@@ -226,7 +226,8 @@ impl<DB: DrawingBackend> Widget<DB> for PsiChoices {
                 let s = self.exp.stats(*psi);
                 Row {
                     label: psi.label(),
-                    unbiased: psi.unbiased(),
+                    // With no critic error, δ with V̂ is δ with V^π: unbiased too.
+                    unbiased: psi.unbiased() || self.error == 0.0,
                     variance: s.total_variance(),
                     bias: s.bias(g),
                     floor: s.noise_floor(),
