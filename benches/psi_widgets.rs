@@ -85,6 +85,27 @@ fn gamma_lambda(c: &mut Criterion) {
             black_box(Widget::<B>::readouts(&w).len())
         })
     });
+    c.bench_function("gamma-vs-lambda: λ slider at 500 measured episodes", |b| {
+        let mut w = GammaVsLambda::default();
+        for _ in 0..4 {
+            Widget::<B>::act(&mut w, "sample100");
+        }
+        b.iter(|| toggle(&mut w, "lambda", 0.9, 0.8, &mut flip))
+    });
+    c.bench_function(
+        "gamma-vs-lambda: Sample 100 episodes (from 100 to 200)",
+        |b| {
+            let w0 = GammaVsLambda::default();
+            b.iter_batched(
+                || w0.clone(),
+                |mut w| {
+                    Widget::<B>::act(&mut w, "sample100");
+                    black_box(w.measured_episodes())
+                },
+                criterion::BatchSize::SmallInput,
+            )
+        },
+    );
     c.bench_function("gamma-vs-lambda: draw 720 px (SVG)", |b| {
         let w = GammaVsLambda::default();
         b.iter(|| {

@@ -7,8 +7,10 @@
 //! the γ in use, plus an error": V̂ = V^{π,γ} + error.
 
 use super::exact::{PgProblem, expected_gradient, preference_theta};
+use super::psi::GradientStats;
 use super::response::expected_gae;
-use crate::mdp::{CriticError, Policy, solve_values};
+use crate::estimators::{StepEnd, gae};
+use crate::mdp::{CriticError, Policy, Trajectories, solve_values};
 
 /// The exact experiment: a fixed softmax policy on the chain and its undiscounted gradient.
 #[derive(Clone, Debug)]
@@ -100,6 +102,69 @@ impl DiscountBias {
     }
 }
 
+impl DiscountBias {
+    /// Appends episodes `from … from+count−1` of the run seeded `seed` (started from μ0).
+    pub fn sample_episodes(&self, out: &mut Trajectories, seed: u64, (from, count): (u64, u64)) {
+        self.problem
+            .sample_episodes(out, &self.policy, seed, (from, count), MAX_STEPS);
+    }
+
+    /// The statistics of ĝ = Σ_t Â_t ∇log π(a_t|s_t) over the episodes in `paths`, with Â
+    /// from the spine's [`gae`] using the critic `v_hat`, discount γ and λ.
+    pub fn sampled_estimates(
+        &self,
+        paths: &Trajectories,
+        v_hat: &[f64],
+        gamma: f64,
+        lambda: f64,
+    ) -> GradientStats {
+        let na = self.policy.n_actions();
+        let mut stats = GradientStats::new(self.gradient.len());
+        let mut g = vec![0.0; self.gradient.len()];
+        let mut values = Vec::new();
+        let mut ends = Vec::new();
+        for i in 0..paths.len() {
+            let p = paths.path(i);
+            if p.rewards.is_empty() {
+                continue;
+            }
+            values.clear();
+            values.extend(p.states.iter().map(|s| v_hat[*s as usize]));
+            ends.clear();
+            ends.resize(values.len(), StepEnd::Continues);
+            ends[values.len() - 1] = if p.terminated {
+                StepEnd::Terminated
+            } else {
+                StepEnd::Truncated {
+                    next_value: v_hat[p.last_state],
+                }
+            };
+            let adv = gae(p.rewards, &values, &ends, 0.0, gamma, lambda).advantages;
+            g.iter_mut().for_each(|x| *x = 0.0);
+            for (t, a_hat) in adv.iter().enumerate() {
+                let (s, a) = (p.states[t] as usize, p.actions[t] as usize);
+                for b in 0..na {
+                    g[s * na + b] += a_hat * self.policy.softmax_grad_log_prob(s, a, b);
+                }
+            }
+            stats.push(&g);
+        }
+        stats
+    }
+
+    /// Measured relative bias ‖ḡ − ∇J‖ / ‖∇J‖ of `stats`, and the size sampling noise alone
+    /// gives it (both relative to ‖∇J‖).
+    pub fn measured_bias(&self, stats: &GradientStats) -> (f64, f64) {
+        (
+            stats.bias(&self.gradient) / self.norm,
+            stats.noise_floor() / self.norm,
+        )
+    }
+}
+
+/// Longest sampled episode, in steps (the chain's episodes average about fifty).
+const MAX_STEPS: usize = 5000;
+
 fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
@@ -152,50 +217,23 @@ mod tests {
     #[test]
     fn expected_estimate_matches_a_monte_carlo_average() {
         // The sampled Σ_t Â_t ∇log π over whole episodes, averaged, approaches the exact mean.
-        use crate::estimators::{StepEnd, gae};
-        use crate::mdp::{Start, Trajectories, sample_into};
         let d = DiscountBias::new(0.4);
         let (gamma, lambda, err) = (0.9, 0.7, noise(1.0));
         let v_hat = d.critic(gamma, &err);
         let exact = d.expected_estimate(gamma, lambda, &err);
-        let mdp = &d.problem().mdp;
-        let na = mdp.n_actions();
-        let n = 4000u64;
-        let mut sum = vec![0.0; exact.len()];
-        let mut sq = vec![0.0; exact.len()];
-        let start = d.problem().start.clone();
-        for i in 0..n {
-            // Start states in turn: μ0 is uniform over the ten non-terminal states.
-            let s0 = (i as usize) % 10;
-            assert!(start[s0] > 0.0);
-            let mut t = Trajectories::new();
-            sample_into(&mut t, mdp, d.policy(), Start::State(s0), 5000, 8, (i, 1));
-            let p = t.path(0);
-            let values: Vec<f64> = p.states.iter().map(|s| v_hat[*s as usize]).collect();
-            let mut ends = vec![StepEnd::Continues; values.len()];
-            *ends.last_mut().unwrap() = StepEnd::Terminated;
-            let adv = gae(p.rewards, &values, &ends, 0.0, gamma, lambda).advantages;
-            let mut g = vec![0.0; exact.len()];
-            for (k, a_hat) in adv.iter().enumerate() {
-                let (s, a) = (p.states[k] as usize, p.actions[k] as usize);
-                for b in 0..na {
-                    g[s * na + b] += a_hat * d.policy().softmax_grad_log_prob(s, a, b);
-                }
-            }
-            for j in 0..g.len() {
-                sum[j] += g[j];
-                sq[j] += g[j] * g[j];
-            }
-        }
-        let nf = n as f64;
-        for j in 0..exact.len() {
-            let mean = sum[j] / nf;
-            let se = ((sq[j] / nf - mean * mean) / nf).sqrt();
-            assert!(
-                (mean - exact[j]).abs() < 4.0 * se + 1e-12,
-                "component {j}: sampled {mean:.4} ± {se:.4}, exact {:.4}",
-                exact[j]
-            );
-        }
+        let mut paths = Trajectories::new();
+        d.sample_episodes(&mut paths, 8, (0, 3000));
+        let stats = d.sampled_estimates(&paths, &v_hat, gamma, lambda);
+        let z = stats.worst_z(&exact);
+        println!("worst component off the exact mean by {z:.2} standard errors");
+        assert!(z < 4.0, "{z}");
+        // Against ∇J itself the bias is many standard errors: γ = 0.9 costs.
+        assert!(stats.worst_z(d.true_gradient()) > 6.0);
+        let (bias, floor) = d.measured_bias(&stats);
+        let exact_bias = d.relative_bias(gamma, lambda, &err);
+        assert!(
+            (bias - exact_bias).abs() < 4.0 * floor,
+            "{bias} vs {exact_bias} ± {floor}"
+        );
     }
 }

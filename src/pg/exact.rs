@@ -3,7 +3,12 @@
 
 use crate::mdp::exact::policy_transitions;
 use crate::mdp::linalg::{SolveError, solve};
-use crate::mdp::{ChainSpec, LEFT, Mdp, Policy, RIGHT, chain, solve_values};
+use crate::mdp::sampler::path_seed;
+use crate::mdp::{
+    ChainSpec, LEFT, Mdp, Policy, RIGHT, Start, Trajectories, chain, sample_into, solve_values,
+};
+use crate::rng;
+use rand::RngExt;
 
 /// A policy-optimisation problem: an episodic MDP and the distribution of its start state.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,6 +38,37 @@ impl PgProblem {
             })
             .collect();
         PgProblem { mdp, start }
+    }
+
+    /// The start state of episode `i` of a run seeded `seed`, drawn from μ0 with its own
+    /// generator (so episodes do not depend on how many are drawn at once).
+    pub fn start_state(&self, seed: u64, i: u64) -> usize {
+        let mut r = rng::seeded(path_seed(seed ^ 0x5747_4152_5453, i));
+        let u: f64 = r.random();
+        let mut cum = 0.0;
+        for (s, p) in self.start.iter().enumerate() {
+            cum += p;
+            if u < cum {
+                return s;
+            }
+        }
+        self.start.iter().rposition(|p| *p > 0.0).unwrap_or(0)
+    }
+
+    /// Appends episodes `from … from+count−1` of the run seeded `seed` under `policy`, each
+    /// started from μ0 and run to its end (at most `max_steps` steps).
+    pub fn sample_episodes(
+        &self,
+        out: &mut Trajectories,
+        policy: &Policy,
+        seed: u64,
+        (from, count): (u64, u64),
+        max_steps: usize,
+    ) {
+        for i in from..from + count {
+            let start = Start::State(self.start_state(seed, i));
+            sample_into(out, &self.mdp, policy, start, max_steps, seed, (i, 1));
+        }
     }
 
     /// Number of policy parameters θ(s, a): S·A.

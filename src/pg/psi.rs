@@ -6,11 +6,8 @@
 
 use super::exact::{PgProblem, preference_theta};
 use crate::estimators::{StepEnd, discounted_returns, td_residuals};
-use crate::mdp::sampler::path_seed;
 use crate::mdp::solve_values;
-use crate::mdp::{CriticError, ExactValues, Path, Policy, Start, Trajectories, sample_into};
-use crate::rng;
-use rand::RngExt;
+use crate::mdp::{CriticError, ExactValues, Path, Policy, Trajectories};
 
 /// One choice of Ψ_t (the paper's list, eq. 1, plus δ with an imperfect critic).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -401,19 +398,13 @@ impl PsiExperiment {
     pub fn sample(&mut self, count: usize) {
         let from = self.paths.len();
         let count = count.min(MAX_EPISODES - from);
-        for i in from..from + count {
-            let start = Start::State(self.start_state(i as u64));
-            let mdp = &self.problem.mdp;
-            sample_into(
-                &mut self.paths,
-                mdp,
-                &self.policy,
-                start,
-                MAX_STEPS,
-                self.seed,
-                (i as u64, 1),
-            );
-        }
+        self.problem.sample_episodes(
+            &mut self.paths,
+            &self.policy,
+            self.seed,
+            (from as u64, count as u64),
+            MAX_STEPS,
+        );
         self.score(from);
     }
 
@@ -467,25 +458,6 @@ impl PsiExperiment {
     /// The seed of the episodes.
     pub fn seed(&self) -> u64 {
         self.seed
-    }
-
-    /// The start state of episode `i`: drawn from μ0 with its own generator, so episodes do
-    /// not depend on how many were drawn at once.
-    fn start_state(&self, i: u64) -> usize {
-        let mut r = rng::seeded(path_seed(self.seed ^ 0x5747_4152_5453, i));
-        let u: f64 = r.random();
-        let mut cum = 0.0;
-        for (s, p) in self.problem.start.iter().enumerate() {
-            cum += p;
-            if u < cum {
-                return s;
-            }
-        }
-        self.problem
-            .start
-            .iter()
-            .rposition(|p| *p > 0.0)
-            .unwrap_or(0)
     }
 
     fn refresh_critic(&mut self) {

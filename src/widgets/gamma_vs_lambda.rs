@@ -21,10 +21,29 @@ const PARAMS: &[ParamSpec] = &[
     ParamSpec::integer("seed", "seed", 0.0, 1e9, 1.0),
 ];
 
-const ACTIONS: &[Action] = &[Action {
-    id: "new",
-    label: "New trajectory",
-}];
+const ACTIONS: &[Action] = &[
+    Action {
+        id: "sample100",
+        label: "Sample 100 episodes",
+    },
+    Action {
+        id: "new",
+        label: "New trajectory",
+    },
+];
+
+/// Most episodes kept for the measured biases: each slider change re-scores all of them three
+/// times, so this bounds its cost.
+pub const MAX_MEASURED: usize = 500;
+
+/// A bias measured from samples: the relative bias and the size noise alone would give it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    /// ‖ḡ − ∇J‖ / ‖∇J‖ from the sampled episodes.
+    pub bias: f64,
+    /// √(Σ Var / n) / ‖∇J‖: what an unbiased estimator would show on as many episodes.
+    pub noise: f64,
+}
 
 /// The policy's preference for "right" (logit), the same as the Ψ widget's default.
 const BETA: f64 = 0.4;
@@ -54,6 +73,10 @@ pub struct GammaVsLambda {
     chi: Vec<f64>,
     rewards: Vec<f64>,
     shaped: Vec<f64>,
+    /// Episodes from μ0 for the measured biases.
+    episodes: Trajectories,
+    /// Measured biases: γ alone, λ alone, both (at the slider values).
+    measured: [Option<Measured>; 3],
 }
 
 impl Default for GammaVsLambda {
@@ -72,6 +95,8 @@ impl Default for GammaVsLambda {
             chi: Vec::new(),
             rewards: Vec::new(),
             shaped: Vec::new(),
+            episodes: Trajectories::new(),
+            measured: [None; 3],
             model,
         };
         let none = CriticError::NONE;
@@ -81,6 +106,7 @@ impl Default for GammaVsLambda {
         w.refresh_critic_curves();
         w.refresh_response();
         w.resample();
+        w.sample_episodes(100);
         w
     }
 }
@@ -121,6 +147,49 @@ impl GammaVsLambda {
     /// The sampled episode's rewards r_t and shaped rewards δ_t (critic V̂ at the current γ).
     pub fn episode(&self) -> (&[f64], &[f64]) {
         (&self.rewards, &self.shaped)
+    }
+
+    /// The biases measured from the sampled episodes: γ alone, λ alone, and both.
+    pub fn measured(&self) -> [Option<Measured>; 3] {
+        self.measured
+    }
+
+    /// Number of episodes the measured biases use.
+    pub fn measured_episodes(&self) -> usize {
+        self.episodes.len()
+    }
+
+    /// Draws `count` more episodes (up to [`MAX_MEASURED`]) and re-measures.
+    fn sample_episodes(&mut self, count: usize) {
+        let from = self.episodes.len();
+        let count = count.min(MAX_MEASURED - from);
+        // The episodes' own seed stream, apart from the shaping view's.
+        let seed = self.seed ^ 0x6D65_6173_7572_6564;
+        self.model
+            .sample_episodes(&mut self.episodes, seed, (from as u64, count as u64));
+        self.measure();
+    }
+
+    /// Re-scores the stored episodes at the current sliders.
+    fn measure(&mut self) {
+        if self.episodes.len() < 2 {
+            self.measured = [None; 3];
+            return;
+        }
+        let err = self.critic_error();
+        let at = |gamma: f64, lambda: f64| {
+            let v_hat = self.model.critic(gamma, &err);
+            let stats = self
+                .model
+                .sampled_estimates(&self.episodes, &v_hat, gamma, lambda);
+            let (bias, noise) = self.model.measured_bias(&stats);
+            Some(Measured { bias, noise })
+        };
+        self.measured = [
+            at(self.gamma, 1.0),
+            at(1.0, self.lambda),
+            at(self.gamma, self.lambda),
+        ];
     }
 
     fn refresh_critic_curves(&mut self) {
@@ -212,6 +281,14 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
                 self.resample();
             }
             "lambda" => self.lambda = value,
+            "seed" => {
+                self.seed = value as u64;
+                self.refresh_critic_curves();
+                self.resample();
+                let n = self.episodes.len().max(2);
+                self.episodes.clear();
+                self.sample_episodes(n);
+            }
             "error" | "kind" => {
                 if key == "error" {
                     self.error = value;
@@ -226,12 +303,10 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
                 self.refresh_response();
                 self.resample();
             }
-            "seed" => {
-                self.seed = value as u64;
-                self.refresh_critic_curves();
-                self.resample();
-            }
             _ => {}
+        }
+        if matches!(key, "gamma" | "lambda" | "error" | "kind") {
+            self.measure();
         }
     }
 
@@ -240,10 +315,15 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
     }
 
     fn act(&mut self, id: &str) {
-        if id == "new" {
-            self.seed = (self.seed + 1) % (PARAMS[5].max as u64 + 1);
-            self.refresh_critic_curves();
-            self.resample();
+        match id {
+            "sample100" => self.sample_episodes(100),
+            "new" => {
+                // The next seed (so the URL names it): a new episode to shape, a new critic
+                // noise field, and new episodes for the measured biases.
+                self.seed = (self.seed + 1) % (PARAMS[5].max as u64 + 1);
+                Widget::<DB>::set(self, "seed", self.seed as f64);
+            }
+            _ => {}
         }
     }
 
@@ -284,6 +364,21 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
                 ),
             ),
             Readout::new(
+                format!(
+                    "measured on {} episodes: γ alone, λ alone, both",
+                    self.episodes.len()
+                ),
+                self.measured
+                    .iter()
+                    .map(|m| {
+                        m.map_or("—".to_string(), |m| {
+                            format!("{} ± {}", pct(m.bias), pct(m.noise))
+                        })
+                    })
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            ),
+            Readout::new(
                 "episode length (seed)",
                 format!("{} ({})", self.rewards.len(), self.seed),
             ),
@@ -292,9 +387,10 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
 
     fn caption(&self) -> String {
         format!(
-            "Exact policy-gradient bias against the undiscounted ∇J on the 10-state chain \
-             (critic error {:.1}, {}); one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
+            "Policy-gradient bias against the undiscounted ∇J on the 10-state chain, exact (curves) \
+             and measured on {} sampled episodes (rings), critic error {:.1}, {}; one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
              the exact response χ(l), l < {LAGS}.",
+            self.episodes.len(),
             self.error,
             ErrorKind::LABELS[self.kind.min(2)],
             self.state,
@@ -340,6 +436,7 @@ impl GammaVsLambda {
                 ("γ varies, λ = 1", Swatch::Line(gc)),
                 ("λ varies, γ = 1", Swatch::Line(lc)),
                 (both.as_str(), Swatch::Dashed(lc)),
+                ("dot: exact; ring: measured ± noise", Swatch::Dot(INK)),
             ],
             t,
         )?;
@@ -395,6 +492,21 @@ impl GammaVsLambda {
                 .iter()
                 .map(|(x, y, c)| Circle::new((*x, y.min(top)), r, c.filled())),
         )?;
+        // Measured from samples: hollow rings with a whisker of ± the noise floor.
+        for ((x, _, c), m) in marks.iter().zip(self.measured) {
+            let Some(m) = m else { continue };
+            let style = c.stroke_width(t.px(1.5));
+            let (lo, hi) = ((m.bias - m.noise).max(0.0), (m.bias + m.noise).min(top));
+            chart.draw_series(std::iter::once(PathElement::new(
+                [(*x, lo), (*x, hi)],
+                style,
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (*x, m.bias.min(top)),
+                t.px(7.0),
+                style,
+            )))?;
+        }
         Ok(())
     }
 
@@ -538,6 +650,28 @@ mod tests {
         assert!(w.bias_from_gamma() < 1e-9);
         Widget::<B>::set(&mut w, "state", 9.0);
         assert!(Widget::<B>::caption(&w).contains("s = 9"));
+        assert_eq!(w.measured_episodes(), 100);
+        Widget::<B>::act(&mut w, "sample100");
+        assert_eq!(w.measured_episodes(), 200);
+        assert!(Widget::<B>::caption(&w).contains("200 sampled episodes"));
+    }
+
+    #[test]
+    fn measured_biases_agree_with_the_exact_ones() {
+        let mut w = GammaVsLambda::default();
+        for _ in 0..4 {
+            Widget::<B>::act(&mut w, "sample100");
+        }
+        let exact = [w.bias_from_gamma(), w.bias_from_lambda(), w.bias_of_both()];
+        for (e, m) in exact.iter().zip(w.measured()) {
+            let m = m.expect("500 episodes are measured");
+            println!("exact {e:.4}, measured {:.4} ± {:.4}", m.bias, m.noise);
+            assert!((m.bias - e).abs() < 4.0 * m.noise + 0.02, "{e} vs {m:?}");
+        }
+        // On 500 episodes γ's bias stands out of the sampling noise (3σ); λ's (good critic) does not.
+        let [g, l, _] = w.measured().map(|m| m.unwrap());
+        assert!(g.bias > 2.5 * g.noise, "{g:?}");
+        assert!(l.bias < 2.0 * l.noise, "{l:?}");
     }
 
     #[test]
