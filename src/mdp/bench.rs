@@ -373,7 +373,17 @@ mod tests {
 
     #[test]
     fn td_bias_with_a_wrong_critic_matches_the_exact_bias() {
-        let mut b = bench_with(CriticError::of_kind(ErrorKind::Noise, 3.0, 3), 3000);
+        // The first noise field (by seed) that is clearly wrong both at s_t and one step on.
+        let visibly_wrong = (0..100)
+            .map(|seed| CriticError::of_kind(ErrorKind::Noise, 3.0, seed))
+            .find(|c| {
+                let mut b = bench_with(*c, 0);
+                let baselined = b.exact_bias(Estimator::Td);
+                b.set_reference(Reference::Advantage);
+                baselined.abs() > 1.0 && b.exact_bias(Estimator::Td).abs() > 1.0
+            })
+            .expect("some seed gives a visibly wrong critic");
+        let mut b = bench_with(visibly_wrong, 3000);
         // The closed form by hand: E[δ] − A = γ E[err(s')] − err(s) over the successors.
         let (s, a, g) = (4, RIGHT, b.config().gamma);
         let err_all: Vec<f64> = (0..b.mdp().n_states())
@@ -422,9 +432,15 @@ mod tests {
             assert!(p.terminated);
             for (j, lambda) in [0.0, 0.5, 0.9, 1.0].iter().enumerate() {
                 let direct = gae(p.rewards, &v, &ends, 0.0, g, *lambda).advantages[0];
-                assert_eq!(b.values().gae[j][i], direct, "path {i} λ={lambda}");
+                let scored = b.values().gae[j][i];
+                assert!(
+                    (scored - direct).abs() <= 1e-12 * (1.0 + direct.abs()),
+                    "path {i} λ={lambda}: {scored} vs {direct}"
+                );
+                let along = crate::mdp::estimates::gae_along_path(&p, b.critic(), g, *lambda);
+                assert_eq!(along[0], direct);
             }
-            assert_eq!(b.values().td[i], b.values().gae[0][i]);
+            assert_eq!(b.values().td[i], b.values().gae[0][i], "λ = 0 is δ_t");
             assert!((b.values().mc[i] - b.values().gae[3][i]).abs() < 1e-9);
             assert_eq!(b.values().k_step[0][i], b.values().td[i]);
         }

@@ -99,7 +99,8 @@ pub struct Scratch {
 /// Scores one continuation with critic V̂ (`critic[s]`) and discount γ, appending to `out`.
 ///
 /// Every number comes from [`crate::estimators`]: the residuals from `td_residuals`, Â^(k) from
-/// `k_step`, Monte Carlo from `discounted_returns`, GAE from `gae`.
+/// `k_step`, Monte Carlo from `discounted_returns`, GAE from `k_step` with discount γλ (see
+/// [`gae_at_start`]; equal to `gae`'s first advantage, as the tests check).
 pub fn score_path(
     path: &Path<'_>,
     critic: &[f64],
@@ -108,6 +109,48 @@ pub fn score_path(
     scratch: &mut Scratch,
     out: &mut EstimatorValues,
 ) {
+    let last_value = fill_inputs(path, critic, scratch);
+    let (r, v, e) = (path.rewards, &scratch.values[..], &scratch.ends[..]);
+    let deltas = td_residuals(r, v, e, last_value, gamma);
+    out.td.push(deltas[0]);
+    out.mc
+        .push(discounted_returns(r, e, last_value, gamma)[0] - v[0]);
+    for (k, col) in out.k_step.iter_mut().enumerate() {
+        col.push(k_step(&deltas, gamma, k + 1));
+    }
+    for (lambda, col) in set.lambdas.iter().zip(out.gae.iter_mut()) {
+        col.push(gae_at_start(&deltas, gamma, *lambda));
+    }
+}
+
+/// GAE(γ, λ) of a path's first step from its residuals: Σ_l (γλ)^l δ_l, which is the k-step
+/// sum with discount γλ over the whole path.
+///
+/// [`crate::estimators::gae`] computes the same number (with every later step's advantage too,
+/// in a backward sweep); the tests check the two agree on every sampled path. Scoring only the
+/// first step keeps a λ sweep over hundreds of paths within a frame.
+pub fn gae_at_start(deltas: &[f64], gamma: f64, lambda: f64) -> f64 {
+    k_step(deltas, gamma * lambda, deltas.len())
+}
+
+/// The full GAE sweep of a path through [`crate::estimators::gae`]: Â for every step.
+pub fn gae_along_path(path: &Path<'_>, critic: &[f64], gamma: f64, lambda: f64) -> Vec<f64> {
+    let mut scratch = Scratch::default();
+    let last_value = fill_inputs(path, critic, &mut scratch);
+    gae(
+        path.rewards,
+        &scratch.values,
+        &scratch.ends,
+        last_value,
+        gamma,
+        lambda,
+    )
+    .advantages
+}
+
+/// Fills V̂(s_t) per step and the end flags of `path` into `scratch`; returns V̂ of the last
+/// state (the bootstrap if the path was cut).
+fn fill_inputs(path: &Path<'_>, critic: &[f64], scratch: &mut Scratch) -> f64 {
     let n = path.rewards.len();
     scratch.values.clear();
     scratch
@@ -125,17 +168,7 @@ pub fn score_path(
             }
         };
     }
-    let (r, v, e) = (path.rewards, &scratch.values[..], &scratch.ends[..]);
-    let deltas = td_residuals(r, v, e, last_value, gamma);
-    out.td.push(deltas[0]);
-    out.mc
-        .push(discounted_returns(r, e, last_value, gamma)[0] - v[0]);
-    for (k, col) in out.k_step.iter_mut().enumerate() {
-        col.push(k_step(&deltas, gamma, k + 1));
-    }
-    for (lambda, col) in set.lambdas.iter().zip(out.gae.iter_mut()) {
-        col.push(gae(r, v, e, last_value, gamma, *lambda).advantages[0]);
-    }
+    last_value
 }
 
 /// Scores continuations `from..` of `paths` (those not scored yet), appending to `out`.

@@ -191,6 +191,9 @@ pub fn state_distributions(
     out
 }
 
+/// Below this probability of still being in the episode, the look-ahead of [`ExactBias`] stops.
+const LIVE_MASS_CUTOFF: f64 = 1e-15;
+
 /// Exact expected biases E[Â] − A^π(s,a) of the bootstrapping estimators with critic V̂.
 ///
 /// With err(s) = V̂(s) − V^π(s) (0 at terminal states, which never bootstrap), the k-step
@@ -206,7 +209,8 @@ pub struct ExactBias {
 }
 
 impl ExactBias {
-    /// Expected errors along the continuation from (s, a), `horizon` steps deep.
+    /// Expected errors along the continuation from (s, a), at most `horizon` steps deep (it
+    /// stops earlier once the chance of still being in the episode is below 10⁻¹⁵).
     ///
     /// `critic` is V̂ per state; `exact` the true values it is compared with.
     pub fn new(
@@ -217,7 +221,8 @@ impl ExactBias {
         (s, a): (usize, usize),
         horizon: usize,
     ) -> Self {
-        let err: Vec<f64> = (0..mdp.n_states())
+        let n = mdp.n_states();
+        let err: Vec<f64> = (0..n)
             .map(|k| {
                 if mdp.is_terminal(k) {
                     0.0
@@ -226,10 +231,31 @@ impl ExactBias {
                 }
             })
             .collect();
-        let expected_error = state_distributions(mdp, policy, s, a, horizon)
-            .iter()
-            .map(|d| d.iter().zip(&err).map(|(p, e)| p * e).sum())
-            .collect();
+        let p = policy_transitions(mdp, policy);
+        let mut d: Vec<f64> = (0..n).map(|k| mdp.prob(s, a, k)).collect();
+        let mut next = vec![0.0; n];
+        let mut expected_error = Vec::new();
+        for _ in 0..horizon {
+            expected_error.push(d.iter().zip(&err).map(|(p, e)| p * e).sum());
+            // Only live mass matters (err = 0 at terminal states): drop the rest and stop
+            // once it is gone.
+            next.iter_mut().for_each(|x| *x = 0.0);
+            let mut live = 0.0;
+            for j in (0..n).filter(|j| !mdp.is_terminal(*j) && d[*j] > 0.0) {
+                for (k, x) in next.iter_mut().enumerate() {
+                    *x += d[j] * p[j * n + k];
+                }
+            }
+            for (k, x) in next.iter().enumerate() {
+                if !mdp.is_terminal(k) {
+                    live += x;
+                }
+            }
+            std::mem::swap(&mut d, &mut next);
+            if live < LIVE_MASS_CUTOFF {
+                break;
+            }
+        }
         ExactBias {
             expected_error,
             start_error: err[s],

@@ -1,8 +1,8 @@
 //! A finite MDP with stochastic transitions and Gaussian reward noise, and the bench's chain.
 
+use super::normal::standard_normal;
 use crate::rng::Rng;
 use rand::RngExt;
-use rand_distr::{Distribution, StandardNormal};
 
 /// A finite Markov decision process with absorbing terminal states.
 ///
@@ -131,7 +131,7 @@ impl Mdp {
             .expect("every row of p has at least one successor")
             .0;
         let noise: f64 = if self.reward_sd > 0.0 {
-            StandardNormal.sample(rng)
+            standard_normal(rng)
         } else {
             0.0
         };

@@ -77,11 +77,10 @@ mod tests {
     #[test]
     fn standard_error_of_the_variance_matches_the_normal_case() {
         // For normal data Var(s²) ≈ 2σ⁴/(n−1).
-        use rand_distr::{Distribution, StandardNormal};
         let mut rng = crate::rng::seeded(2);
         let xs: Vec<f64> = (0..20_000)
             .map(|_| {
-                let z: f64 = StandardNormal.sample(&mut rng);
+                let z = crate::mdp::normal::standard_normal(&mut rng);
                 3.0 * z
             })
             .collect();

@@ -32,7 +32,7 @@ const ACTIONS: &[Action] = &[
 /// Continuations drawn when the widget opens (and after a seed change).
 pub const INITIAL: usize = 100;
 /// No more continuations are kept than this (the buttons stop adding).
-pub const MAX_SAMPLES: usize = 20_000;
+pub const MAX_SAMPLES: usize = 5_000;
 /// At most this many dots per estimator are drawn (the statistics use all samples).
 pub const DRAWN: usize = 1_500;
 
