@@ -1,11 +1,14 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
 pub mod bench_params;
+pub mod gamma_vs_lambda;
 pub mod k_step;
 pub mod lambda_bars;
 pub mod lambda_sweep;
 pub mod legend_strip;
+pub mod psi_choices;
 pub mod td_vs_mc;
+pub mod weighted_average;
 
 use crate::widget::Widget;
 use plotters::prelude::DrawingBackend;
@@ -26,6 +29,14 @@ pub const CATALOG: &[Entry] = &[
         title: "GAE(γ, λ): the weight on each TD residual",
     },
     Entry {
+        name: "weighted-average",
+        title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
+    },
+    Entry {
+        name: "psi-choices",
+        title: "Choices of Ψ: variance and bias of the policy-gradient estimate",
+    },
+    Entry {
         name: "td-vs-mc",
         title: "TD residual vs Monte Carlo: bias against variance",
     },
@@ -37,15 +48,22 @@ pub const CATALOG: &[Entry] = &[
         name: "lambda-sweep",
         title: "Bias and variance of GAE across λ",
     },
+    Entry {
+        name: "gamma-vs-lambda",
+        title: "Why γ and λ differ: the bias each one costs",
+    },
 ];
 
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
+        "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
         "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
         "k-step" => Some(Box::new(k_step::KStep::default())),
         "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
+        "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
         _ => None,
     }
 }
