@@ -70,9 +70,6 @@ impl Default for BenchConfig {
     }
 }
 
-/// How deep the exact bias looks ahead, in steps (the chain's mass beyond it is negligible).
-const EXACT_HORIZON: usize = 3000;
-
 /// The experiment: exact values, the critic, the stored paths and every estimator's values.
 #[derive(Clone, Debug)]
 pub struct Bench {
@@ -106,7 +103,6 @@ impl Bench {
                 &exact,
                 &exact.v,
                 (config.state, config.action),
-                1,
             ),
             values: EstimatorValues::new(&config.estimators),
             paths: Trajectories::new(),
@@ -203,7 +199,6 @@ impl Bench {
             &self.exact,
             &self.critic,
             (c.state, c.action),
-            EXACT_HORIZON,
         );
         self.rescore();
     }

@@ -191,35 +191,34 @@ pub fn state_distributions(
     out
 }
 
-/// Below this probability of still being in the episode, the look-ahead of [`ExactBias`] stops.
-const LIVE_MASS_CUTOFF: f64 = 1e-15;
-
 /// Exact expected biases E[Â] − A^π(s,a) of the bootstrapping estimators with critic V̂.
 ///
 /// With err(s) = V̂(s) − V^π(s) (0 at terminal states, which never bootstrap), the k-step
 /// estimator's bias is γ^k E[err(s_{t+k})] − err(s_t): everything between the two ends is real
-/// reward, whose expectation the true values already account for.
+/// reward, whose expectation the true values already account for. GAE mixes these with weights
+/// (1−λ)λ^{k−1}; the infinite sum has a closed form through one linear solve (see
+/// [`ExactBias::gae`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExactBias {
-    /// E[err(s_{t+j})] for j = 1 … horizon.
-    expected_error: Vec<f64>,
+    /// err(s) per state (0 at terminal states).
+    err: Vec<f64>,
     /// err(s_t).
     start_error: f64,
+    /// The distribution of s_{t+1} after (s_t, a_t).
+    first: Vec<f64>,
+    /// P_π among live states (entries into or out of terminal states zeroed), S×S row-major.
+    live: Vec<f64>,
     gamma: f64,
 }
 
 impl ExactBias {
-    /// Expected errors along the continuation from (s, a), at most `horizon` steps deep (it
-    /// stops earlier once the chance of still being in the episode is below 10⁻¹⁵).
-    ///
-    /// `critic` is V̂ per state; `exact` the true values it is compared with.
+    /// The biases of estimates of A^π(s, a) made with critic V̂ (`critic`, per state).
     pub fn new(
         mdp: &Mdp,
         policy: &Policy,
         exact: &ExactValues,
         critic: &[f64],
         (s, a): (usize, usize),
-        horizon: usize,
     ) -> Self {
         let n = mdp.n_states();
         let err: Vec<f64> = (0..n)
@@ -231,42 +230,21 @@ impl ExactBias {
                 }
             })
             .collect();
-        let p = policy_transitions(mdp, policy);
-        let mut d: Vec<f64> = (0..n).map(|k| mdp.prob(s, a, k)).collect();
-        let mut next = vec![0.0; n];
-        let mut expected_error = Vec::new();
-        for _ in 0..horizon {
-            expected_error.push(d.iter().zip(&err).map(|(p, e)| p * e).sum());
-            // Only live mass matters (err = 0 at terminal states): drop the rest and stop
-            // once it is gone.
-            next.iter_mut().for_each(|x| *x = 0.0);
-            let mut live = 0.0;
-            for j in (0..n).filter(|j| !mdp.is_terminal(*j) && d[*j] > 0.0) {
-                for (k, x) in next.iter_mut().enumerate() {
-                    *x += d[j] * p[j * n + k];
+        let mut live = policy_transitions(mdp, policy);
+        for j in 0..n {
+            for k in 0..n {
+                if mdp.is_terminal(j) || mdp.is_terminal(k) {
+                    live[j * n + k] = 0.0;
                 }
-            }
-            for (k, x) in next.iter().enumerate() {
-                if !mdp.is_terminal(k) {
-                    live += x;
-                }
-            }
-            std::mem::swap(&mut d, &mut next);
-            if live < LIVE_MASS_CUTOFF {
-                break;
             }
         }
         ExactBias {
-            expected_error,
             start_error: err[s],
+            err,
+            first: (0..n).map(|k| mdp.prob(s, a, k)).collect(),
+            live,
             gamma: exact.gamma,
         }
-    }
-
-    /// The bias of the k-step estimator Â^(k) (k ≥ 1; beyond the horizon taken as 0 tail).
-    pub fn k_step(&self, k: usize) -> f64 {
-        let tail = self.expected_error.get(k - 1).copied().unwrap_or(0.0);
-        libm::pow(self.gamma, k as f64) * tail - self.start_error
     }
 
     /// err(s_t), the critic's error at the start state (every estimator subtracts V̂(s_t)).
@@ -274,26 +252,51 @@ impl ExactBias {
         self.start_error
     }
 
+    /// E[err(s_{t+k})] for k ≥ 1 (terminal states contribute 0).
+    pub fn expected_error(&self, k: usize) -> f64 {
+        let n = self.err.len();
+        let mut d = self.first.clone();
+        for _ in 1..k {
+            let mut next = vec![0.0; n];
+            for (j, dj) in d.iter().enumerate().filter(|(_, dj)| **dj != 0.0) {
+                for (x, p) in next.iter_mut().zip(&self.live[j * n..(j + 1) * n]) {
+                    *x += dj * p;
+                }
+            }
+            d = next;
+        }
+        d.iter().zip(&self.err).map(|(p, e)| p * e).sum()
+    }
+
+    /// The bias of the k-step estimator Â^(k), k ≥ 1: γ^k E[err(s_{t+k})] − err(s_t).
+    pub fn k_step(&self, k: usize) -> f64 {
+        libm::pow(self.gamma, k as f64) * self.expected_error(k) - self.start_error
+    }
+
     /// The bias of the 1-step TD residual: γ E[err(s_{t+1})] − err(s_t).
     pub fn td(&self) -> f64 {
         self.k_step(1)
     }
 
-    /// The bias of GAE(γ, λ) = Σ_k (1−λ)λ^{k−1} bias(Â^(k)), summed over the horizon.
+    /// The bias of GAE(γ, λ) = Σ_k (1−λ)λ^{k−1} bias(Â^(k)).
     ///
-    /// λ = 1 gives the Monte Carlo estimator, whose only error is the baseline's: −err(s_t).
+    /// The sum is (1−λ)γ d₁ᵀ Σ_j (γλ P)^j err − err(s_t) = (1−λ)γ d₁ᵀ x − err(s_t) with
+    /// (I − γλ P) x = err, P the live part of P_π. λ = 1 gives the Monte Carlo estimator, whose
+    /// only error is the baseline's: −err(s_t).
     pub fn gae(&self, lambda: f64) -> f64 {
         if lambda >= 1.0 {
             return -self.start_error;
         }
-        // Σ_k (1−λ)λ^{k−1}(γ^k e_k − e_0) = (1−λ) Σ_k λ^{k−1} γ^k e_k − e_0.
-        let mut sum = 0.0;
-        let mut w = (1.0 - lambda) * self.gamma;
-        for e in &self.expected_error {
-            sum += w * e;
-            w *= lambda * self.gamma;
-        }
-        sum - self.start_error
+        let n = self.err.len();
+        let decay = self.gamma * lambda;
+        let a: Vec<f64> = (0..n * n)
+            .map(|i| f64::from(u8::from(i / n == i % n)) - decay * self.live[i])
+            .collect();
+        // γλ < 1 or P strictly substochastic on live states: the system is regular.
+        let x = solve(a, self.err.clone())
+            .expect("I − γλP is regular for γλ < 1 or a terminating policy");
+        let ahead: f64 = self.first.iter().zip(&x).map(|(p, x)| p * x).sum();
+        (1.0 - lambda) * self.gamma * ahead - self.start_error
     }
 }
 
@@ -355,7 +358,7 @@ mod tests {
         let m = chain(&ChainSpec::default());
         let pi = default_policy(&m);
         let ex = solve_values(&m, &pi, 0.9).unwrap();
-        let perfect = ExactBias::new(&m, &pi, &ex, &ex.v, (4, RIGHT), 400);
+        let perfect = ExactBias::new(&m, &pi, &ex, &ex.v, (4, RIGHT));
         assert!(perfect.td().abs() < 1e-14 && perfect.gae(0.5).abs() < 1e-14);
         // A constant offset c on live states: bias(Â^(k)) = c(γ^k P(alive at t+k) − 1).
         let c = 2.0;
@@ -364,7 +367,7 @@ mod tests {
                 .enumerate()
                 .map(|(s, v)| if m.is_terminal(s) { 0.0 } else { v + c })
                 .collect();
-        let b = ExactBias::new(&m, &pi, &ex, &shifted, (4, RIGHT), 400);
+        let b = ExactBias::new(&m, &pi, &ex, &shifted, (4, RIGHT));
         let alive = state_distributions(&m, &pi, 4, RIGHT, 3);
         for k in 1..=3 {
             let p_alive = 1.0 - alive[k - 1][10];
@@ -386,5 +389,26 @@ mod tests {
             b.gae(lambda)
         );
         assert_eq!(b.gae(1.0), -c);
+    }
+
+    #[test]
+    fn closed_form_gae_bias_matches_the_series_without_discount() {
+        // γ = 1: only termination keeps Σ λ^{k−1} E[err(s_{t+k})] finite.
+        let m = chain(&ChainSpec::default());
+        let pi = default_policy(&m);
+        let ex = solve_values(&m, &pi, 1.0).unwrap();
+        let critic = crate::mdp::CriticError::of_kind(crate::mdp::ErrorKind::Noise, 1.0, 5)
+            .apply(&ex.v, m.terminal());
+        let b = ExactBias::new(&m, &pi, &ex, &critic, (3, LEFT));
+        let lambda: f64 = 0.8;
+        let mix: f64 = (1..300)
+            .map(|k| (1.0 - lambda) * lambda.powi(k as i32 - 1) * b.k_step(k))
+            .sum();
+        assert!(
+            (b.gae(lambda) - mix).abs() < 1e-9,
+            "{} vs {mix}",
+            b.gae(lambda)
+        );
+        assert_eq!(b.gae(0.0), b.td());
     }
 }
