@@ -24,6 +24,10 @@
 //! [`sample_into`] with [`Start::State`] (the first action drawn from π; actions are stored),
 //! [`estimates::score_path`] and [`Summary::of`].
 //!
+//! Bias is measured against [`Bench::target`]: by default ([`Reference::Baselined`]) the
+//! advantage with the critic's own V̂(s_t) as baseline, Q^π(s_t,a_t) − V̂(s_t), since that term
+//! cancels in the policy gradient; [`Reference::Advantage`] measures against A^π itself.
+//!
 //! Conventions: states and actions are `usize` indices; tables are row-major (`[s·A + a]`,
 //! `[(s·A + a)·S + s']`); terminal states are absorbing with V = Q = 0 and V̂ = 0; rewards
 //! are in arbitrary "reward units"; every random draw takes a seed.
