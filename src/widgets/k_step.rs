@@ -30,6 +30,9 @@ const PARAMS: &[ParamSpec] = &[
     SEED,
 ];
 
+/// Colour of the sampling-noise level line.
+pub(crate) const NOISE: RGBColor = RGBColor(160, 160, 160);
+
 /// Where slider position `pos` sits on the k axis: ∞ one step beyond MAX_K + 1, so a gap
 /// sets it apart from the finite k.
 fn x_of(pos: usize) -> f64 {
@@ -184,6 +187,7 @@ impl KStep {
             &[
                 ("bias²", Swatch::Line(bias_c)),
                 ("exact bias²", Swatch::Dashed(bias_c)),
+                ("noise level s²/n", Swatch::Line(NOISE)),
                 ("variance", Swatch::Line(var_c)),
                 ("current k", Swatch::Dashed(mark_c)),
             ],
@@ -193,7 +197,19 @@ impl KStep {
         let bias_sq: Vec<f64> = self.summaries.iter().map(Summary::bias_sq).collect();
         let variance: Vec<f64> = self.summaries.iter().map(|s| s.variance).collect();
         let exact_sq: Vec<f64> = self.exact_bias.iter().map(|b| b * b).collect();
-        let (floor, top) = log_range(bias_sq.iter().chain(&variance).chain(&exact_sq[..MAX_K]));
+        // A measured bias² below about s²/n cannot be told from zero with n samples.
+        let noise: Vec<f64> = self
+            .summaries
+            .iter()
+            .map(|s| s.variance / s.n as f64)
+            .collect();
+        let (floor, top) = log_range(
+            bias_sq
+                .iter()
+                .chain(&variance)
+                .chain(&exact_sq[..MAX_K])
+                .chain(&noise),
+        );
         let mut chart = ChartBuilder::on(&plot)
             .margin(t.px(8.0))
             .x_label_area_size(t.px(34.0))
@@ -233,6 +249,10 @@ impl KStep {
             ))?;
             chart.draw_series((1..=MAX_K + 1).map(|p| Circle::new(at(ys, p), r, c.filled())))?;
         }
+        chart.draw_series(LineSeries::new(
+            finite.clone().map(|p| at(&noise, p)),
+            NOISE.stroke_width(t.px(1.5)),
+        ))?;
         chart.draw_series(DashedLineSeries::new(
             finite.map(|p| at(&exact_sq, p)),
             t.px(5.0),

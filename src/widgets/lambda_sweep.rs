@@ -1,7 +1,7 @@
 //! "Bias–variance across λ" (ch. 5): measured bias², variance and MSE of GAE(γ, λ) over λ.
 
 use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error, pm, start_pair};
-use super::k_step::log_range;
+use super::k_step::{NOISE, log_range};
 use super::legend_strip::{Swatch, legend_strip};
 use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE};
@@ -175,6 +175,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             &[
                 ("bias²", Swatch::Line(bias_c)),
                 ("exact bias²", Swatch::Dashed(bias_c)),
+                ("noise level s²/n", Swatch::Line(NOISE)),
                 ("variance", Swatch::Line(var_c)),
                 ("MSE", Swatch::Line(mse_c)),
                 ("best λ", Swatch::Dashed(best_c)),
@@ -189,7 +190,9 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
         let variance = series(&|j| self.summaries[j].variance);
         let mse = series(&|j| self.summaries[j].mse);
         let exact_sq = series(&|j| self.exact_bias[j] * self.exact_bias[j]);
-        let all = [&bias_sq, &variance, &mse, &exact_sq];
+        // A measured bias² below about s²/n cannot be told from zero with n samples.
+        let noise = series(&|j| self.summaries[j].variance / self.summaries[j].n as f64);
+        let all = [&bias_sq, &variance, &mse, &exact_sq, &noise];
         let (floor, top) = log_range(all.iter().flat_map(|s| s.iter().map(|p| &p.1)));
         let mut chart = ChartBuilder::on(&plot)
             .margin(t.px(10.0))
@@ -219,6 +222,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(w)))?;
             chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?;
         }
+        chart.draw_series(LineSeries::new(clip(&noise), NOISE.stroke_width(t.px(1.5))))?;
         chart.draw_series(DashedLineSeries::new(
             clip(&exact_sq),
             t.px(5.0),
