@@ -228,5 +228,20 @@ fn fingerprint_is_repeatable_and_written_for_the_browser_check() {
     assert_eq!(a, gae_explained::walker::env::trajectory_fingerprint(7, 60));
     assert_eq!(a.len(), 60);
     // The page test compares the browser's fingerprint with this file.
-    std::fs::write("target/walker-fingerprint-native.txt", a.join(" ")).expect("target/ is writable");
+    std::fs::write("target/walker-fingerprint-native.txt", a.join(" "))
+        .expect("target/ is writable");
+}
+
+#[test]
+fn throughput_probe_counts_the_steps_it_ran() {
+    // A fake clock that advances 1 ms per reading: the rates are then exactly steps / elapsed.
+    let clock = std::cell::Cell::new(0.0);
+    let now = || {
+        clock.set(clock.get() + 1e-3);
+        clock.get()
+    };
+    let t = gae_explained::walker::training::throughput(200, now);
+    assert!((t.env_steps_per_s - 200.0 / 1e-3).abs() < 1e-3, "{t:?}");
+    assert!((t.physics_steps_per_s - 2.0 * t.env_steps_per_s).abs() < 1e-3);
+    assert!((t.policy_steps_per_s - 200.0 / 1e-3).abs() < 1e-3);
 }

@@ -60,7 +60,11 @@ fn a_batch_with_a_nan_is_discarded_and_the_parameters_restored() {
     let stats = s.iterate();
     assert_eq!(stats.discarded, 1, "the poisoned batch was not counted");
     assert!(!stats.accepted);
-    assert_eq!(s.policy_file("test").agent, before, "parameters not restored");
+    assert_eq!(
+        s.policy_file("test").agent,
+        before,
+        "parameters not restored"
+    );
     let next = s.iterate();
     assert_eq!(next.discarded, 1);
     assert!(next.mean_return.is_finite(), "training goes on");
@@ -75,7 +79,12 @@ fn the_curves_draw_three_labelled_panels() {
         draw_curves(area, &history, &gae_explained::charts::Theme::default())
     })
     .expect("the curves draw");
-    for label in ["mean return", "episode length", "evaluation distance", "iteration"] {
+    for label in [
+        "mean return",
+        "episode length",
+        "evaluation distance",
+        "iteration",
+    ] {
         assert!(svg.contains(label), "missing {label}");
     }
     assert!(svg.matches("<polyline").count() >= 3, "three curves");

@@ -3,6 +3,8 @@
 import init, { WalkerTrainer } from "./pkg/gae_explained.js";
 
 const ready = init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+let wasm = null;
+ready.then((w) => { wasm = w; });
 let trainer = null;
 let running = false;
 
@@ -17,7 +19,10 @@ async function loop() {
       postMessage({ type: "error", message: String(e && e.message || e) });
       return;
     }
-    postMessage({ type: "iteration", stats, ms: performance.now() - t0, policy: trainer.policy_json() });
+    const ms = performance.now() - t0;
+    // The worker's wasm memory travels with each report so the page (and its benchmark) can
+    // show that long training does not grow it.
+    postMessage({ type: "iteration", stats, ms, memory: wasm ? wasm.memory.buffer.byteLength : 0, policy: trainer.policy_json() });
     await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
   }
 }

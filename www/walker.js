@@ -21,6 +21,9 @@ async function main() {
   let lastPolicy = null;
   let training = false;
   const frameTimes = [];
+  let workerMemory = 0;
+  const num = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toFixed(digits) : "–");
+  const sci = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toExponential(digits) : "–");
 
   function show(json, source) {
     try {
@@ -61,6 +64,7 @@ async function main() {
       $("how").textContent = "Training in this browser: iteration " + m.stats.iteration + ", " + m.stats.total_steps.toLocaleString() + " steps";
       drawCurves();
       describe(m.stats, m.ms);
+      workerMemory = m.memory;
     } else if (m.type === "settings") {
       const s = m.settings;
       $("gamma").value = s.gamma; $("lambda").value = s.lambda; $("kl").value = s.max_kl; $("batch").value = s.batch;
@@ -71,15 +75,17 @@ async function main() {
   };
 
   function describe(s, ms) {
-    const cg = s.cg_residuals.map((r) => r.toExponential(1)).join(" ");
+    const cg = (s.cg_residuals || []).map((r) => sci(r, 1)).join(" ");
+    const ev = s.vf_explained_variance || [], vc = s.vf_constraint || [];
     $("update").textContent =
       `iteration ${s.iteration}: ${s.accepted ? "step kept" : "step rejected (" + (s.rejection || "") + ")"}\n` +
-      `mean KL ${s.kl.toFixed(4)} nats (bound ${$("kl").value}), line-search backtracks ${s.backtracks}, full-step scale β ${s.beta.toExponential(2)}\n` +
-      `surrogate improvement: expected ${s.expected_improvement.toExponential(2)}, actual ${s.actual_improvement.toExponential(2)}\n` +
+      `mean KL ${num(s.kl, 4)} nats (bound ${$("kl").value}), line-search backtracks ${s.backtracks}, full-step scale β ${sci(s.beta, 2)}\n` +
+      `surrogate improvement: expected ${sci(s.expected_improvement, 2)}, actual ${sci(s.actual_improvement, 2)}\n` +
       `CG residuals: ${cg}\n` +
-      `value fit: explained variance ${s.vf_explained_variance[0].toFixed(2)} → ${s.vf_explained_variance[1].toFixed(2)}, eq. 30 constraint ${s.vf_constraint[0].toExponential(2)} ≤ ε ${s.vf_constraint[1]}\n` +
-      `policy entropy ${s.entropy.toFixed(2)} nats; evaluation episode ${s.eval_distance.toFixed(1)} m${s.eval_fell ? " (fell)" : ""}\n` +
-      `batches discarded for NaN/inf: ${s.discarded}; iteration took ${(ms / 1000).toFixed(2)} s in the worker`;
+      `value fit: explained variance ${num(ev[0], 2)} → ${num(ev[1], 2)}, eq. 30 constraint ${sci(vc[0], 2)} ≤ ε ${num(vc[1], 3)}\n` +
+      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${num(s.eval_distance, 1)} m${s.eval_fell ? " (fell)" : ""}\n` +
+      `batches discarded for NaN/inf: ${s.discarded}; iteration took ${num(ms / 1000, 2)} s in the worker ` +
+      `(${Math.round(s.total_steps / s.iteration / (ms / 1000)).toLocaleString()} steps/s including the update)`;
   }
 
   function drawCurves() {
@@ -133,7 +139,8 @@ async function main() {
     frameTimes.push(performance.now() - t0);
     if (frameTimes.length >= 600) {
       const sorted = frameTimes.slice().sort((a, b) => a - b);
-      $("measured").textContent = `main-thread frame work p95 ${sorted[Math.floor(0.95 * sorted.length)].toFixed(2)} ms over the last ${sorted.length} frames` + (training ? " (while training)" : "");
+      $("measured").textContent = `main-thread frame work p95 ${sorted[Math.floor(0.95 * sorted.length)].toFixed(2)} ms over the last ${sorted.length} frames` + (training ? " (while training)" : "") +
+        (workerMemory ? `; worker wasm memory ${(workerMemory / 1048576).toFixed(1)} MiB` : "");
       frameTimes.length = 0;
     }
     requestAnimationFrame(frame);

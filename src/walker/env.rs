@@ -111,6 +111,8 @@ pub struct WalkerEnv {
     body: Ragdoll,
     steps: usize,
     nonfinite: usize,
+    /// A fault waiting for the next step: it must survive the reset a rollout starts with.
+    fault_pending: bool,
 }
 
 impl WalkerEnv {
@@ -122,6 +124,7 @@ impl WalkerEnv {
             body,
             steps: 0,
             nonfinite: 0,
+            fault_pending: false,
         };
         env.reset(0);
         env
@@ -157,9 +160,10 @@ impl WalkerEnv {
         self.nonfinite
     }
 
-    /// Fault injection for tests: makes the physics state non-finite before the next step.
+    /// Fault injection for tests and the page: makes the physics state non-finite at the next
+    /// step, even if a reset comes first.
     pub fn inject_fault(&mut self) {
-        self.body.poison();
+        self.fault_pending = true;
     }
 
     /// The current observation (see the module docs for the layout).
@@ -215,6 +219,9 @@ impl Env for WalkerEnv {
             .map(|j| action_to_target(j, action.get(j).copied().unwrap_or(0.0)))
             .collect();
         self.body.set_targets(&targets);
+        if std::mem::take(&mut self.fault_pending) {
+            self.body.poison();
+        }
         let x0 = self.distance();
         let mut healthy = true;
         for _ in 0..self.config.action_repeat.max(1) {
@@ -272,7 +279,12 @@ pub fn trajectory_fingerprint(seed: u64, steps: usize) -> Vec<String> {
                 env.reset(seed + t as u64);
             }
             let [x, y, angle, ..] = env.body.torso_state();
-            format!("{:016x}{:016x}{:016x}", x.to_bits(), y.to_bits(), angle.to_bits())
+            format!(
+                "{:016x}{:016x}{:016x}",
+                x.to_bits(),
+                y.to_bits(),
+                angle.to_bits()
+            )
         })
         .collect()
 }

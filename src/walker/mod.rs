@@ -1,11 +1,11 @@
 //! The 2D ragdoll walker: the body on rapier2d, the walking task as an `Env`, and its drawing.
 
 pub mod body;
+pub mod curves;
 pub mod env;
 pub mod scene;
-pub mod training;
 pub mod session;
-pub mod curves;
+pub mod training;
 
 pub use body::{MotorGains, PartPose, Ragdoll};
 pub use env::{ACT_DIM, OBS_DIM, WalkerConfig, WalkerEnv};

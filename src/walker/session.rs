@@ -201,23 +201,30 @@ impl Session {
         let r = self.trainer.iterate();
         self.iteration += 1;
         self.total_steps += r.steps;
-        let poisoned = nonfinite(&r) || !self.trainer.agent().policy.params().iter().all(|v| v.is_finite());
+        let poisoned = nonfinite(&r)
+            || !self
+                .trainer
+                .agent()
+                .policy
+                .params()
+                .iter()
+                .all(|v| v.is_finite());
         if poisoned {
             self.discarded += 1;
             self.rebuild(before);
         }
-        let eval = training::run_episode(
-            self.trainer.agent(),
-            &self.env,
-            training::eval_seeds(1)[0],
-        );
+        let eval =
+            training::run_episode(self.trainer.agent(), &self.env, training::eval_seeds(1)[0]);
         let dt = self.env.control_dt();
-        let (ev, cons) = r.value.as_ref().map_or(([f64::NAN; 2], [f64::NAN; 2]), |v| {
-            (
-                [v.explained_variance_before, v.explained_variance_after],
-                [v.constraint, v.epsilon],
-            )
-        });
+        let (ev, cons) = r
+            .value
+            .as_ref()
+            .map_or(([f64::NAN; 2], [f64::NAN; 2]), |v| {
+                (
+                    [v.explained_variance_before, v.explained_variance_after],
+                    [v.constraint, v.epsilon],
+                )
+            });
         IterationStats {
             iteration: self.iteration,
             total_steps: self.total_steps,

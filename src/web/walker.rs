@@ -203,7 +203,11 @@ impl Default for WalkerPlayer {
 
 /// Draws the training curves from a JSON array of iteration statistics.
 #[wasm_bindgen]
-pub fn walker_draw_curves(canvas: HtmlCanvasElement, history: &str, dpr: f64) -> Result<(), JsError> {
+pub fn walker_draw_curves(
+    canvas: HtmlCanvasElement,
+    history: &str,
+    dpr: f64,
+) -> Result<(), JsError> {
     let h: Vec<IterationStats> =
         serde_json::from_str(history).map_err(|e| JsError::new(&e.to_string()))?;
     let backend = CanvasBackend::with_canvas_object(canvas)
@@ -217,4 +221,31 @@ pub fn walker_draw_curves(canvas: HtmlCanvasElement, history: &str, dpr: f64) ->
 #[wasm_bindgen]
 pub fn walker_fingerprint(seed: u32, steps: u32) -> String {
     crate::walker::env::trajectory_fingerprint(u64::from(seed), steps as usize).join(" ")
+}
+
+/// Evaluates a policy file on `episodes` fixed 20 s episodes (the walking target's protocol):
+/// JSON of [`crate::walker::training::Evaluation`], or the reason the file was refused.
+#[wasm_bindgen]
+pub fn walker_evaluate(policy: &str, episodes: u32) -> Result<String, JsError> {
+    let f = PolicyFile::from_json(policy).map_err(|e| JsError::new(&e))?;
+    let ev = crate::walker::training::evaluate(&f.agent, &f.env, episodes.clamp(1, 20) as usize);
+    serde_json::to_string(&ev).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// Throughput probe for the benchmark page: `steps` control steps of the environment alone
+/// (random actions) and of the environment driven by a fresh default policy, as JSON
+/// `{env_steps_per_s, policy_steps_per_s, physics_steps_per_s}` (wall clock, `performance.now`).
+#[wasm_bindgen]
+pub fn walker_throughput(steps: u32) -> String {
+    let now = || {
+        js_sys::Reflect::get(&js_sys::global(), &"performance".into())
+            .ok()
+            .and_then(|p| js_sys::Reflect::get(&p, &"now".into()).ok().map(|f| (p, f)))
+            .and_then(|(p, f)| js_sys::Function::from(f).call0(&p).ok())
+            .and_then(|v| v.as_f64())
+            .unwrap_or(0.0)
+            / 1000.0
+    };
+    let p = crate::walker::training::throughput(steps.clamp(100, 1_000_000) as usize, now);
+    serde_json::to_string(&p).unwrap_or_default()
 }

@@ -257,7 +257,8 @@ mod tests {
         assert_eq!(m.negligible_from(), None);
         // λ = 1: GAE's weights are the discount's own, γ^l.
         let m = bars(0.9, 1.0, 20);
-        assert_eq!(m.weights()[5], 0.9f64.powi(5));
+        // powi may round differently when constant-folded, hence the tolerance of a few ulps.
+        assert!((m.weights()[5] - 0.9f64.powi(5)).abs() < 1e-15);
         assert!((m.effective_horizon().unwrap() - 10.0).abs() < 1e-12);
     }
 
