@@ -1,5 +1,5 @@
 # The two commands a user needs: `make serve` and `make test`. Both install what is missing.
-.PHONY: setup build serve test bench bench-web figures clean
+.PHONY: setup build serve test bench bench-web bench-walker figures clean
 
 PORT ?= 8000
 
@@ -23,6 +23,16 @@ bench: setup
 # Browser benchmark of every widget in headless Chromium (prints medians and memory).
 bench-web: build
 	node tests/bench-web.mjs site
+
+# Regenerates the cart-pole results of chapter 8 (CSV, figures, tables; about 3 minutes).
+figures:
+	cargo run --release --bin gae -- cartpole-lambda
+	cargo run --release --bin gae -- cartpole-grid
+
+# The walker in headless Chromium: worker throughput, then time to walk for seeds 1-5 from the
+# page's Train button (several minutes). `make bench-walker ARGS="--minutes 30"` measures memory.
+bench-walker: build
+	node tests/bench-walker.mjs site $(ARGS)
 
 clean:
 	rm -rf site pkg out

@@ -14,10 +14,13 @@ function fit(canvas) {
 }
 
 async function main() {
-  await init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+  const wasm = await init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
   const player = new WalkerPlayer();
   const history = [];
-  window.walkerHistory = history; // for the page test: native and browser runs must agree
+  // For the page test and benchmark: native and browser runs must agree, and frame times and
+  // memory are read from here.
+  window.walkerHistory = history;
+  const probe = (window.walkerProbe = { frameP95: [], workerMemory: [], pageWasmMemory: () => wasm.memory.buffer.byteLength, policy: () => lastPolicy });
   let lastPolicy = null;
   let training = false;
   const frameTimes = [];
@@ -65,6 +68,7 @@ async function main() {
       drawCurves();
       describe(m.stats, m.ms);
       workerMemory = m.memory;
+      probe.workerMemory.push(m.memory);
     } else if (m.type === "settings") {
       const s = m.settings;
       $("gamma").value = s.gamma; $("lambda").value = s.lambda; $("kl").value = s.max_kl; $("batch").value = s.batch;
@@ -127,7 +131,8 @@ async function main() {
     e.target.value = "";
   };
 
-  let last = performance.now(), owed = 0;
+  let last = performance.now(), owed = 0, prevFrame = performance.now();
+  const frameGaps = [];
   function frame(now) {
     const t0 = performance.now();
     owed += Math.min(0.1, (now - last) / 1000) * Number($("speed").value);
@@ -137,11 +142,17 @@ async function main() {
     const c = $("stage");
     try { player.draw(c, fit(c)); } catch (e) { note(String(e.message || e)); }
     frameTimes.push(performance.now() - t0);
+    frameGaps.push(now - prevFrame);
+    prevFrame = now;
     if (frameTimes.length >= 600) {
-      const sorted = frameTimes.slice().sort((a, b) => a - b);
-      $("measured").textContent = `main-thread frame work p95 ${sorted[Math.floor(0.95 * sorted.length)].toFixed(2)} ms over the last ${sorted.length} frames` + (training ? " (while training)" : "") +
-        (workerMemory ? `; worker wasm memory ${(workerMemory / 1048576).toFixed(1)} MiB` : "");
+      const p95 = (xs) => xs.slice().sort((a, b) => a - b)[Math.floor(0.95 * xs.length)];
+      const work = p95(frameTimes), gap = p95(frameGaps.slice(1));
+      probe.frameP95.push({ work, gap, training });
+      $("measured").textContent = `Measured here: main-thread work per frame p95 ${work.toFixed(2)} ms, frame-to-frame p95 ${gap.toFixed(1)} ms over the last ${frameTimes.length} frames` +
+        (training ? " (while training)" : "") +
+        (workerMemory ? `; worker wasm memory ${(workerMemory / 1048576).toFixed(1)} MiB` : "") + ".";
       frameTimes.length = 0;
+      frameGaps.length = 0;
     }
     requestAnimationFrame(frame);
   }

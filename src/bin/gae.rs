@@ -312,9 +312,15 @@ impl Timing {
         let cpu = self
             .cpu
             .map_or(String::new(), |c| format!(", {c:.0} s of CPU time"));
+        // The machine may be shared, so say how busy it was rather than assume.
+        let load = std::fs::read_to_string("/proc/loadavg")
+            .ok()
+            .and_then(|l| l.split_whitespace().next().map(str::to_owned))
+            .map_or(String::new(), |l| format!("; 1-minute load average {l} at the end"));
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
         format!(
             "Time: {runs} training runs × {iterations} iterations took {:.0} s wall-clock{cpu} \
-             (native release build, 2 threads, on a 2-core machine shared with other jobs).",
+             (native release build, {threads} threads{load}).",
             self.wall
         )
     }
