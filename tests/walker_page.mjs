@@ -31,6 +31,8 @@ try {
 
 // Refuse a corrupt file and keep the current policy.
 await page.setInputFiles("#load", { name: "bad.json", mimeType: "application/json", buffer: Buffer.from('{"kind": "gae-explained/walker-policy", "format": 1, "agent": ') });
+// The page reads the file asynchronously: wait for its verdict rather than racing it.
+await page.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
 const refused = await page.textContent("#note");
 if (!/refused/.test(refused)) problems.push("corrupt file not refused: " + refused);
 console.log("corrupt file:", refused);

@@ -185,6 +185,8 @@ where
         .axis_style(INK)
         .x_desc("iteration (20 episodes each)")
         .y_desc("mean return = steps balanced (max 1000)")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
         .label_style(t.tick())
         .axis_desc_style(t.label())
         .draw()?;
@@ -316,7 +318,9 @@ impl Timing {
         let load = std::fs::read_to_string("/proc/loadavg")
             .ok()
             .and_then(|l| l.split_whitespace().next().map(str::to_owned))
-            .map_or(String::new(), |l| format!("; 1-minute load average {l} at the end"));
+            .map_or(String::new(), |l| {
+                format!("; 1-minute load average {l} at the end")
+            });
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
         format!(
             "Time: {runs} training runs × {iterations} iterations took {:.0} s wall-clock{cpu} \
@@ -416,17 +420,19 @@ where
         .x_label_area_size(t.px(40.0))
         .y_label_area_size(t.px(56.0))
         .caption(caption, t.label())
-        .build_cartesian_2d(0f64..nl as f64, 0f64..ng as f64)?;
-    let lx = |x: &f64| {
-        PAPER_LAMBDAS
-            .get(*x as usize)
-            .map_or(String::new(), |l| format!("{l}"))
+        .build_cartesian_2d(-0.5f64..nl as f64 - 0.5, -0.5f64..ng as f64 - 0.5)?;
+    // Cell i spans i ± 0.5, so a tick at an integer sits at a cell's centre and names it.
+    let at = |v: f64, names: &[f64]| {
+        let i = v.round();
+        if (v - i).abs() > 1e-6 || i < 0.0 {
+            return String::new();
+        }
+        names
+            .get(i as usize)
+            .map_or(String::new(), |n| format!("{n}"))
     };
-    let gy = |y: &f64| {
-        GRID_GAMMAS
-            .get(*y as usize)
-            .map_or(String::new(), |g| format!("{g}"))
-    };
+    let lx = |x: &f64| at(*x, &PAPER_LAMBDAS);
+    let gy = |y: &f64| at(*y, &GRID_GAMMAS);
     chart
         .configure_mesh()
         .disable_mesh()
@@ -444,7 +450,7 @@ where
         let (x, y) = ((c % nl) as f64, (c / nl) as f64);
         let u = if hi > lo { (m - lo) / (hi - lo) } else { 0.5 };
         chart.draw_series(std::iter::once(Rectangle::new(
-            [(x, y), (x + 1.0, y + 1.0)],
+            [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
             viridis(u).filled(),
         )))?;
         let ink = if u > 0.6 { INK } else { WHITE };
@@ -455,11 +461,7 @@ where
                 plotters::style::text_anchor::HPos::Center,
                 plotters::style::text_anchor::VPos::Center,
             ));
-        chart.draw_series(std::iter::once(Text::new(
-            format!("{m:.0}"),
-            (x + 0.5, y + 0.5),
-            style,
-        )))?;
+        chart.draw_series(std::iter::once(Text::new(format!("{m:.0}"), (x, y), style)))?;
     }
     Ok(())
 }

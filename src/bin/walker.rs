@@ -207,7 +207,7 @@ fn train(args: &Args) {
                 total_steps,
                 wall_seconds: wall,
                 how: format!(
-                    "native `walker train` (release build), seed {seed}, {wall:.0} s wall-clock ({cpu:.0} s CPU) on a shared 2-core machine"
+                    "native `walker train` (release build, one thread), default settings, seed {seed}: {wall:.0} s wall-clock, {cpu:.0} s CPU"
                 ),
                 evaluation: Some(final_eval),
             },
