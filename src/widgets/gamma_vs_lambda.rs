@@ -47,8 +47,9 @@ pub struct Measured {
 
 /// The policy's preference for "right" (logit), the same as the Ψ widget's default.
 const BETA: f64 = 0.4;
-/// Points on each bias curve.
-const CURVE_POINTS: usize = 101;
+/// Points on each bias curve: every 0.025 in λ. The curves are smooth, and each point is a
+/// linear solve, so this sets most of a γ slider move's cost (101 points took 11 ms in wasm).
+const CURVE_POINTS: usize = 41;
 /// Lags l = 0 … LAGS−1 of the response function shown.
 const LAGS: usize = 40;
 /// Steps of the sampled episode shown (it usually ends sooner).
