@@ -33,3 +33,6 @@ bash scripts/build-site.sh
 
 step "page smoke test (headless Chromium)"
 node tests/smoke.mjs site
+
+step "walker page: shipped policy, refused file, training in the worker matches the native run"
+node tests/walker_page.mjs site 15

@@ -1,5 +1,8 @@
 //! The walker environment, tested the way rapier tests its own scenes: fixed dt, step N times,
 //! assert with a message.
+// Native only: `wasm-pack test` compiles every test target for wasm32, where `render` is absent;
+// the browser run of the same physics is compared in tests/walker_page.mjs.
+#![cfg(not(target_arch = "wasm32"))]
 
 use gae_explained::env::Env;
 use gae_explained::rng;

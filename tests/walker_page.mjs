@@ -23,10 +23,11 @@ try {
   const native = (await readFile(new URL("../target/walker-fingerprint-native.txt", import.meta.url), "utf8")).split(" ");
   const web = (await page.evaluate(async () => (await import("./pkg/gae_explained.js")).walker_fingerprint(7, 60))).split(" ");
   const first = native.findIndex((v, i) => v !== web[i]);
-  console.log(first < 0 ? `physics: native and browser trajectories identical over ${native.length} steps`
-    : `physics: native and browser trajectories first differ at control step ${first + 1}`);
+  if (first < 0 && native.length === web.length) console.log(`physics: native and browser trajectories identical over ${native.length} steps`);
+  else problems.push(`physics: native and browser trajectories first differ at control step ${first + 1}`);
 } catch (e) {
-  console.log("physics comparison skipped: " + e.message);
+  // No silent skip: the native fingerprint comes from `cargo test`, which runs first.
+  problems.push("physics comparison could not run: " + e.message);
 }
 
 // Refuse a corrupt file and keep the current policy.
@@ -62,6 +63,7 @@ const n = Math.min(native.length, browser_returns.length);
 let same = 0;
 for (let i = 0; i < n; i++) if (native[i] === browser_returns[i]) same++; else { problems.push(`iteration ${i + 1}: native mean return ${native[i]} vs browser ${browser_returns[i]}`); break; }
 console.log(`native vs browser: ${same}/${n} iterations with identical mean return`);
+if (n < 3) problems.push(`only ${n} training iterations to compare with the native run`);
 await page.screenshot({ path: "/tmp/walker-page.png", fullPage: true });
 if (!/iteration \d+/.test(how)) problems.push("no training iteration arrived: " + how);
 await browser.close();

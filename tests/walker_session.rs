@@ -1,5 +1,7 @@
 //! The page's training session: clamped settings, settings changes that keep the weights,
 //! discarding a batch with a NaN, and the curves chart.
+// Native only: `wasm-pack test` compiles every test target for wasm32, where `render` is absent.
+#![cfg(not(target_arch = "wasm32"))]
 
 use gae_explained::walker::curves::draw_curves;
 use gae_explained::walker::session::{Session, Settings};

@@ -60,7 +60,15 @@ async function main() {
   worker.onmessage = (e) => {
     const m = e.data;
     if (m.type === "iteration") {
-      history.push(m.stats);
+      // The curves need five numbers per iteration; keeping only those, and thinning the
+      // older half when the run gets long, holds the page's memory flat over hours.
+      const { iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell } = m.stats;
+      history.push({ iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell });
+      if (history.length > 1500) {
+        const keep = history.filter((_, i) => i >= 750 || i % 2 === 0);
+        history.length = 0;
+        history.push(...keep);
+      }
       player.update(m.policy);
       lastPolicy = m.policy;
       try { localStorage.setItem(STORE, m.policy); } catch (_) { /* storage full or disabled */ }

@@ -10,15 +10,18 @@
 //! walker render [POLICY.json] [--out PREFIX] [--every K] [--steps N]
 //! ```
 
+#[cfg(not(target_arch = "wasm32"))]
 use gae_explained::charts::Theme;
 use gae_explained::env::Env;
 use gae_explained::rl::agent::{TrainConfig, Trainer};
 use gae_explained::rl::rollout::{self, BatchSize};
 use gae_explained::rl::{trpo, value};
+#[cfg(not(target_arch = "wasm32"))]
+use gae_explained::walker::draw_frame;
 use gae_explained::walker::training::{
     self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
 };
-use gae_explained::walker::{ACT_DIM, Frame, WalkerConfig, WalkerEnv, draw_frame};
+use gae_explained::walker::{ACT_DIM, Frame, WalkerConfig, WalkerEnv};
 use std::io::Write;
 use std::time::Instant;
 
@@ -359,10 +362,14 @@ fn render(args: &Args) {
         if t % every == 0 {
             let frame = Frame::of(&env);
             let path = format!("{prefix}-{t:04}.png");
+            // `wasm-pack test` builds every target for wasm32, where there is no PNG backend.
+            #[cfg(not(target_arch = "wasm32"))]
             gae_explained::render::png_with(std::path::Path::new(&path), 600, 300, |area| {
                 draw_frame(area, &frame, &Theme::default())
             })
             .expect("the frame renders");
+            #[cfg(target_arch = "wasm32")]
+            let _ = (frame, path);
         }
         let a = file
             .as_ref()

@@ -73,8 +73,10 @@ impl Settings {
     }
 }
 
-/// One iteration's numbers, as the page plots and shows them.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// One iteration's numbers, as the page plots and shows them. Missing fields read as their
+/// defaults, so the page can keep only what the curves need for a long run's history.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct IterationStats {
     /// 1 for the first iteration of the session.
     pub iteration: usize,

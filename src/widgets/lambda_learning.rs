@@ -264,6 +264,8 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
             .axis_desc_style(t.label())
             .x_labels(8)
             .y_labels(6)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
             .draw()?;
         for (c, pts) in curves.iter().enumerate() {
             let colour = if CURVES[c].is_none() {

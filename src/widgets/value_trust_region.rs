@@ -89,6 +89,8 @@ pub struct ValueTrustRegion {
     batch: Sample,
     /// Per batch: (error of the trust-region fit, error of the unconstrained fit).
     history: Vec<(f64, f64)>,
+    /// Error to V* of the shared starting network, the curves' point at batch 0.
+    initial_error: f64,
     last_tr: Option<ValueDiagnostics>,
     last_free: Option<ValueDiagnostics>,
     queued: usize,
@@ -108,6 +110,7 @@ impl Default for ValueTrustRegion {
             free: ValueFunction::new(1, &[20], &mut seeded(0)),
             batch: Sample::default(),
             history: Vec::new(),
+            initial_error: 0.0,
             last_tr: None,
             last_free: None,
             queued: 0,
@@ -124,6 +127,7 @@ impl ValueTrustRegion {
         self.constrained = ValueFunction::new(1, &[20], &mut init);
         self.constrained_old = self.constrained.clone();
         self.free = self.constrained.clone();
+        self.initial_error = error_to_truth(&self.constrained);
         self.rng = seeded(self.seed ^ 0x5EED_BA7C);
         self.batch = Sample::default();
         self.history.clear();
@@ -304,8 +308,10 @@ impl ValueTrustRegion {
             .history
             .iter()
             .map(|(a, b)| a.max(*b))
-            .fold(0.1f64, f64::max)
+            .fold(self.initial_error.max(0.1), f64::max)
             * 1.1;
+        // A narrow panel (a phone) gets fewer ticks so the batch numbers never run together.
+        let narrow = f64::from(area.dim_in_pixel().0) / t.scale < 300.0;
         let mut chart = ChartBuilder::on(area)
             .margin(t.px(8.0))
             .x_label_area_size(t.px(36.0))
@@ -320,15 +326,20 @@ impl ValueTrustRegion {
             .y_desc("mean (V − V*)² on a grid")
             .label_style(t.tick())
             .axis_desc_style(t.label())
-            .x_labels(6)
+            .x_labels(if narrow { 3 } else { 6 })
             .y_labels(5)
+            .x_label_formatter(&|x| format!("{x:.0}"))
             .draw()?;
         let (tr, free) = (PALETTE[0], PALETTE[1]);
+        // Both critics start from the same network: batch 0 is their shared starting error.
         let series = |pick: fn(&(f64, f64)) -> f64| {
-            self.history
-                .iter()
-                .enumerate()
-                .map(move |(i, h)| ((i + 1) as f64, pick(h)))
+            std::iter::once((0.0, self.initial_error))
+                .chain(
+                    self.history
+                        .iter()
+                        .enumerate()
+                        .map(move |(i, h)| ((i + 1) as f64, pick(h))),
+                )
                 .collect::<Vec<_>>()
         };
         chart.draw_series(LineSeries::new(

@@ -525,7 +525,7 @@ fn combine_markdown(dir: &Path) -> Result<(), String> {
     std::fs::write(dir.join("cartpole-results.md"), s).map_err(|e| e.to_string())
 }
 
-fn main() {
+pub fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("cartpole-lambda") => parse(&args[1..], 21, 50).and_then(|o| lambda_sweep(&o)),
