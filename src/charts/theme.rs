@@ -73,3 +73,23 @@ impl Theme {
         self.font(12.0).color(&INK)
     }
 }
+
+/// Draws the series labels of `chart` as the explainer's legends look: upper left, on a
+/// translucent white box with a grid-coloured border.
+pub fn legend_upper_left<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    t: &Theme,
+) -> Result<(), plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::prelude::{Color, SeriesLabelPosition, WHITE};
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(GRID)
+        .label_font(t.legend())
+        .draw()
+}

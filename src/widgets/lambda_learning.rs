@@ -302,13 +302,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
                     PathElement::new([(x, y), (x + 14, y)], colour.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(GRID)
-            .label_font(t.legend())
-            .draw()?;
+        crate::charts::theme::legend_upper_left(&mut chart, t)?;
         Ok(())
     }
 }

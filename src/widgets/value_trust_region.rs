@@ -288,13 +288,7 @@ impl ValueTrustRegion {
             ))?
             .label("trust region (eq. 30)")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], tr.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(GRID)
-            .label_font(t.legend())
-            .draw()?;
+        crate::charts::theme::legend_upper_left(&mut chart, t)?;
         Ok(())
     }
 
@@ -347,6 +341,12 @@ impl ValueTrustRegion {
             free.stroke_width(t.px(2.0)),
         ))?;
         chart.draw_series(LineSeries::new(series(|h| h.0), tr.stroke_width(t.px(2.5))))?;
+        // The shared start, visible even before the first batch draws a line from it.
+        chart.draw_series(std::iter::once(Circle::new(
+            (0.0, self.initial_error),
+            t.px(3.5),
+            INK.filled(),
+        )))?;
         Ok(())
     }
 }

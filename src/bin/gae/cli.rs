@@ -216,13 +216,7 @@ where
             .label(v.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(GRID)
-        .label_font(t.legend())
-        .draw()?;
+    gae_explained::charts::theme::legend_upper_left(&mut chart, t)?;
     Ok(())
 }
 
