@@ -3,7 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { printf '\n== %s\n' "$*"; }
+step() { printf '\n== %s (%s)\n' "$*" "$(date +%T)"; }
 
 step "cargo fmt --check"
 cargo fmt --check
@@ -36,3 +36,5 @@ node tests/smoke.mjs site
 
 step "walker page: shipped policy, refused file, training in the worker matches the native run"
 node tests/walker_page.mjs site 15
+
+echo "== done ($(date +%T))"

@@ -75,7 +75,8 @@ if (minutes > 0) {
   for (let m = 1; m <= minutes; m++) {
     await page.waitForTimeout(60000);
     const mem = await memory(page, cdp);
-    const its = await page.evaluate(() => window.walkerHistory.length);
+    // The page thins its history on long runs, so read the iteration, not the length.
+    const its = await page.evaluate(() => (window.walkerHistory.at(-1) || { iteration: 0 }).iteration);
     rows.push(mem);
     console.log(`minute ${m}: iteration ${its}, JS heap ${(mem.heap / 1048576).toFixed(1)} MiB, page wasm ${(mem.pageWasm / 1048576).toFixed(1)} MiB, worker wasm ${(mem.workerWasm / 1048576).toFixed(1)} MiB, total ${(mem.total / 1048576).toFixed(1)} MiB`);
   }

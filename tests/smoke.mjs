@@ -119,6 +119,22 @@ async function main() {
       }
       await ctx.close();
     }
+    // State in the URL: moving a control rewrites the query (debounced), and reloading that
+    // URL brings the same state back.
+    {
+      const { page, problems } = await check(ctx1, `${base}embed.html?widget=lambda-bars`);
+      await page.evaluate(() => { const h = document.querySelector(".gae-widget").gaeHandle; h.set("lambda", "0.5"); h.set("gamma", "0.9"); });
+      await page.waitForFunction(() => /lambda=0\.5/.test(location.search), null, { timeout: 3000 }).catch(() => {});
+      const search = await page.evaluate(() => location.search);
+      if (!/lambda=0\.5/.test(search) || !/gamma=0\.9/.test(search)) problems.push("the URL did not follow the controls: " + search);
+      await page.reload();
+      await page.evaluate(() => window.gaeWidgets.ready);
+      const back = await page.evaluate(() => document.querySelector(".gae-widget").gaeHandle.get("lambda"));
+      if (back !== 0.5) problems.push(`reloading ${search} gave λ = ${back}`);
+      if (problems.length) failures.push("URL state:\n  " + problems.join("\n  "));
+      await page.close();
+      checked++;
+    }
     // Hostile parameters: clamped, noted, never injected.
     const hostile = `${base}embed.html?widget=lambda-bars&lambda=%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E&gamma=1e308&bars=NaN`;
     {

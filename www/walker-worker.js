@@ -33,7 +33,9 @@ onmessage = async (e) => {
   if (m.type === "reset") {
     running = false;
     trainer = new WalkerTrainer(m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
-    postMessage({ type: "settings", settings: JSON.parse(trainer.settings()) });
+    // The constructor clamps silently; setting the same values again returns the notes to show.
+    const notes = trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
+    postMessage({ type: "settings", settings: JSON.parse(trainer.settings()), notes });
   } else if (m.type === "train") {
     if (!trainer) trainer = new WalkerTrainer(m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
     if (!running) { running = true; loop(); }

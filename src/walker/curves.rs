@@ -71,6 +71,7 @@ fn panel<DB: DrawingBackend>(
         .axis_style(INK)
         .x_labels(4)
         .y_labels(4)
+        .x_label_formatter(&|x| format!("{x:.0}"))
         .label_style(theme.tick())
         .axis_desc_style(theme.tick())
         .x_desc("iteration")

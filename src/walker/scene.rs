@@ -113,8 +113,8 @@ pub fn draw_frame<DB: DrawingBackend>(
     }
     area.draw(&Text::new(
         format!("t = {:.1} s    distance = {:.2} m", frame.time, cx),
-        (theme.ipx(8.0), theme.ipx(8.0)),
-        theme.legend(),
+        (theme.ipx(10.0), theme.ipx(10.0)),
+        theme.font(15.0).color(&INK),
     ))?;
     Ok(())
 }

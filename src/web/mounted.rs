@@ -18,6 +18,8 @@ const TICK_BUDGET_MS: f64 = 10.0;
 
 /// Narrowest and widest chart, in CSS pixels: readable on a 360 px phone, not sprawling on a desk.
 const MIN_WIDTH: f64 = 240.0;
+/// How long the URL write waits for the reader to stop moving a control, ms.
+const URL_DEBOUNCE_MS: i32 = 200;
 const MAX_WIDTH: f64 = 760.0;
 
 /// What the widget's DOM and state are; shared by its event handlers.
@@ -33,6 +35,8 @@ struct Mounted {
     status: Element,
     prefix: String,
     sync_url: bool,
+    /// The URL parameters waiting for the debounced write (see `write_url`).
+    url_pending: PendingUrl,
     /// Notes about input that had to be corrected; shown until the reader changes something.
     notes: Vec<String>,
     /// Time the last redraw took, in milliseconds.
@@ -89,18 +93,36 @@ impl Mounted {
     fn refresh_text(&mut self) {
         for (spec, input, output) in &self.controls {
             let v = self.widget.get(spec.key);
-            output.set_text_content(Some(&spec.display(v)));
+            set_text_if_changed(output, &spec.display(v));
             set_input_value(input, spec, v);
         }
         let caption = self.widget.caption();
-        self.caption.set_text_content(Some(&caption));
-        let _ = self.canvas.set_attribute("aria-label", &caption);
-        self.readouts.set_text_content(None);
-        for r in self.widget.readouts() {
-            if let Ok(row) = child(&self.readouts, "div", "gae-readout") {
-                if let (Ok(dt), Ok(dd)) = (child(&row, "dt", ""), child(&row, "dd", "")) {
-                    dt.set_text_content(Some(&r.label));
-                    dd.set_text_content(Some(&r.value));
+        if self.caption.text_content().as_deref() != Some(caption.as_str()) {
+            self.caption.set_text_content(Some(&caption));
+            let _ = self.canvas.set_attribute("aria-label", &caption);
+        }
+        // Rows are reused and only changed text is written: rebuilding them on every redraw
+        // dirtied the layout that the next redraw's text measurement then had to redo.
+        let readouts = self.widget.readouts();
+        let rows = self.readouts.children();
+        if rows.length() as usize != readouts.len() {
+            self.readouts.set_text_content(None);
+            for _ in &readouts {
+                if let Ok(row) = child(&self.readouts, "div", "gae-readout") {
+                    let _ = (child(&row, "dt", ""), child(&row, "dd", ""));
+                }
+            }
+        }
+        for (i, r) in readouts.iter().enumerate() {
+            let Some(row) = rows.item(i as u32) else {
+                continue;
+            };
+            for (cell, text) in [
+                (row.first_element_child(), &r.label),
+                (row.last_element_child(), &r.value),
+            ] {
+                if let Some(cell) = cell {
+                    set_text_if_changed(&cell, text);
                 }
             }
         }
@@ -109,19 +131,42 @@ impl Mounted {
         dom::set_hidden(&self.note, text.is_empty());
     }
 
-    /// Writes every parameter into the page URL under this widget's prefix.
+    /// Writes every parameter into the page URL under this widget's prefix, once the reader
+    /// pauses: a dragged slider then updates the URL once, not once per input event (each
+    /// `replaceState` cost about 1 ms here, and Chrome throttles floods of them).
     fn write_url(&self) {
         if !self.sync_url {
             return;
         }
-        let params = dom::url_params();
-        for spec in self.widget.params() {
-            params.set(
-                &format!("{}{}", self.prefix, spec.key),
-                &spec.format(self.widget.get(spec.key)),
+        let pairs: Vec<(String, String)> = self
+            .widget
+            .params()
+            .iter()
+            .map(|spec| {
+                let key = format!("{}{}", self.prefix, spec.key);
+                (key, spec.format(self.widget.get(spec.key)))
+            })
+            .collect();
+        let scheduled = self.url_pending.borrow_mut().replace(pairs).is_some();
+        if scheduled {
+            return;
+        }
+        let pending = Rc::clone(&self.url_pending);
+        let write = Closure::once_into_js(move || {
+            if let Some(pairs) = pending.borrow_mut().take() {
+                let params = dom::url_params();
+                for (k, v) in &pairs {
+                    params.set(k, v);
+                }
+                dom::replace_query(&params);
+            }
+        });
+        if let Some(w) = web_sys::window() {
+            let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(
+                write.unchecked_ref(),
+                URL_DEBOUNCE_MS,
             );
         }
-        dom::replace_query(&params);
     }
 
     /// Applies a value typed or dragged by the reader.
@@ -137,6 +182,9 @@ impl Mounted {
         self.write_url();
     }
 }
+
+/// URL parameters (key, value) waiting to be written, shared with the timer that writes them.
+type PendingUrl = Rc<RefCell<Option<Vec<(String, String)>>>>;
 
 /// The animation-frame callback, held where the callback itself can re-schedule or drop it.
 type FrameSlot = Rc<RefCell<Option<Closure<dyn FnMut()>>>>;
@@ -179,6 +227,13 @@ fn pump(state: &Rc<RefCell<Mounted>>) {
 fn request_frame(cb: Option<&Closure<dyn FnMut()>>) {
     if let (Some(w), Some(cb)) = (web_sys::window(), cb) {
         let _ = w.request_animation_frame(cb.as_ref().unchecked_ref());
+    }
+}
+
+/// Writes `text` only when it differs: an unchanged DOM leaves the page's layout clean.
+fn set_text_if_changed(el: &Element, text: &str) {
+    if el.text_content().as_deref() != Some(text) {
+        el.set_text_content(Some(text));
     }
 }
 
@@ -372,6 +427,7 @@ pub(super) fn mount(
         status,
         prefix: prefix.to_string(),
         sync_url,
+        url_pending: Rc::new(RefCell::new(None)),
         notes,
         last_draw_ms: 0.0,
         draws: 0,
