@@ -9,7 +9,7 @@ const trainSeconds = Number(process.argv[3] || 60);
 const server = await serve(dir);
 const url = `http://127.0.0.1:${server.address().port}/walker.html`;
 const browser = await launch();
-const page = await browser.newPage();
+const page = await browser.newPage({ acceptDownloads: true });
 const problems = [];
 page.on("console", (m) => { if (m.type() === "error") problems.push("console: " + m.text()); });
 page.on("pageerror", (e) => problems.push("exception: " + e.message));
@@ -37,6 +37,17 @@ await page.waitForFunction(() => document.getElementById("note").textContent !==
 const refused = await page.textContent("#note");
 if (!/refused/.test(refused)) problems.push("corrupt file not refused: " + refused);
 console.log("corrupt file:", refused);
+
+// Save and load round-trip: the downloaded file loads back and names itself.
+{
+  const [download] = await Promise.all([page.waitForEvent("download"), page.click("#save")]);
+  const saved = await readFile(await download.path(), "utf8");
+  const kind = JSON.parse(saved).kind;
+  await page.setInputFiles("#load", { name: "round-trip.json", mimeType: "application/json", buffer: Buffer.from(saved) });
+  await page.waitForFunction(() => /Loaded round-trip\.json/.test(document.getElementById("how").textContent), null, { timeout: 10000 })
+    .catch(() => problems.push("a saved policy did not load back: " + kind));
+  console.log("save/load:", kind, "→", (await page.textContent("#how")).slice(0, 80));
+}
 
 await page.waitForTimeout(3000);
 const idle = await page.textContent("#measured");
