@@ -2,7 +2,8 @@
 // the page's own Train button takes to produce a policy that walks (5 evaluation episodes of 20 s,
 // mean distance >= 10 m, no fall), with main-thread frame times and memory along the way.
 // Usage: node tests/bench-walker.mjs SITE_DIR [--seeds 1,2,3,4,5] [--budget 300] [--minutes 0]
-// --minutes M instead trains seed 1 for M minutes and reports memory over time.
+// --minutes M instead trains seed 1 for M minutes and reports memory over time;
+// --throughput-only stops after the worker throughput.
 import { serve, launch } from "./smoke.mjs";
 
 const args = process.argv.slice(2);
@@ -14,6 +15,7 @@ const opt = (name, dflt) => {
 const seeds = opt("seeds", "1,2,3,4,5").split(",").map(Number);
 const budget = Number(opt("budget", 300)); // seconds of training allowed per seed
 const minutes = Number(opt("minutes", 0));
+const throughputOnly = args.includes("--throughput-only");
 
 const server = await serve(dir);
 const base = `http://127.0.0.1:${server.address().port}/`;
@@ -37,13 +39,18 @@ async function open() {
   const t = await page.evaluate(async (pkg) => {
     const src = `import init, { walker_throughput } from "${pkg}gae_explained.js";
       await init({ module_or_path: "${pkg}gae_explained_bg.wasm" });
-      walker_throughput(3000);
-      postMessage(JSON.parse(walker_throughput(30000)));`;
+      // V8 tiers hot wasm functions up lazily: run one full round first, then report the
+      // median of three.
+      walker_throughput(30000);
+      const runs = [0, 1, 2].map(() => JSON.parse(walker_throughput(30000)));
+      const mid = (k) => runs.map((r) => r[k]).sort((a, b) => a - b)[1];
+      postMessage({ env_steps_per_s: mid("env_steps_per_s"), physics_steps_per_s: mid("physics_steps_per_s"), policy_steps_per_s: mid("policy_steps_per_s") });`;
     const w = new Worker(URL.createObjectURL(new Blob([src], { type: "text/javascript" })), { type: "module" });
     return await new Promise((ok, fail) => { w.onmessage = (e) => ok(e.data); w.onerror = (e) => fail(e.message); });
   }, base + "pkg/");
-  console.log(`worker throughput (30,000 control steps): env alone ${Math.round(t.env_steps_per_s)} steps/s ` +
-    `(${Math.round(t.physics_steps_per_s)} physics steps/s), env + policy + value ${Math.round(t.policy_steps_per_s)} steps/s`);
+  console.log(`worker throughput (median of 3 × 30,000 control steps after a warm-up round): env alone ` +
+    `${Math.round(t.env_steps_per_s)} control steps/s (${Math.round(t.physics_steps_per_s)} physics steps/s); ` +
+    `env + policy + value ${Math.round(t.policy_steps_per_s)} control steps/s (${Math.round(2 * t.policy_steps_per_s)} physics steps/s at 2 per action)`);
   await page.close();
 }
 
@@ -65,7 +72,9 @@ async function memory(page, cdp) {
   return { heap, ...probe, total: heap + probe.pageWasm + probe.workerWasm };
 }
 
-if (minutes > 0) {
+if (throughputOnly) {
+  // nothing more
+} else if (minutes > 0) {
   // 2b. Memory over a long run.
   const page = await open();
   const cdp = await page.context().newCDPSession(page);
