@@ -309,6 +309,18 @@ mod tests {
         Policy::constant(mdp.n_states(), &[0.4, 0.6])
     }
 
+    /// The closed-form GAE bias against the series Σ_k (1 − λ)λ^(k−1) · bias(Â^(k)), cut at `terms`.
+    fn assert_gae_is_the_k_step_mix(b: &ExactBias, lambda: f64, terms: usize) {
+        let mix: f64 = (1..terms)
+            .map(|k| (1.0 - lambda) * lambda.powi(k as i32 - 1) * b.k_step(k))
+            .sum();
+        assert!(
+            (b.gae(lambda) - mix).abs() < 1e-9,
+            "{} vs {mix}",
+            b.gae(lambda)
+        );
+    }
+
     #[test]
     fn linear_solve_satisfies_bellman_and_matches_value_iteration() {
         let m = chain(&ChainSpec::default());
@@ -379,15 +391,7 @@ mod tests {
             );
         }
         // GAE's bias is the λ-weighted mix of the k-step biases.
-        let lambda: f64 = 0.7;
-        let mix: f64 = (1..400)
-            .map(|k| (1.0 - lambda) * lambda.powi(k as i32 - 1) * b.k_step(k))
-            .sum();
-        assert!(
-            (b.gae(lambda) - mix).abs() < 1e-9,
-            "{} vs {mix}",
-            b.gae(lambda)
-        );
+        assert_gae_is_the_k_step_mix(&b, 0.7, 400);
         assert_eq!(b.gae(1.0), -c);
     }
 
@@ -400,15 +404,7 @@ mod tests {
         let critic = crate::mdp::CriticError::of_kind(crate::mdp::ErrorKind::Noise, 1.0, 5)
             .apply(&ex.v, m.terminal());
         let b = ExactBias::new(&m, &pi, &ex, &critic, (3, LEFT));
-        let lambda: f64 = 0.8;
-        let mix: f64 = (1..300)
-            .map(|k| (1.0 - lambda) * lambda.powi(k as i32 - 1) * b.k_step(k))
-            .sum();
-        assert!(
-            (b.gae(lambda) - mix).abs() < 1e-9,
-            "{} vs {mix}",
-            b.gae(lambda)
-        );
+        assert_gae_is_the_k_step_mix(&b, 0.8, 300);
         assert_eq!(b.gae(0.0), b.td());
     }
 }
