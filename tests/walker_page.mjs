@@ -75,6 +75,18 @@ let same = 0;
 for (let i = 0; i < n; i++) if (native[i] === browser_returns[i]) same++; else { problems.push(`iteration ${i + 1}: native mean return ${native[i]} vs browser ${browser_returns[i]}`); break; }
 console.log(`native vs browser: ${same}/${n} iterations with identical mean return`);
 if (n < 3) problems.push(`only ${n} training iterations to compare with the native run`);
+// A NaN injected into the next batch: that batch is discarded, counted on screen, and
+// training goes on (after the comparison above, since it changes the run from here on).
+{
+  const before = await page.evaluate(() => window.walkerHistory.at(-1).iteration);
+  await page.click("#fault");
+  await page.waitForFunction(() => /batches discarded for NaN\/inf: [1-9]/.test(document.getElementById("update").textContent), null, { timeout: 20000 })
+    .catch(() => problems.push("an injected NaN was not reported as a discarded batch"));
+  await page.waitForFunction((b) => window.walkerHistory.at(-1).iteration >= b + 3, before, { timeout: 20000 })
+    .catch(() => problems.push("training did not go on after the injected NaN"));
+  const line = (await page.textContent("#update")).split("\n").find((l) => l.startsWith("batches discarded"));
+  console.log("fault:", line);
+}
 await page.screenshot({ path: "/tmp/walker-page.png", fullPage: true });
 if (!/iteration \d+/.test(how)) problems.push("no training iteration arrived: " + how);
 await browser.close();
