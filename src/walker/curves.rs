@@ -71,7 +71,14 @@ fn panel<DB: DrawingBackend>(
         .axis_style(INK)
         .x_labels(4)
         .y_labels(4)
-        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_label_formatter(&|x| {
+            // Iterations are whole numbers: a tick between two of them gets no label.
+            if (x - x.round()).abs() < 1e-9 {
+                format!("{x:.0}")
+            } else {
+                String::new()
+            }
+        })
         .label_style(theme.tick())
         .axis_desc_style(theme.tick())
         .x_desc("iteration")
