@@ -243,7 +243,12 @@ fn throughput_probe_counts_the_steps_it_ran() {
         clock.set(clock.get() + 1e-3);
         clock.get()
     };
-    let t = gae_explained::walker::training::throughput(200, now);
+    let t = gae_explained::walker::training::throughput(
+        &WalkerConfig::default(),
+        &gae_explained::walker::training::default_train_config(),
+        200,
+        now,
+    );
     assert!((t.env_steps_per_s - 200.0 / 1e-3).abs() < 1e-3, "{t:?}");
     assert!((t.physics_steps_per_s - 2.0 * t.env_steps_per_s).abs() < 1e-3);
     assert!((t.policy_steps_per_s - 200.0 / 1e-3).abs() < 1e-3);

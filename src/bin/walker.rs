@@ -276,24 +276,15 @@ fn eval(args: &Args) {
 fn bench(args: &Args) {
     let steps: usize = args.get("steps", 30_000);
     let cfg = env_config(args);
-    let mut env = WalkerEnv::new(cfg.clone());
-    let mut rng = gae_explained::rng::seeded(1);
-    use rand::RngExt;
-    env.reset(0);
-    let t = Instant::now();
-    for i in 0..steps {
-        let a: [f64; ACT_DIM] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let s = env.step(&a);
-        if s.terminated || s.truncated {
-            env.reset(i as u64);
-        }
-    }
-    let dt = t.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let tp = training::throughput(&cfg, &train_config(args), steps, || {
+        start.elapsed().as_secs_f64()
+    });
     println!(
-        "env alone: {:.0} control steps/s ({:.0} physics steps/s)",
-        steps as f64 / dt,
-        (steps * cfg.action_repeat) as f64 / dt
+        "env alone: {:.0} control steps/s ({:.0} physics steps/s); with the policy and value function: {:.0} control steps/s",
+        tp.env_steps_per_s, tp.physics_steps_per_s, tp.policy_steps_per_s
     );
+    let mut rng = gae_explained::rng::seeded(1);
     // One iteration's phases with the default trainer settings.
     let tc = train_config(args);
     let trainer = Trainer::new(WalkerEnv::new(cfg.clone()), tc.clone(), 1);

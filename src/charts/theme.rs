@@ -74,20 +74,21 @@ impl Theme {
     }
 }
 
-/// Draws the series labels of `chart` as the explainer's legends look: upper left, on a
+/// Draws the series labels of `chart` as the explainer's legends look: at `position`, on a
 /// translucent white box with a grid-coloured border.
-pub fn legend_upper_left<'a, DB, CT>(
+pub fn legend<'a, DB, CT>(
     chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    position: plotters::chart::SeriesLabelPosition,
     t: &Theme,
 ) -> Result<(), plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>>
 where
     DB: plotters::prelude::DrawingBackend + 'a,
     CT: plotters::coord::CoordTranslate,
 {
-    use plotters::prelude::{Color, SeriesLabelPosition, WHITE};
+    use plotters::prelude::{Color, WHITE};
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(GRID)
         .label_font(t.legend())

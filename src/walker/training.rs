@@ -203,11 +203,16 @@ pub struct Throughput {
     pub policy_steps_per_s: f64,
 }
 
-/// Runs `steps` control steps of each kind and times them with `now` (seconds), which is
-/// `Instant` natively and `performance.now()` in a worker.
-pub fn throughput(steps: usize, now: impl Fn() -> f64) -> Throughput {
+/// Runs `steps` control steps of each kind on the walker `config`, the policy built as
+/// `train` builds it, and times them with `now` (seconds): `Instant` natively,
+/// `performance.now()` in a worker.
+pub fn throughput(
+    config: &WalkerConfig,
+    train: &TrainConfig,
+    steps: usize,
+    now: impl Fn() -> f64,
+) -> Throughput {
     use rand::RngExt;
-    let config = WalkerConfig::default();
     let mut env = WalkerEnv::new(config.clone());
     let mut rng = crate::rng::seeded(1);
     env.reset(0);
@@ -222,8 +227,7 @@ pub fn throughput(steps: usize, now: impl Fn() -> f64) -> Throughput {
         }
     }
     let env_s = (now() - t0).max(1e-9);
-    let trainer =
-        crate::rl::agent::Trainer::new(WalkerEnv::new(config.clone()), default_train_config(), 1);
+    let trainer = crate::rl::agent::Trainer::new(WalkerEnv::new(config.clone()), train.clone(), 1);
     let agent = trainer.agent();
     let mut env = WalkerEnv::new(config.clone());
     let t0 = now();

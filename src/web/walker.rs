@@ -246,6 +246,11 @@ pub fn walker_throughput(steps: u32) -> String {
             .unwrap_or(0.0)
             / 1000.0
     };
-    let p = crate::walker::training::throughput(steps.clamp(100, 1_000_000) as usize, now);
+    let p = crate::walker::training::throughput(
+        &WalkerConfig::default(),
+        &crate::walker::training::default_train_config(),
+        steps.clamp(100, 1_000_000) as usize,
+        now,
+    );
     serde_json::to_string(&p).unwrap_or_default()
 }

@@ -199,13 +199,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
                 });
         }
 
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(GRID)
-            .label_font(t.legend())
-            .draw()?;
+        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperRight, t)?;
         Ok(())
     }
 }

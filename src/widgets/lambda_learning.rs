@@ -302,7 +302,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
                     PathElement::new([(x, y), (x + 14, y)], colour.stroke_width(2))
                 });
         }
-        crate::charts::theme::legend_upper_left(&mut chart, t)?;
+        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
         Ok(())
     }
 }

@@ -288,7 +288,7 @@ impl ValueTrustRegion {
             ))?
             .label("trust region (eq. 30)")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], tr.stroke_width(2)));
-        crate::charts::theme::legend_upper_left(&mut chart, t)?;
+        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
         Ok(())
     }
 

@@ -216,7 +216,7 @@ where
             .label(v.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
     }
-    gae_explained::charts::theme::legend_upper_left(&mut chart, t)?;
+    gae_explained::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
     Ok(())
 }
 
