@@ -10,7 +10,7 @@ wasm-pack --quiet build --release --target web --out-dir pkg --no-typescript --n
 # so they are placed there for the build only (and ignored by git). KaTeX's fonts go beside
 # the stylesheet in book/src/katex/ so that mdBook copies them next to it in the output.
 echo "[build] book"
-cp www/gae-loader.js www/widgets.css www/quiz.js www/quiz.css book/
+cp www/gae-loader.js www/widgets.css www/quiz.js www/quiz.css www/steps.js book/
 mkdir -p book/katex book/src/katex
 cp node_modules/katex/dist/katex.min.css book/katex/
 rm -rf book/src/katex/fonts && cp -r node_modules/katex/dist/fonts book/src/katex/fonts

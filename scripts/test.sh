@@ -34,6 +34,9 @@ bash scripts/build-site.sh
 step "page smoke test (headless Chromium)"
 node tests/smoke.mjs site
 
+step "guided steps and quizzes: every preset moves its readout as the prose says (headless Chromium)"
+node tests/guided.mjs site
+
 step "walker page: shipped policy, refused file, training in the worker matches the native run"
 node tests/walker_page.mjs site 15
 

@@ -258,6 +258,11 @@ pub trait Widget<DB: DrawingBackend> {
     fn pending(&self) -> bool {
         false
     }
+    /// Whether [`Widget::tick`] is an animation frame rather than a slice of computation: the
+    /// page then calls it once per displayed frame instead of as often as its time budget allows.
+    fn one_tick_per_frame(&self) -> bool {
+        false
+    }
     /// Numbers shown beside the chart.
     fn readouts(&self) -> Vec<Readout>;
     /// One line saying what is computed, and on how many samples.

@@ -2,22 +2,45 @@
 //
 // Markup, written by hand in the chapters (no blank lines inside, so Markdown leaves it alone):
 //
-//   <div class="quiz" data-answer="1">             data-answer: 0-based index of the right option
-//     <p class="quiz-q">Question?</p>
-//     <button type="button" class="quiz-opt">First option</button>
-//     <button type="button" class="quiz-opt">Second option</button>   (3–4 options)
-//     <p class="quiz-explain" hidden>Why the right option is right.</p>
+//   <div class="quiz" data-answer="1" data-id="ch03-1">   data-answer: 0-based index of the right
+//     <p class="quiz-q">Question?</p>                     option; data-id: key of the saved answer
+//     <button type="button" class="quiz-opt" data-why="Why this option is right or wrong.">…</button>
+//     …                                                   (3–4 options)
+//     <p class="quiz-explain" hidden>What ties the answer together.</p>
 //   </div>
+//   <div class="quiz-summary" data-total="N"></div>       score over the whole book, and a reset
 //
 // This script labels the options A, B, C…, puts the explanation in a polite live region, and on
-// the first answer marks the chosen and the correct options, announces the verdict and shows the
-// explanation. "Try again" clears it. Plain buttons keep it keyboard-accessible (Tab, Enter,
-// Space); ArrowUp/ArrowDown also move between options. Running it twice is harmless.
+// the first answer marks the chosen and the correct options, announces the verdict and shows,
+// under every option, the reason it is right or wrong. "Try again" clears it. Plain buttons keep
+// it keyboard-accessible (Tab, Enter, Space); ArrowUp/ArrowDown also move between options.
+// First answers are kept in localStorage (this browser only), so a reader's progress survives
+// reloads and shows up in the summary; "Reset progress" forgets them. Running it twice is
+// harmless.
 (function () {
   "use strict";
 
   var LETTERS = "ABCDEFGH";
+  var STORE = "gae-explained-quiz-v1";
   var counter = 0;
+
+  /// Saved first answers: { id: { choice, correct } }. A blocked or corrupt store reads as empty.
+  function load() {
+    try {
+      var data = JSON.parse(window.localStorage.getItem(STORE) || "{}");
+      return data && typeof data === "object" ? data : {};
+    } catch (e) {
+      return {};
+    }
+  }
+
+  function save(data) {
+    try {
+      window.localStorage.setItem(STORE, JSON.stringify(data));
+    } catch (e) {
+      // Private windows may refuse storage; the quiz still works, it just forgets.
+    }
+  }
 
   function el(tag, className, text) {
     var node = document.createElement(tag);
@@ -54,10 +77,15 @@
       quiz.setAttribute("aria-labelledby", question.id);
     }
 
+    var reasons = [];
     options.forEach(function (button, i) {
       button.type = "button";
       button.setAttribute("aria-pressed", "false");
       wrapContent(button);
+      var why = el("p", "quiz-why", button.getAttribute("data-why") || "");
+      why.hidden = true;
+      button.parentNode.insertBefore(why, button.nextSibling);
+      reasons.push(why);
       var letter = el("span", "quiz-letter", LETTERS.charAt(i));
       letter.setAttribute("aria-hidden", "true");
       button.insertBefore(letter, button.firstChild);
@@ -85,8 +113,18 @@
     retry.addEventListener("click", reset);
     quiz.appendChild(retry);
 
-    function choose(i) {
+    var id = quiz.getAttribute("data-id");
+
+    function choose(i, restoring) {
       if (quiz.classList.contains("quiz-answered")) return;
+      if (id && !restoring) {
+        var data = load();
+        if (!data[id]) {
+          data[id] = { choice: i, correct: i === answer };
+          save(data);
+          document.dispatchEvent(new CustomEvent("gae-quiz-progress"));
+        }
+      }
       quiz.classList.add("quiz-answered");
       options.forEach(function (button, j) {
         button.setAttribute("aria-disabled", "true");
@@ -104,10 +142,11 @@
       if (i !== answer) verdict.appendChild(spoken);
       verdict.className = "quiz-verdict " + (i === answer ? "is-correct" : "is-wrong");
       if (explain) explain.hidden = false;
+      reasons.forEach(function (why) { why.hidden = !why.textContent; });
       retry.hidden = false;
     }
 
-    function reset() {
+    function reset(event) {
       quiz.classList.remove("quiz-answered");
       options.forEach(function (button) {
         button.removeAttribute("aria-disabled");
@@ -117,9 +156,20 @@
       verdict.textContent = "";
       verdict.className = "quiz-verdict";
       if (explain) explain.hidden = true;
+      reasons.forEach(function (why) { why.hidden = true; });
       retry.hidden = true;
-      options[0].focus();
+      if (event) options[0].focus();
     }
+
+    // "Reset progress" anywhere on the page clears this quiz too.
+    document.addEventListener("gae-quiz-progress", function () {
+      if (id && !load()[id] && quiz.classList.contains("quiz-answered")) reset();
+    });
+
+    // A saved first answer is shown again; "Try again" lets the reader retry without changing
+    // the score, which counts first answers only.
+    var saved = id ? load()[id] : null;
+    if (saved && saved.choice >= 0 && saved.choice < options.length) choose(saved.choice, true);
 
     function step(event, i) {
       var delta = { ArrowDown: 1, ArrowUp: -1 }[event.key];
@@ -129,8 +179,40 @@
     }
   }
 
+  /// The score box: first answers right out of those given, out of the book's total, and a reset.
+  function summary(box) {
+    if (box.getAttribute("data-quiz-ready") === "1") return;
+    box.setAttribute("data-quiz-ready", "1");
+    var total = parseInt(box.getAttribute("data-total"), 10) || 0;
+    var line = el("p", "quiz-score");
+    line.setAttribute("role", "status");
+    line.setAttribute("aria-live", "polite");
+    var reset = el("button", "quiz-reset", "Reset progress");
+    reset.type = "button";
+    reset.addEventListener("click", function () {
+      save({});
+      document.dispatchEvent(new CustomEvent("gae-quiz-progress"));
+    });
+    box.appendChild(line);
+    box.appendChild(reset);
+    function show() {
+      var data = load();
+      var ids = Object.keys(data);
+      var right = ids.filter(function (k) { return data[k] && data[k].correct; }).length;
+      line.textContent = ids.length === 0
+        ? "No questions answered yet in this browser (" + total + " in the book)."
+        : "First answers right: " + right + " of " + ids.length + " answered, out of " + total +
+          " questions in the book.";
+      box.setAttribute("data-answered", String(ids.length));
+      box.setAttribute("data-right", String(right));
+    }
+    document.addEventListener("gae-quiz-progress", show);
+    show();
+  }
+
   function setupAll() {
     Array.prototype.forEach.call(document.querySelectorAll(".quiz"), setup);
+    Array.prototype.forEach.call(document.querySelectorAll(".quiz-summary"), summary);
   }
 
   if (document.readyState === "loading") {

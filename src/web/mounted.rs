@@ -206,8 +206,9 @@ fn pump(state: &Rc<RefCell<Mounted>>) {
         let more = {
             let mut m = st.borrow_mut();
             let start = dom::now_ms();
-            let mut more = true;
-            while more && dom::now_ms() - start < TICK_BUDGET_MS {
+            let mut more = m.widget.tick();
+            let paced = m.widget.one_tick_per_frame();
+            while more && !paced && dom::now_ms() - start < TICK_BUDGET_MS {
                 more = m.widget.tick();
             }
             m.redraw();

@@ -1,8 +1,10 @@
 //! Every widget of the explainer, and the catalogue the page loader mounts them from.
 
 pub mod bench_params;
+pub mod chain;
 pub mod gamma_vs_lambda;
 pub mod k_step;
+pub mod k_triangle;
 pub mod lambda_bars;
 pub mod lambda_learning;
 pub mod lambda_sweep;
@@ -31,6 +33,10 @@ pub const CATALOG: &[Entry] = &[
         title: "GAE(γ, λ): the weight on each TD residual",
     },
     Entry {
+        name: "chain",
+        title: "The test problem: a ten-state chain, one episode, and the critic",
+    },
+    Entry {
         name: "weighted-average",
         title: "Two views of GAE: averaging k-step estimators, summing TD residuals",
     },
@@ -45,6 +51,10 @@ pub const CATALOG: &[Entry] = &[
     Entry {
         name: "k-step",
         title: "k-step estimators: real rewards, then one bootstrap",
+    },
+    Entry {
+        name: "k-triangle",
+        title: "The derivation as a picture: each k-step estimator's weight on each δ",
     },
     Entry {
         name: "lambda-sweep",
@@ -68,10 +78,12 @@ pub const CATALOG: &[Entry] = &[
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
     match name {
         "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
+        "chain" => Some(Box::new(chain::ChainView::default())),
         "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
         "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
         "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
         "k-step" => Some(Box::new(k_step::KStep::default())),
+        "k-triangle" => Some(Box::new(k_triangle::KTriangle::default())),
         "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
         "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
         "value-trust-region" => Some(Box::new(value_trust_region::ValueTrustRegion::default())),
