@@ -56,7 +56,7 @@ pub struct Step {
 }
 
 /// The chain, its exact values, the critic, and the episode being played.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct ChainView {
     mdp: Mdp,
     policy: Policy,

@@ -175,11 +175,11 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
                 let v = self.cell(row, l);
                 area.draw(&Rectangle::new(corners, shade(v).filled()))?;
                 if fits {
-                    let ink = if v > 0.55 { WHITE } else { INK };
+                    let ink: &'static RGBColor = if v > 0.55 { &WHITE } else { &INK };
                     area.draw(&Text::new(
                         format!("{v:.3}"),
                         ((x + cw / 2.0) as i32, (y + rh / 2.0) as i32),
-                        centre(number.clone().color(&ink)),
+                        centre(number.clone().color(ink)),
                     ))?;
                 }
             }

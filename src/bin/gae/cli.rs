@@ -266,7 +266,7 @@ fn lambda_markdown(
     ranked.sort_by(|a, b| b.0.total_cmp(&a.0));
     let best = ranked[0].2;
     let in_range = best.config.baseline == gae_explained::rl::agent::Baseline::ValueFunction
-        && (0.92..=0.99).contains(&best.config.lambda);
+        && (0.92..=0.98).contains(&best.config.lambda);
     let top3: Vec<String> = ranked
         .iter()
         .take(3)
@@ -278,8 +278,8 @@ fn lambda_markdown(
         .unwrap_or(0);
     s.push_str(&format!(
         "\nRanked by mean return over all iterations (the area under the learning curve), the best \
-         three are {}. The paper's cart-pole figure puts the best λ in [0.92, 0.98] (its text says \
-         [0.92, 0.99]); here the best is {}, which **{}** that range. The \"no value function\" \
+         three are {}. The paper's cart-pole figure caption puts the best λ in [0.92, 0.98]; here \
+         the best is {}, which **{}** that range. The \"no value function\" \
          baseline ranks {no_vf_rank} of {}. Where neighbouring entries differ by less than their \
          standard errors, the ranking between them is not resolved by {} seeds. Nothing here was \
          tuned toward the paper's answer.\n\n\
@@ -363,15 +363,18 @@ fn grid_sweep(o: &Options) -> Result<(), String> {
                 .expect("≥ 1 iteration")
         })
     });
-    let means: Vec<f64> = scores
+    // Each seed's final score as a one-point curve, so the sweep's own summary gives mean ± s.e.
+    let per_cell: Vec<CurveStats> = scores
         .chunks(o.seeds)
-        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .map(|c| experiment::summarize(&c.iter().map(|x| vec![*x]).collect::<Vec<_>>()))
         .collect();
+    let means: Vec<f64> = per_cell.iter().map(|c| c.mean[0]).collect();
+    let stderrs: Vec<f64> = per_cell.iter().map(|c| c.stderr[0]).collect();
     std::fs::create_dir_all(&o.out).map_err(|e| e.to_string())?;
-    let mut csv = String::from("gamma,lambda,mean_return_at_last_iteration\n");
-    for (c, m) in means.iter().enumerate() {
+    let mut csv = String::from("gamma,lambda,mean_return_at_last_iteration,stderr\n");
+    for (c, (m, e)) in means.iter().zip(&stderrs).enumerate() {
         csv.push_str(&format!(
-            "{},{},{m:.4}\n",
+            "{},{},{m:.4},{e:.4}\n",
             GRID_GAMMAS[c / lambdas.len()],
             lambdas[c % lambdas.len()]
         ));
@@ -386,7 +389,7 @@ fn grid_sweep(o: &Options) -> Result<(), String> {
     })
     .map_err(|e| e.to_string())?;
     std::fs::write(o.out.join("cartpole-grid.svg"), svg).map_err(|e| e.to_string())?;
-    let md = grid_markdown(&means, o, &time, scores.len());
+    let md = grid_markdown(&means, &stderrs, o, &time, scores.len());
     std::fs::create_dir_all(&o.md).map_err(|e| e.to_string())?;
     std::fs::write(o.md.join("cartpole-grid.md"), &md).map_err(|e| e.to_string())?;
     combine_markdown(&o.md)?;
@@ -460,10 +463,16 @@ where
     Ok(())
 }
 
-fn grid_markdown(means: &[f64], o: &Options, time: &Timing, runs: usize) -> String {
+fn grid_markdown(
+    means: &[f64],
+    stderrs: &[f64],
+    o: &Options,
+    time: &Timing,
+    runs: usize,
+) -> String {
     let nl = PAPER_LAMBDAS.len();
     let mut s = format!(
-        "### (γ, λ) grid (score: mean return at iteration {}, {} seeds per cell)\n\n| γ \\ λ |",
+        "### (γ, λ) grid (score: mean return at iteration {}, {} seeds per cell, ± standard error)\n\n| γ \\ λ |",
         o.iterations, o.seeds
     );
     for l in PAPER_LAMBDAS {
@@ -474,8 +483,9 @@ fn grid_markdown(means: &[f64], o: &Options, time: &Timing, runs: usize) -> Stri
     s.push('\n');
     for (gi, g) in GRID_GAMMAS.iter().enumerate() {
         s.push_str(&format!("| {g} |"));
-        for m in &means[gi * nl..(gi + 1) * nl] {
-            s.push_str(&format!(" {m:.0} |"));
+        let row = gi * nl..(gi + 1) * nl;
+        for (m, e) in means[row.clone()].iter().zip(&stderrs[row]) {
+            s.push_str(&format!(" {m:.0} ± {e:.0} |"));
         }
         s.push('\n');
     }
@@ -485,21 +495,26 @@ fn grid_markdown(means: &[f64], o: &Options, time: &Timing, runs: usize) -> Stri
         .max_by(|a, b| a.1.total_cmp(b.1))
         .map_or(0, |b| b.0);
     let (g, l) = (GRID_GAMMAS[best / nl], PAPER_LAMBDAS[best % nl]);
-    let inside = (0.96..=0.99).contains(&g) && (0.92..=0.99).contains(&l);
-    let near = means.iter().filter(|m| **m >= 0.95 * means[best]).count();
+    let inside = (0.96..=0.99).contains(&g) && (0.92..=0.98).contains(&l);
+    // Cells the seeds cannot tell apart from the best: within two standard errors of the
+    // difference (independent seeds per cell, so the variances add).
+    let tied = means
+        .iter()
+        .zip(stderrs)
+        .filter(|(m, e)| {
+            means[best] - **m <= 2.0 * (stderrs[best].powi(2) + e.powi(2)).sqrt()
+        })
+        .count();
     s.push_str(&format!(
-        "\nBest cell: γ = {g}, λ = {l} (score {:.0}), which lies **{}** the paper's best region \
-         γ ∈ [0.96, 0.99], λ ∈ [0.92, 0.99]. {near} of {} cells score within 5 % of the best, so \
-         with {} seeds per cell the optimum is {}.\n\n{}\n",
+        "\nHighest cell: γ = {g}, λ = {l} (score {:.0} ± {:.0}), {} the paper's best region \
+         γ ∈ [0.96, 0.99], λ ∈ [0.92, 0.98] (its figure caption). {tied} of {} cells are within two \
+         standard errors of it, so with {} seeds per cell the grid marks out a region, not a single \
+         best setting.\n\n{}\n",
         means[best],
+        stderrs[best],
         if inside { "inside" } else { "outside" },
         means.len(),
         o.seeds,
-        if near > 3 {
-            "a broad plateau rather than a sharp point"
-        } else {
-            "fairly well defined"
-        },
         time.describe(runs, o.iterations)
     ));
     s
