@@ -91,6 +91,7 @@ async function main() {
         if (result.error) { failures.push(`${where}: ${result.error}`); continue; }
         for (const c of result.checks) {
           const bad = verdict(c.e, c);
+          if (process.env.GUIDED_VERBOSE) console.log(`${where}: "${c.e.label}" #${c.e.index} ${c.e.op} ${c.e.arg}: was ${c.was}, now ${c.now}, arg ${c.arg}${bad ? " FAIL" : ""}`);
           if (bad) failures.push(`${where}: "${c.e.label}" #${c.e.index} ${c.e.op} ${c.e.arg}: ${bad}`);
         }
         info.rows = result.rows;

@@ -5,8 +5,8 @@ use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error};
 use super::legend_strip::{Swatch, legend_strip};
 use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE};
-use crate::mdp::{ChainSpec, Mdp, Policy, RIGHT, chain, chain_policy, solve_values};
 use crate::mdp::sampler::path_seed;
+use crate::mdp::{ChainSpec, Mdp, Policy, RIGHT, chain, chain_policy, solve_values};
 use crate::rng::{Rng, seeded};
 use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
@@ -187,7 +187,11 @@ impl ChainView {
         &self.v_critic
     }
 
-    fn draw_track<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+    fn draw_track<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
         let (w, h) = area.dim_in_pixel();
         let n = self.goal(); // live states 0 … n−1, goal at n
         let cell = w as f64 / (n as f64 + 1.6);
@@ -204,10 +208,18 @@ impl ChainView {
         let agent = self.current();
         for s in 0..n {
             let (x, y) = (x_of(s) as i32, cy as i32);
-            let fill = if s == self.start { PALETTE[5].mix(0.35) } else { WHITE.mix(1.0) };
+            let fill = if s == self.start {
+                PALETTE[5].mix(0.35)
+            } else {
+                WHITE.mix(1.0)
+            };
             area.draw(&Circle::new((x, y), r as i32, fill.filled()))?;
             area.draw(&Circle::new((x, y), r as i32, INK.stroke_width(t.px(1.5))))?;
-            area.draw(&Text::new(s.to_string(), (x, y), centre(t.font(12.0).color(&INK))))?;
+            area.draw(&Text::new(
+                s.to_string(),
+                (x, y),
+                centre(t.font(12.0).color(&INK)),
+            ))?;
         }
         // The goal.
         let gx = x_of(n) as i32;
@@ -220,7 +232,11 @@ impl ChainView {
             [(gx - half, cy as i32 - half), (gx + half, cy as i32 + half)],
             PALETTE[2].stroke_width(t.px(2.0)),
         ))?;
-        area.draw(&Text::new("goal", (gx, cy as i32), centre(t.font(11.0).color(&INK))))?;
+        area.draw(&Text::new(
+            "goal",
+            (gx, cy as i32),
+            centre(t.font(11.0).color(&INK)),
+        ))?;
         area.draw(&Text::new(
             format!("+{:.0}", ChainSpec::default().goal_reward),
             (gx, (cy - r - t.px(12.0) as f64) as i32),
@@ -237,21 +253,30 @@ impl ChainView {
                 PALETTE[1].filled(),
             ))?;
         }
-        // The move probabilities of "right", drawn under state 1 as an example.
+        // The model's numbers, in short lines that fit a phone-width chart.
         let spec = ChainSpec::default();
         let back = 1.0 - spec.forward - spec.stay;
         let p_right = self.policy.prob(0, RIGHT);
-        let y = (cy + r + t.px(16.0) as f64) as i32;
-        area.draw(&Text::new(
+        let y = (cy + r + t.px(14.0) as f64) as i32;
+        let lines = [
             format!(
-                "action right: moves → {:.1}, stays {:.1}, slips ← {back:.1} (left mirrors it) · policy: right with p = {p_right:.1} · each step −{:.1}, reward noise σ = {:.0}",
-                spec.forward, spec.stay, -spec.step_reward, spec.reward_sd
+                "an action moves its way {:.1}, stays {:.1}, slips back {back:.1}",
+                spec.forward, spec.stay
             ),
-            (t.ipx(6.0), y),
-            small.clone(),
-        ))?;
+            format!(
+                "policy: right with p = {p_right:.1}; each step {:+.1}, noise σ = {:.0}",
+                spec.step_reward, spec.reward_sd
+            ),
+        ];
+        for (i, line) in lines.iter().enumerate() {
+            area.draw(&Text::new(
+                line.clone(),
+                (t.ipx(6.0), y + t.ipx(15.0) * i as i32),
+                small.clone(),
+            ))?;
+        }
         let status = match self.steps.last() {
-            None => format!("start: s = {} (shaded); press Play episode", self.start),
+            None => format!("start: s = {} (shaded); press Play", self.start),
             Some(st) => {
                 let arrow = if st.action == RIGHT { "→" } else { "←" };
                 let to = if self.mdp.is_terminal(st.next) {
@@ -267,11 +292,15 @@ impl ChainView {
                 )
             }
         };
-        area.draw(&Text::new(status, (t.ipx(6.0), y + t.ipx(16.0)), small))?;
+        area.draw(&Text::new(status, (t.ipx(6.0), y + t.ipx(30.0)), small))?;
         Ok(())
     }
 
-    fn draw_values<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+    fn draw_values<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        t: &Theme,
+    ) -> DrawResult {
         let (vt, vc) = (PALETTE[0], PALETTE[4]);
         let plot = legend_strip(
             area,
@@ -408,7 +437,10 @@ impl<DB: DrawingBackend> Widget<DB> for ChainView {
             s.to_string()
         };
         vec![
-            Readout::new("episode (seed)", format!("{} ({})", self.episode + 1, self.seed)),
+            Readout::new(
+                "episode (seed)",
+                format!("{} ({})", self.episode + 1, self.seed),
+            ),
             Readout::new("steps taken", self.steps.len()),
             Readout::new("state now", state),
             Readout::new(
@@ -417,7 +449,11 @@ impl<DB: DrawingBackend> Widget<DB> for ChainView {
                     .last()
                     .map_or("—".to_string(), |st| format!("{:.3}", st.reward)),
             ),
-            Readout::new("discounted return so far", format!("{:.3}", self.return_so_far())),
+            // + 0.0 turns the empty sum's −0.0 into 0.0 for display.
+            Readout::new(
+                "discounted return so far",
+                format!("{:.3}", self.return_so_far() + 0.0),
+            ),
             Readout::new(
                 format!("V^(π,γ)({}), true", self.start),
                 format!("{:.3}", self.v_true[self.start]),
@@ -505,7 +541,11 @@ mod tests {
         for s in 0..w.goal() {
             assert!((w.critic_values()[s] - w.true_values()[s] - 1.0).abs() < 1e-12);
         }
-        assert_eq!(w.critic_values()[w.goal()], 0.0, "the goal is worth 0 to every critic");
+        assert_eq!(
+            w.critic_values()[w.goal()],
+            0.0,
+            "the goal is worth 0 to every critic"
+        );
         assert!((w.largest_error() - 1.0).abs() < 1e-12);
     }
 
@@ -531,7 +571,13 @@ mod tests {
     #[test]
     fn draws_its_labels() {
         let svg = crate::render::widget_svg(&ChainView::default(), 640).expect("draws");
-        for text in ["goal", "+10", "true value V^(π,γ)(s)", "critic V(s)", "state s"] {
+        for text in [
+            "goal",
+            "+10",
+            "true value V^(π,γ)(s)",
+            "critic V(s)",
+            "state s",
+        ] {
             assert!(svg.contains(text), "SVG lacks {text:?}");
         }
     }

@@ -101,7 +101,10 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
         let sums = self.column_sums();
         let share = if sums[0] > 0.0 { w[0] / sums[0] } else { 0.0 };
         vec![
-            Readout::new("row weights, total", format!("{:.4}", w.iter().sum::<f64>())),
+            Readout::new(
+                "row weights, total",
+                format!("{:.4}", w.iter().sum::<f64>()),
+            ),
             Readout::new("column 0: row 1 share", format!("{share:.3}")),
             Readout::new(
                 format!("last row's weight λ^{}", self.rows - 1),
@@ -139,7 +142,9 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
         let cw = (w_px as f64 - label_w - t.px(8.0) as f64) / cols;
         let rh = (h_px as f64 - top - t.px(8.0) as f64) / (n as f64 + 1.4);
         let fits = cw > t.px(30.0) as f64 && rh > t.px(14.0) as f64;
-        let number = t.font(if cw > t.px(44.0) as f64 { 11.0 } else { 9.5 }).color(&INK);
+        let number = t
+            .font(if cw > t.px(44.0) as f64 { 11.0 } else { 9.5 })
+            .color(&INK);
         let centre = |s: TextStyle<'static>| s.pos(Pos::new(HPos::Center, VPos::Center));
         let right = |s: TextStyle<'static>| s.pos(Pos::new(HPos::Right, VPos::Center));
         let x0 = label_w;
@@ -154,7 +159,13 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
         }
         let w = self.row_weights();
         let base = PALETTE[0];
-        let shade = |v: f64| base.mix(0.12 + 0.88 * v.clamp(0.0, 1.0));
+        // Shaded relative to the largest cell, so small λ^(k−1) weights still show their pattern.
+        let top_cell = (0..n)
+            .flat_map(|r| (0..=r).map(move |l| (r, l)))
+            .map(|(r, l)| self.cell(r, l))
+            .fold(0.0, f64::max)
+            .max(1e-12);
+        let shade = |v: f64| base.mix(0.12 + 0.88 * (v / top_cell).clamp(0.0, 1.0));
         for (row, wk) in w.iter().enumerate() {
             let y = top + rh * row as f64;
             area.draw(&Text::new(
@@ -175,7 +186,7 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
                 let v = self.cell(row, l);
                 area.draw(&Rectangle::new(corners, shade(v).filled()))?;
                 if fits {
-                    let ink: &'static RGBColor = if v > 0.55 { &WHITE } else { &INK };
+                    let ink: &'static RGBColor = if v / top_cell > 0.6 { &WHITE } else { &INK };
                     area.draw(&Text::new(
                         format!("{v:.3}"),
                         ((x + cw / 2.0) as i32, (y + rh / 2.0) as i32),
@@ -240,7 +251,10 @@ mod tests {
             for col in 0..n {
                 let direct: f64 = (0..n).map(|r| m.cell(r, col)).sum();
                 let gae = (g * l).powi(col as i32);
-                assert!((direct - gae).abs() < 1e-12, "γ={g} λ={l} l={col}: {direct} vs {gae}");
+                assert!(
+                    (direct - gae).abs() < 1e-12,
+                    "γ={g} λ={l} l={col}: {direct} vs {gae}"
+                );
             }
             assert!(m.largest_gap() < 1e-12);
             let total: f64 = m.row_weights().iter().sum();

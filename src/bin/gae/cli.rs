@@ -501,9 +501,7 @@ fn grid_markdown(
     let tied = means
         .iter()
         .zip(stderrs)
-        .filter(|(m, e)| {
-            means[best] - **m <= 2.0 * (stderrs[best].powi(2) + e.powi(2)).sqrt()
-        })
+        .filter(|(m, e)| means[best] - **m <= 2.0 * (stderrs[best].powi(2) + e.powi(2)).sqrt())
         .count();
     s.push_str(&format!(
         "\nHighest cell: γ = {g}, λ = {l} (score {:.0} ± {:.0}), {} the paper's best region \

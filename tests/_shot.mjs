@@ -1,0 +1,12 @@
+import { serve, launch } from "./smoke.mjs";
+const [url, width, scale, out] = process.argv.slice(2);
+const server = await serve("site");
+const base = `http://127.0.0.1:${server.address().port}/`;
+const browser = await launch();
+const ctx = await browser.newContext({ viewport: { width: Number(width), height: 900 }, deviceScaleFactor: Number(scale) });
+const page = await ctx.newPage();
+await page.goto(base + url);
+await page.evaluate(() => window.gaeWidgets && window.gaeWidgets.ready);
+await page.waitForTimeout(200);
+await page.screenshot({ path: out, fullPage: true });
+await browser.close(); server.close();
