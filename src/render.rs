@@ -1,7 +1,7 @@
 //! Native rendering of any widget or chart to SVG text or a PNG file (tests, figures, print).
 
-use crate::charts::Theme;
-use crate::widget::{DrawError, Widget};
+use crate::charts::{DrawError, Theme};
+use crate::widget::Widget;
 use plotters::prelude::*;
 use std::sync::Once;
 

@@ -4,6 +4,7 @@
 //! [`ParamSpec`]s, feeds it clamped values, and hands [`Widget::draw`] a canvas; tests and the
 //! native figure renderer hand the same method an SVG or bitmap drawing area.
 
+pub use crate::charts::{DrawError, DrawResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::fmt;
@@ -210,27 +211,6 @@ impl Readout {
         }
     }
 }
-
-/// A failure while drawing; carries the backend's message.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DrawError(pub String);
-
-impl fmt::Display for DrawError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "drawing failed: {}", self.0)
-    }
-}
-
-impl std::error::Error for DrawError {}
-
-impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawError {
-    fn from(e: DrawingAreaErrorKind<E>) -> Self {
-        DrawError(e.to_string())
-    }
-}
-
-/// Result of drawing a chart.
-pub type DrawResult = Result<(), DrawError>;
 
 /// An interactive, self-contained simulation or chart.
 ///

@@ -1,5 +1,11 @@
-//! Shared look of every chart: scale for HiDPI, fonts, colours, and small drawing helpers.
+//! Shared look of every chart: scale for HiDPI, fonts, colours (light and dark), axes,
+//! legends, and the error type every drawing function returns.
 
+pub mod axes;
+pub mod error;
+pub mod legend;
 pub mod theme;
 
+pub use error::{DrawError, DrawResult};
+pub use legend::{Swatch, legend_box, legend_strip};
 pub use theme::Theme;

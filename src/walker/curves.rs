@@ -2,9 +2,9 @@
 //! iteration, as three panels side by side.
 
 use super::session::IterationStats;
+use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE, PAPER};
-use crate::widget::DrawResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

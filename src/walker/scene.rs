@@ -2,9 +2,9 @@
 //! follows the torso, and each part as a filled polygon.
 
 use super::body::{FEET, PartPose, TORSO};
+use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE, PAPER};
-use crate::widget::DrawResult;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

@@ -4,7 +4,6 @@ use super::dom::{self, attr, child, js_err, typed_child};
 use crate::charts::Theme;
 use crate::widget::{Control, ParamSpec, Widget, apply_raw};
 use crate::widgets::{CATALOG, create};
-use plotters::prelude::IntoDrawingArea;
 use plotters_canvas::CanvasBackend;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -67,17 +66,8 @@ impl Mounted {
         let _ = style.set_property("width", &format!("{css_w}px"));
         let _ = style.set_property("height", &format!("{css_h}px"));
 
-        let result = match CanvasBackend::with_canvas_object(self.canvas.clone()) {
-            Some(backend) => {
-                let area = backend.into_drawing_area();
-                self.widget
-                    .draw(&area, &theme)
-                    .and_then(|()| area.present().map_err(Into::into))
-            }
-            None => Err(crate::widget::DrawError(
-                "the canvas has no 2D context".into(),
-            )),
-        };
+        let widget = &self.widget;
+        let result = dom::draw_on(&self.canvas, |area| widget.draw(area, &theme));
         self.last_draw_ms = dom::now_ms() - start;
         self.draws += 1;
         match result {

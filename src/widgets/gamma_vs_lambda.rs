@@ -2,13 +2,13 @@
 //! the bias from γ < 1 (there whatever the critic), with the reward-shaping view of one
 //! sampled episode and the exact response function χ(l).
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::estimators::{StepEnd, td_residuals};
 use crate::mdp::{CriticError, ErrorKind, RIGHT, Start, Trajectories, sample_into, solve_values};
 use crate::pg::{DiscountBias, response};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
-use crate::widgets::legend_strip::{Swatch, legend_strip};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -405,7 +405,7 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let h = area.dim_in_pixel().1;
         let (top, rest) = area.split_vertically(h * 40 / 100);
         let (middle, bottom) = rest.split_vertically(h * 30 / 100);
@@ -429,7 +429,7 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (gc, lc) = (PALETTE[1], PALETTE[0]);
+        let (gc, lc) = (t.palette[1], t.palette[0]);
         let both = format!("λ varies, γ = {:.3}", self.gamma);
         let area = legend_strip(
             area,
@@ -437,7 +437,7 @@ impl GammaVsLambda {
                 ("γ varies, λ = 1", Swatch::Line(gc)),
                 ("λ varies, γ = 1", Swatch::Line(lc)),
                 (both.as_str(), Swatch::Dashed(lc)),
-                ("dot: exact; ring: measured ± noise", Swatch::Dot(INK)),
+                ("dot: exact; ring: measured ± noise", Swatch::Dot(t.ink)),
             ],
             t,
         )?;
@@ -456,15 +456,9 @@ impl GammaVsLambda {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(0f64..1f64, 0f64..top)?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("value of γ or λ")
             .y_desc("gradient bias (rel.)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(6)
             .y_labels(5)
             .y_label_formatter(&|y| format!("{:.0}%", 100.0 * y))
@@ -516,7 +510,7 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (rc, dc) = (PALETTE[4], PALETTE[2]);
+        let (rc, dc) = (t.palette[4], t.palette[2]);
         let area = legend_strip(
             area,
             &[
@@ -535,15 +529,9 @@ impl GammaVsLambda {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("t (step of the sampled episode)")
             .y_desc("reward")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(8)
             .y_labels(5)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
@@ -567,7 +555,7 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (bc, lc) = (PALETTE[0], PALETTE[1]);
+        let (bc, lc) = (t.palette[0], t.palette[1]);
         let area = legend_strip(
             area,
             &[
@@ -584,15 +572,9 @@ impl GammaVsLambda {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(-0.5f64..(LAGS as f64 - 0.5), (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("l (delay after (s_t, a_t), steps)")
             .y_desc("χ(l) (reward)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(8)
             .y_labels(5)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))

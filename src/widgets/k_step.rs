@@ -3,11 +3,11 @@
 use super::bench_params::{
     ERROR, KIND, SEED, bias_text, critic_error, describe_error, pm, start_pair,
 };
-use super::legend_strip::{Swatch, legend_strip};
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -29,9 +29,6 @@ const PARAMS: &[ParamSpec] = &[
     KIND,
     SEED,
 ];
-
-/// Colour of the sampling-noise level line.
-pub(crate) const NOISE: RGBColor = RGBColor(160, 160, 160);
 
 /// Where slider position `pos` sits on the k axis: ∞ one step beyond MAX_K + 1, so a gap
 /// sets it apart from the finite k.
@@ -131,7 +128,7 @@ impl KStep {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (reward_c, boot_c, base_c) = (PALETTE[2], PALETTE[4], RGBColor(130, 130, 130));
+        let (reward_c, boot_c, base_c) = (t.palette[2], t.palette[4], t.muted);
         let mut entries = vec![("reward r_(t+l)", Swatch::Block(reward_c))];
         if !self.is_infinite() {
             entries.push(("V(s_(t+k))", Swatch::Block(boot_c)));
@@ -149,16 +146,10 @@ impl KStep {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(44.0))
             .build_cartesian_2d(-0.5f64..(shown as f64 - 0.5), -1.15f64..1.15f64)?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_x_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("step t + l (l)")
             .y_desc("weight")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(shown.min(11))
             .y_labels(3)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
@@ -181,13 +172,13 @@ impl KStep {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (bias_c, var_c, mark_c) = (PALETTE[1], PALETTE[0], PALETTE[3]);
+        let (bias_c, var_c, mark_c) = (t.palette[1], t.palette[0], t.palette[3]);
         let plot = legend_strip(
             area,
             &[
                 ("bias²", Swatch::Line(bias_c)),
                 ("exact bias²", Swatch::Dashed(bias_c)),
-                ("noise level s²/n", Swatch::Line(NOISE)),
+                ("noise level s²/n", Swatch::Line(t.muted)),
                 ("variance", Swatch::Line(var_c)),
                 ("current k", Swatch::Dashed(mark_c)),
             ],
@@ -215,15 +206,9 @@ impl KStep {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(0.5f64..(x_of(MAX_K + 1) + 0.5), (floor..top).log_scale())?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("k (steps of real reward)")
             .y_desc("bias², variance")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(11)
             .y_labels(6)
             .x_label_formatter(&|x| {
@@ -251,7 +236,7 @@ impl KStep {
         }
         chart.draw_series(LineSeries::new(
             finite.clone().map(|p| at(&noise, p)),
-            NOISE.stroke_width(t.px(1.5)),
+            t.muted.stroke_width(t.px(1.5)),
         ))?;
         chart.draw_series(DashedLineSeries::new(
             finite.map(|p| at(&exact_sq, p)),
@@ -356,7 +341,7 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let (_, h) = area.dim_in_pixel();
         let (top, bottom) = area.split_vertically((h as f64 * 0.42) as u32);
         self.draw_timeline(&top, t)?;

@@ -1,8 +1,8 @@
 //! "λ weight bars": the weight (γλ)^l that GAE(γ, λ) puts on each TD residual δ_{t+l}.
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -142,29 +142,23 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let n = self.bars;
         let mut chart = ChartBuilder::on(area)
             .margin(t.px(12.0))
             .x_label_area_size(t.px(40.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..1.05f64)?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_x_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("l (steps after t)")
             .y_desc("weight on δ_(t+l)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(10)
             .y_labels(6)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
             .draw()?;
 
-        let bar = PALETTE[0];
+        let bar = t.palette[0];
         let half = 0.4;
         chart
             .draw_series(self.weights().into_iter().enumerate().map(|(l, w)| {
@@ -173,7 +167,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
             .label("(γλ)^l, GAE")
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], bar.filled()));
 
-        let mc = PALETTE[1];
+        let mc = t.palette[1];
         let g = self.gamma;
         chart
             .draw_series(LineSeries::new(
@@ -184,7 +178,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], mc.stroke_width(2)));
 
         if let Some(l) = self.negligible_from().filter(|l| *l < n) {
-            let mark = PALETTE[2];
+            let mark = t.palette[2];
             let x = l as f64 - 0.5;
             chart
                 .draw_series(DashedLineSeries::new(
@@ -199,7 +193,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
                 });
         }
 
-        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperRight, t)?;
+        crate::charts::legend_box(&mut chart, SeriesLabelPosition::UpperRight, t)?;
         Ok(())
     }
 }

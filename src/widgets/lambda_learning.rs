@@ -5,11 +5,11 @@
 //! time-dependent baseline instead of a value function. Runs advance round-robin so all curves
 //! grow together while the page stays responsive.
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
 use crate::envs::cartpole::CartPole;
 use crate::rl::agent::{Baseline, TrainConfig, Trainer};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -240,7 +240,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let curves = self.curves();
         let top = curves
             .iter()
@@ -253,15 +253,9 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
             .x_label_area_size(t.px(38.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(1f64..self.iterations.max(2) as f64, 0f64..top)?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("iteration")
             .y_desc("mean episode return (max 1000)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(8)
             .y_labels(6)
             .x_label_formatter(&|x| format!("{x:.0}"))
@@ -269,9 +263,9 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
             .draw()?;
         for (c, pts) in curves.iter().enumerate() {
             let colour = if CURVES[c].is_none() {
-                INK
+                t.ink
             } else {
-                PALETTE[c % PALETTE.len()]
+                t.colour(c)
             };
             let band: Vec<(f64, f64)> = pts
                 .iter()
@@ -302,7 +296,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
                     PathElement::new([(x, y), (x + 14, y)], colour.stroke_width(2))
                 });
         }
-        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
+        crate::charts::legend_box(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
         Ok(())
     }
 }

@@ -1,12 +1,12 @@
 //! "Bias–variance across λ" (ch. 5): measured bias², variance and MSE of GAE(γ, λ) over λ.
 
 use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error, pm, start_pair};
-use super::k_step::{NOISE, log_range};
-use super::legend_strip::{Swatch, legend_strip};
+use super::k_step::log_range;
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -168,14 +168,14 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
-        let (bias_c, var_c, mse_c, best_c) = (PALETTE[1], PALETTE[0], INK, PALETTE[2]);
+        area.fill(&t.paper)?;
+        let (bias_c, var_c, mse_c, best_c) = (t.palette[1], t.palette[0], t.ink, t.palette[2]);
         let plot = legend_strip(
             area,
             &[
                 ("bias²", Swatch::Line(bias_c)),
                 ("exact bias²", Swatch::Dashed(bias_c)),
-                ("noise level s²/n", Swatch::Line(NOISE)),
+                ("noise level s²/n", Swatch::Line(t.muted)),
                 ("variance", Swatch::Line(var_c)),
                 ("MSE", Swatch::Line(mse_c)),
                 ("best λ", Swatch::Dashed(best_c)),
@@ -199,15 +199,9 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             .x_label_area_size(t.px(38.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(-0.02f64..1.02f64, (floor..top).log_scale())?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("λ")
             .y_desc("bias², variance, MSE")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(6)
             .y_labels(6)
             .x_label_formatter(&|x| format!("{x:.1}"))
@@ -222,7 +216,10 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(w)))?;
             chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?;
         }
-        chart.draw_series(LineSeries::new(clip(&noise), NOISE.stroke_width(t.px(1.5))))?;
+        chart.draw_series(LineSeries::new(
+            clip(&noise),
+            t.muted.stroke_width(t.px(1.5)),
+        ))?;
         chart.draw_series(DashedLineSeries::new(
             clip(&exact_sq),
             t.px(5.0),

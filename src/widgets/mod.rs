@@ -6,7 +6,6 @@ pub mod k_step;
 pub mod lambda_bars;
 pub mod lambda_learning;
 pub mod lambda_sweep;
-pub mod legend_strip;
 pub mod psi_choices;
 pub mod td_vs_mc;
 pub mod value_trust_region;

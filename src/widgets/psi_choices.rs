@@ -1,12 +1,12 @@
 //! "Ψ choices": the variance and the bias of the policy-gradient estimate under each choice of
 //! Ψ, measured on sampled episodes of the bench's chain against the exact gradient.
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{CriticError, ErrorKind};
 use crate::pg::{MAX_EPISODES, Psi, PsiExperiment};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
-use crate::widgets::legend_strip::{Swatch, legend_strip};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
@@ -218,7 +218,7 @@ impl<DB: DrawingBackend> Widget<DB> for PsiChoices {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let g = self.exp.exact_gradient();
         let rows: Vec<Row> = Psi::ALL
             .iter()
@@ -234,13 +234,13 @@ impl<DB: DrawingBackend> Widget<DB> for PsiChoices {
                 }
             })
             .collect();
-        let (ok, bad) = (PALETTE[0], PALETTE[1]);
+        let (ok, bad) = (t.palette[0], t.palette[1]);
         let area = legend_strip(
             area,
             &[
                 ("unbiased in theory", Swatch::Block(ok)),
                 ("biased (wrong critic)", Swatch::Block(bad)),
-                ("sampling noise √(Σ Var / n)", Swatch::Line(INK)),
+                ("sampling noise √(Σ Var / n)", Swatch::Line(t.ink)),
             ],
             t,
         )?;
@@ -264,8 +264,12 @@ struct Row {
     floor: f64,
 }
 
-fn colour(r: &Row) -> RGBColor {
-    if r.unbiased { PALETTE[0] } else { PALETTE[1] }
+fn colour(r: &Row, t: &Theme) -> RGBColor {
+    if r.unbiased {
+        t.palette[0]
+    } else {
+        t.palette[1]
+    }
 }
 
 /// A horizontal bar from `from` to `to` in row `i`, inset from its band.
@@ -313,15 +317,9 @@ fn variance_panel<DB: DrawingBackend>(
         .y_label_area_size(t.px(86.0))
         .build_cartesian_2d((lo..hi).log_scale(), (0..rows.len() - 1).into_segmented())?;
     let fmt = label_of(rows);
-    chart
-        .configure_mesh()
+    t.mesh(&mut chart)
         .disable_y_mesh()
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(GRID)
-        .axis_style(INK)
         .x_desc("variance of one episode's estimate (log)")
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .x_labels(5)
         .x_label_formatter(&|x| format!("{x:.0e}"))
         .y_label_formatter(&fmt)
@@ -329,7 +327,7 @@ fn variance_panel<DB: DrawingBackend>(
     chart.draw_series(
         rows.iter()
             .enumerate()
-            .map(|(i, r)| hbar(lo, r.variance.max(lo), i, colour(r).filled(), t)),
+            .map(|(i, r)| hbar(lo, r.variance.max(lo), i, colour(r, t).filled(), t)),
     )?;
     Ok(())
 }
@@ -350,28 +348,22 @@ fn bias_panel<DB: DrawingBackend>(
         .y_label_area_size(t.px(86.0))
         .build_cartesian_2d(0f64..hi, (0..rows.len() - 1).into_segmented())?;
     let fmt = label_of(rows);
-    chart
-        .configure_mesh()
+    t.mesh(&mut chart)
         .disable_y_mesh()
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(GRID)
-        .axis_style(INK)
         .x_desc("bias ‖mean estimate − ∇J‖")
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .x_labels(5)
         .y_label_formatter(&fmt)
         .draw()?;
     chart.draw_series(
         rows.iter()
             .enumerate()
-            .map(|(i, r)| hbar(0.0, r.bias, i, colour(r).filled(), t)),
+            .map(|(i, r)| hbar(0.0, r.bias, i, colour(r, t).filled(), t)),
     )?;
     let w = t.px(2.5);
     chart.draw_series(
         rows.iter()
             .enumerate()
-            .map(|(i, r)| hbar(r.floor, r.floor, i, INK.stroke_width(w), t)),
+            .map(|(i, r)| hbar(r.floor, r.floor, i, t.ink.stroke_width(w), t)),
     )?;
     Ok(())
 }

@@ -4,11 +4,11 @@ use super::bench_params::{
     ERROR, KIND, SEED, bias_text, critic_error, describe_error, jitter, padded_range, pm,
     start_pair,
 };
-use super::legend_strip::{Swatch, legend_strip};
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -207,20 +207,20 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
-        let (td_c, mc_c) = (PALETTE[0], PALETTE[1]);
+        area.fill(&t.paper)?;
+        let (td_c, mc_c) = (t.palette[0], t.palette[1]);
         let target = self.bench.target();
         let adv = self.bench.true_advantage();
         let shifted = (target - adv).abs() > 1e-9;
         let mut entries = vec![
             ("TD δ_t", Swatch::Dot(td_c)),
             ("Monte Carlo", Swatch::Dot(mc_c)),
-            ("target Q^π(s,a) − V(s)", Swatch::Line(INK)),
+            ("target Q^π(s,a) − V(s)", Swatch::Line(t.ink)),
         ];
         if shifted {
-            entries.push(("true A^π", Swatch::Dashed(RGBColor(120, 120, 120))));
+            entries.push(("true A^π", Swatch::Dashed(t.muted)));
         }
-        entries.push(("mean ± 2 SE", Swatch::Line(PALETTE[3])));
+        entries.push(("mean ± 2 SE", Swatch::Line(t.palette[3])));
         let plot = legend_strip(area, &entries, t)?;
 
         let (lo, hi) = self.x_range();
@@ -229,16 +229,10 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
             .x_label_area_size(t.px(40.0))
             .y_label_area_size(t.px(36.0))
             .build_cartesian_2d(lo..hi, -0.6f64..1.6f64)?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_y_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("advantage estimate Â_t")
             .y_desc("estimator")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(6)
             .y_labels(3)
             .y_label_formatter(&|y| {
@@ -265,17 +259,17 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
         let vertical = |x: f64| [(x, -0.6), (x, 1.6)];
         chart.draw_series(LineSeries::new(
             vertical(target),
-            INK.stroke_width(t.px(2.0)),
+            t.ink.stroke_width(t.px(2.0)),
         ))?;
         if shifted {
             chart.draw_series(DashedLineSeries::new(
                 vertical(adv),
                 t.px(6.0),
                 t.px(4.0),
-                ShapeStyle::from(RGBColor(120, 120, 120)).stroke_width(t.px(1.5)),
+                ShapeStyle::from(t.muted).stroke_width(t.px(1.5)),
             ))?;
         }
-        let mean_c = PALETTE[3];
+        let mean_c = t.palette[3];
         for (s, row) in [(&self.td, TD_ROW), (&self.mc, MC_ROW)] {
             if s.n >= 2 {
                 let (a, b) = (s.mean - 2.0 * s.se_bias, s.mean + 2.0 * s.se_bias);

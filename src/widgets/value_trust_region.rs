@@ -6,13 +6,13 @@
 //! runs `fit_unconstrained` (minibatch Adam) for a number of epochs. Their distance to V* on a
 //! grid shows which one chases the noise of the latest batch.
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
 use crate::rl::value::{
     ValueConfig, ValueDiagnostics, ValueFunction, fit_trust_region, fit_unconstrained,
 };
 use crate::rng::{Rng, seeded};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rand::RngExt;
@@ -234,19 +234,13 @@ impl ValueTrustRegion {
             .x_label_area_size(t.px(36.0))
             .y_label_area_size(t.px(40.0))
             .build_cartesian_2d(-1f64..1f64, lo..hi)?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("state s")
             .y_desc("value")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(5)
             .y_labels(5)
             .draw()?;
-        let dot = PALETTE[4];
+        let dot = t.palette[4];
         chart
             .draw_series(
                 self.batch
@@ -263,17 +257,18 @@ impl ValueTrustRegion {
             let s = -1.0 + 2.0 * i as f64 / (GRID_POINTS - 1) as f64;
             (s, true_value(s))
         });
+        let ink = t.ink;
         chart
             .draw_series(DashedLineSeries::new(
                 truth,
                 t.px(5.0),
                 t.px(4.0),
-                INK.stroke_width(t.px(1.5)),
+                t.ink.stroke_width(t.px(1.5)),
             ))?
             .label("true V*")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 14, y)], INK.stroke_width(1)));
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], ink.stroke_width(1)));
         let clip = |pts: Vec<(f64, f64)>| pts.into_iter().map(move |(s, v)| (s, v.clamp(lo, hi)));
-        let (tr, free) = (PALETTE[0], PALETTE[1]);
+        let (tr, free) = (t.palette[0], t.palette[1]);
         chart
             .draw_series(LineSeries::new(
                 clip(Self::curve(&self.free)),
@@ -288,7 +283,7 @@ impl ValueTrustRegion {
             ))?
             .label("trust region (eq. 30)")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], tr.stroke_width(2)));
-        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
+        crate::charts::legend_box(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
         Ok(())
     }
 
@@ -311,20 +306,14 @@ impl ValueTrustRegion {
             .x_label_area_size(t.px(36.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(0f64..n.max(5.0), 0f64..top)?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("batches seen")
             .y_desc("mean (V − V*)² on a grid")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(if narrow { 3 } else { 6 })
             .y_labels(5)
             .x_label_formatter(&|x| format!("{x:.0}"))
             .draw()?;
-        let (tr, free) = (PALETTE[0], PALETTE[1]);
+        let (tr, free) = (t.palette[0], t.palette[1]);
         // Both critics start from the same network: batch 0 is their shared starting error.
         let series = |pick: fn(&(f64, f64)) -> f64| {
             std::iter::once((0.0, self.initial_error))
@@ -345,7 +334,7 @@ impl ValueTrustRegion {
         chart.draw_series(std::iter::once(Circle::new(
             (0.0, self.initial_error),
             t.px(3.5),
-            INK.filled(),
+            t.ink.filled(),
         )))?;
         Ok(())
     }
@@ -454,7 +443,7 @@ impl<DB: DrawingBackend> Widget<DB> for ValueTrustRegion {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let (w, _) = area.dim_in_pixel();
         let (left, right) = area.split_horizontally((w as f64 * 0.58) as u32);
         self.draw_fits(&left, t)?;

@@ -5,8 +5,9 @@
 //! the estimators for k ≥ n all equal Â^(n), so Â^(n) takes the whole tail weight λ^{n−1}
 //! and the n weights still sum to one.
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::estimators::kstep::k_step;
 use crate::estimators::{StepEnd, gae, td_residuals};
 use crate::mdp::{
@@ -14,8 +15,7 @@ use crate::mdp::{
     sample_into, solve_values,
 };
 use crate::rng;
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
-use crate::widgets::legend_strip::{Swatch, legend_strip};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rand_distr::{Distribution, StandardNormal};
@@ -394,7 +394,7 @@ impl<DB: DrawingBackend> Widget<DB> for WeightedAverage {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 / 2);
         let n = self.traj.len();
         let c = self.check();
@@ -449,7 +449,7 @@ fn panel<DB: DrawingBackend>(
 ) -> DrawResult {
     let x_range = (first - 0.5)..(first + bars.len() as f64 - 0.5);
     let top = bars.iter().map(|b| b.1).fold(0.0, f64::max).max(1e-3) * 1.1;
-    let (plain, tail, dot) = (PALETTE[0], PALETTE[1], INK);
+    let (plain, tail, dot) = (t.palette[0], t.palette[1], t.ink);
     let mut entries = vec![(names[0], Swatch::Block(plain))];
     if bars.iter().any(|b| b.2) {
         entries.push((names[1], Swatch::Block(tail)));
@@ -459,7 +459,7 @@ fn panel<DB: DrawingBackend>(
     head.draw(&Text::new(
         title.to_string(),
         (t.ipx(8.0), t.ipx(3.0)),
-        t.font(13.0).color(&INK),
+        t.label(),
     ))?;
     let body = legend_strip(&body, &entries, t)?;
     let mut chart = ChartBuilder::on(&body)
@@ -469,26 +469,16 @@ fn panel<DB: DrawingBackend>(
         .right_y_label_area_size(t.px(44.0))
         .build_cartesian_2d(x_range.clone(), 0f64..top)?
         .set_secondary_coord(x_range, value_range(values));
-    chart
-        .configure_mesh()
+    t.mesh(&mut chart)
         .disable_x_mesh()
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(GRID)
-        .axis_style(INK)
         .x_desc(desc.0)
         .y_desc(desc.1)
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .x_labels(bars.len().min(8))
         .y_labels(5)
         .x_label_formatter(&|x| format!("{}", x.round() as i64))
         .draw()?;
-    chart
-        .configure_secondary_axes()
-        .axis_style(INK)
+    t.secondary_axes(chart.configure_secondary_axes())
         .y_desc(desc.2)
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .y_labels(5)
         .draw()?;
     let half = 0.38;

@@ -7,7 +7,7 @@
 //! ```
 
 use gae_explained::charts::Theme;
-use gae_explained::charts::theme::{GRID, INK};
+use gae_explained::charts::theme::{INK, PAPER};
 use gae_explained::envs::cartpole::MAX_STEPS;
 use gae_explained::render;
 use gae_explained::rl::agent::TrainConfig;
@@ -146,9 +146,9 @@ fn write_lambda_csv(path: &Path, variants: &[Variant], stats: &[CurveStats]) -> 
     std::fs::write(path, s).map_err(|e| e.to_string())
 }
 
-fn variant_color(i: usize, n: usize, is_baseline: bool) -> RGBColor {
+fn variant_color(i: usize, n: usize, is_baseline: bool, t: &Theme) -> RGBColor {
     if is_baseline {
-        INK
+        t.ink
     } else {
         viridis(i as f64 / (n.max(2) - 1) as f64 * 0.9)
     }
@@ -159,11 +159,11 @@ fn draw_curves<DB: DrawingBackend>(
     t: &Theme,
     variants: &[Variant],
     stats: &[CurveStats],
-) -> Result<(), gae_explained::widget::DrawError>
+) -> Result<(), gae_explained::charts::DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE)?;
+    area.fill(&t.paper)?;
     let iters = stats[0].mean.len();
     let top = stats
         .iter()
@@ -178,22 +178,17 @@ where
             t.label(),
         )
         .build_cartesian_2d(1f64..iters as f64, 0f64..(top * 1.05).max(1.0))?;
-    chart
-        .configure_mesh()
-        .light_line_style(GRID)
-        .bold_line_style(GRID)
-        .axis_style(INK)
+    t.mesh(&mut chart)
+        .light_line_style(t.grid)
         .x_desc("iteration (20 episodes each)")
         .y_desc("mean return = steps balanced (max 1000)")
         .x_label_formatter(&|x| format!("{x:.0}"))
         .y_label_formatter(&|y| format!("{y:.0}"))
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .draw()?;
     let n = variants.len() - 1;
     for (i, (v, s)) in variants.iter().zip(stats).enumerate() {
         let base = v.config.baseline == gae_explained::rl::agent::Baseline::TimeDependent;
-        let c = variant_color(i, n, base);
+        let c = variant_color(i, n, base, t);
         let mut band: Vec<(f64, f64)> = (0..iters)
             .map(|k| ((k + 1) as f64, s.mean[k] + s.stderr[k]))
             .collect();
@@ -216,7 +211,7 @@ where
             .label(v.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
     }
-    gae_explained::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
+    gae_explained::charts::legend_box(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
     Ok(())
 }
 
@@ -399,11 +394,11 @@ fn draw_grid<DB: DrawingBackend>(
     t: &Theme,
     means: &[f64],
     iterations: usize,
-) -> Result<(), gae_explained::widget::DrawError>
+) -> Result<(), gae_explained::charts::DrawError>
 where
     DB::ErrorType: 'static,
 {
-    area.fill(&WHITE)?;
+    area.fill(&t.paper)?;
     let (nl, ng) = (PAPER_LAMBDAS.len(), GRID_GAMMAS.len());
     let (lo, hi) = means
         .iter()
@@ -427,18 +422,14 @@ where
     };
     let lx = |x: &f64| at(*x, &PAPER_LAMBDAS);
     let gy = |y: &f64| at(*y, &GRID_GAMMAS);
-    chart
-        .configure_mesh()
+    t.mesh(&mut chart)
         .disable_mesh()
-        .axis_style(INK)
         .x_labels(nl + 1)
         .y_labels(ng + 1)
         .x_label_formatter(&lx)
         .y_label_formatter(&gy)
         .x_desc("λ")
         .y_desc("γ")
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .draw()?;
     for (c, &m) in means.iter().enumerate() {
         let (x, y) = ((c % nl) as f64, (c / nl) as f64);
@@ -447,7 +438,8 @@ where
             [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
             viridis(u).filled(),
         )))?;
-        let ink = if u > 0.6 { INK } else { WHITE };
+        // Dark text on the bright cells, white on the dark ones, whatever the theme.
+        let ink = if u > 0.6 { INK } else { PAPER };
         let style = t
             .font(11.0)
             .color(&ink)

@@ -1,10 +1,10 @@
-//! A legend drawn as a strip of entries above a chart, wrapping onto more rows when narrow.
+//! Legends: a strip of entries above a chart (wrapping onto more rows when narrow), and
+//! plotters' own series-label box in the explainer's look.
 //!
-//! plotters' own legend is a box inside the plot; on a 360 px screen it hides the data. A strip
-//! above the plot keeps every point visible at any width.
+//! plotters' legend is a box inside the plot; on a 360 px screen it hides the data. A strip
+//! above the plot keeps every point visible at any width, so most charts use the strip.
 
-use crate::charts::Theme;
-use crate::widget::DrawError;
+use super::{DrawError, Theme};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -95,5 +95,26 @@ fn draw_swatch<DB: DrawingBackend>(
             c.filled(),
         ))?,
     }
+    Ok(())
+}
+
+/// Draws the series labels of `chart` as the explainer's legend boxes look: at `position`, on
+/// a translucent box of the theme's paper with a grid-coloured border.
+pub fn legend_box<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    t: &Theme,
+) -> Result<(), DrawError>
+where
+    DB: DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(t.paper.mix(0.85))
+        .border_style(t.grid)
+        .label_font(t.legend())
+        .draw()?;
     Ok(())
 }
