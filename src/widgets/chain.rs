@@ -2,13 +2,11 @@
 //! played a step at a time, and the critic V beside the true V^(π,γ) for the chosen error.
 
 use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error};
-use super::legend_strip::{Swatch, legend_strip};
-use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{DrawResult, Swatch, Theme, legend_strip};
 use crate::mdp::sampler::path_seed;
 use crate::mdp::{ChainSpec, Mdp, Policy, RIGHT, chain, chain_policy, solve_values};
 use crate::rng::{Rng, seeded};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -41,6 +39,11 @@ const ACTIONS: &[Action] = &[
         label: "New episode",
     },
 ];
+
+/// `style` anchored at `h` horizontally and centred vertically on the text's position.
+pub(crate) fn anchored(style: TextStyle<'_>, h: HPos) -> TextStyle<'_> {
+    style.pos(Pos::new(h, VPos::Center))
+}
 
 /// One step of the episode being shown.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -198,27 +201,31 @@ impl ChainView {
         let r = (cell * 0.32).min(h as f64 * 0.18);
         let cy = h as f64 * 0.42;
         let x_of = |s: usize| cell * (s as f64 + 0.8);
-        let small = t.font(11.0).color(&INK);
-        let centre = |style: TextStyle<'static>| style.pos(Pos::new(HPos::Center, VPos::Center));
+        let small = t.font(11.0).color(&t.ink);
+        let centre = |style| anchored(style, HPos::Center);
         // The corridor line behind the states.
         area.draw(&PathElement::new(
             [(x_of(0) as i32, cy as i32), (x_of(n) as i32, cy as i32)],
-            GRID.stroke_width(t.px(3.0)),
+            t.grid.stroke_width(t.px(3.0)),
         ))?;
         let agent = self.current();
         for s in 0..n {
             let (x, y) = (x_of(s) as i32, cy as i32);
             let fill = if s == self.start {
-                PALETTE[5].mix(0.35)
+                t.palette[5].mix(0.35)
             } else {
-                WHITE.mix(1.0)
+                t.paper.mix(1.0)
             };
             area.draw(&Circle::new((x, y), r as i32, fill.filled()))?;
-            area.draw(&Circle::new((x, y), r as i32, INK.stroke_width(t.px(1.5))))?;
+            area.draw(&Circle::new(
+                (x, y),
+                r as i32,
+                t.ink.stroke_width(t.px(1.5)),
+            ))?;
             area.draw(&Text::new(
                 s.to_string(),
                 (x, y),
-                centre(t.font(12.0).color(&INK)),
+                centre(t.font(12.0).color(&t.ink)),
             ))?;
         }
         // The goal.
@@ -226,31 +233,35 @@ impl ChainView {
         let half = r as i32 + t.ipx(2.0);
         area.draw(&Rectangle::new(
             [(gx - half, cy as i32 - half), (gx + half, cy as i32 + half)],
-            PALETTE[2].mix(0.3).filled(),
+            t.palette[2].mix(0.3).filled(),
         ))?;
         area.draw(&Rectangle::new(
             [(gx - half, cy as i32 - half), (gx + half, cy as i32 + half)],
-            PALETTE[2].stroke_width(t.px(2.0)),
+            t.palette[2].stroke_width(t.px(2.0)),
         ))?;
         area.draw(&Text::new(
             "goal",
             (gx, cy as i32),
-            centre(t.font(11.0).color(&INK)),
+            centre(t.font(11.0).color(&t.ink)),
         ))?;
         area.draw(&Text::new(
             format!("+{:.0}", ChainSpec::default().goal_reward),
             (gx, (cy - r - t.px(12.0) as f64) as i32),
-            centre(t.font(12.0).color(&PALETTE[2])),
+            centre(t.font(12.0).color(&t.palette[2])),
         ))?;
         // The agent.
         if !self.mdp.is_terminal(agent) {
             let (x, y) = (x_of(agent) as i32, (cy - r * 1.9) as i32);
-            area.draw(&Circle::new((x, y), (r * 0.55) as i32, PALETTE[1].filled()))?;
+            area.draw(&Circle::new(
+                (x, y),
+                (r * 0.55) as i32,
+                t.palette[1].filled(),
+            ))?;
         } else {
             area.draw(&Circle::new(
                 (gx, (cy - r * 1.9) as i32 - t.ipx(6.0)),
                 (r * 0.55) as i32,
-                PALETTE[1].filled(),
+                t.palette[1].filled(),
             ))?;
         }
         // The model's numbers, in short lines that fit a phone-width chart.
@@ -301,7 +312,7 @@ impl ChainView {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (vt, vc) = (PALETTE[0], PALETTE[4]);
+        let (vt, vc) = (t.palette[0], t.palette[4]);
         let plot = legend_strip(
             area,
             &[
@@ -319,16 +330,10 @@ impl ChainView {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(44.0))
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_x_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("state s")
             .y_desc("value")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(n)
             .y_labels(5)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
@@ -485,7 +490,7 @@ impl<DB: DrawingBackend> Widget<DB> for ChainView {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let (_, h) = area.dim_in_pixel();
         let (top, bottom) = area.split_vertically((h as f64 * 0.42) as u32);
         self.draw_track(&top, t)?;

@@ -1,13 +1,13 @@
 //! "The triangle" (ch. 5): the coefficient of each δ_(t+l) in each weighted k-step estimator,
 //! and the column sums that collapse to (γλ)^l: the derivation of GAE as a picture.
 
-use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::charts::{DrawResult, Theme};
+use crate::widget::{ParamSpec, Readout, Widget};
+use crate::widgets::chain::anchored;
 use crate::widgets::weighted_average::{k_step_weights, residual_weights};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::text_anchor::HPos;
 
 const PARAMS: &[ParamSpec] = &[
     ParamSpec::slider("gamma", "γ (discount)", 0.0, 1.0, 0.01, 0.99),
@@ -132,7 +132,7 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let n = self.rows;
         let (w_px, h_px) = area.dim_in_pixel();
         // Rows: n estimators, a gap, then the column sums. Columns: a label column, then l.
@@ -144,9 +144,9 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
         let fits = cw > t.px(30.0) as f64 && rh > t.px(14.0) as f64;
         let number = t
             .font(if cw > t.px(44.0) as f64 { 11.0 } else { 9.5 })
-            .color(&INK);
-        let centre = |s: TextStyle<'static>| s.pos(Pos::new(HPos::Center, VPos::Center));
-        let right = |s: TextStyle<'static>| s.pos(Pos::new(HPos::Right, VPos::Center));
+            .color(&t.ink);
+        let centre = |s| anchored(s, HPos::Center);
+        let right = |s| anchored(s, HPos::Right);
         let x0 = label_w;
         // Column headers.
         for l in 0..n {
@@ -154,11 +154,11 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
             area.draw(&Text::new(
                 format!("δ_(t+{l})"),
                 (cx as i32, (top * 0.5) as i32),
-                centre(t.font(11.0).color(&INK)),
+                centre(t.font(11.0).color(&t.ink)),
             ))?;
         }
         let w = self.row_weights();
-        let base = PALETTE[0];
+        let base = t.palette[0];
         // Shaded relative to the largest cell, so small λ^(k−1) weights still show their pattern.
         let top_cell = (0..n)
             .flat_map(|r| (0..=r).map(move |l| (r, l)))
@@ -171,7 +171,7 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
             area.draw(&Text::new(
                 format!("Â^({}) × {:.3}", row + 1, wk),
                 ((x0 - t.px(6.0) as f64) as i32, (y + rh / 2.0) as i32),
-                right(t.font(11.0).color(&INK)),
+                right(t.font(11.0).color(&t.ink)),
             ))?;
             for l in 0..n {
                 let x = x0 + cw * l as f64;
@@ -180,13 +180,13 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
                     ((x + cw) as i32 - 1, (y + rh) as i32 - 1),
                 ];
                 if l > row {
-                    area.draw(&Rectangle::new(corners, GRID.stroke_width(1)))?;
+                    area.draw(&Rectangle::new(corners, t.grid.stroke_width(1)))?;
                     continue;
                 }
                 let v = self.cell(row, l);
                 area.draw(&Rectangle::new(corners, shade(v).filled()))?;
                 if fits {
-                    let ink: &'static RGBColor = if v / top_cell > 0.6 { &WHITE } else { &INK };
+                    let ink = if v / top_cell > 0.6 { &t.paper } else { &t.ink };
                     area.draw(&Text::new(
                         format!("{v:.3}"),
                         ((x + cw / 2.0) as i32, (y + rh / 2.0) as i32),
@@ -202,14 +202,14 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
                 (x0 as i32, (y - rh * 0.2) as i32),
                 ((x0 + cw * cols) as i32, (y - rh * 0.2) as i32),
             ],
-            INK.stroke_width(t.px(1.5)),
+            t.ink.stroke_width(t.px(1.5)),
         ))?;
         area.draw(&Text::new(
             "column sum = (γλ)^l",
             ((x0 - t.px(6.0) as f64) as i32, (y + rh / 2.0) as i32),
-            right(t.font(11.0).color(&INK)),
+            right(t.font(11.0).color(&t.ink)),
         ))?;
-        let sum_c = PALETTE[1];
+        let sum_c = t.palette[1];
         for (l, c) in self.column_sums().iter().enumerate() {
             let x = x0 + cw * l as f64;
             area.draw(&Rectangle::new(
