@@ -12,4 +12,4 @@ pub mod response;
 pub use discount::DiscountBias;
 pub use exact::{PgProblem, expected_gradient, preference_theta};
 pub use psi::{GradientStats, MAX_EPISODES, Psi, PsiExperiment, REDRAW};
-pub use response::{expected_gae, response};
+pub use response::{expected_gae, response, shaped_response};

@@ -11,9 +11,42 @@ use crate::mdp::{Mdp, Policy};
 ///
 /// Σ_l γ^l χ(l) = A^{π,γ}(s, a): the advantage is the discounted sum of the response.
 pub fn response(mdp: &Mdp, policy: &Policy, s: usize, a: usize, lags: usize) -> Vec<f64> {
-    let conditional = |act: usize| expected_rewards(mdp, policy, s, act, lags);
+    relative_to_policy(mdp, policy, s, a, |act| {
+        expected_rewards(mdp, policy, s, act, lags)
+    })
+}
+
+/// The shaped response χ̃(l; s, a) = E[δ_{t+l} | s_t = s, a_t = a] − E[δ_{t+l} | s_t = s] for
+/// l = 0 … lags−1, where δ uses the critic `v_hat` (0 on terminal states) and discount γ: the
+/// response of the rewards after shaping with potential V̂. Reward units.
+///
+/// With V̂ = V^{π,γ} every later residual has mean zero whatever a_t was, so χ̃(l) = 0 for
+/// l ≥ 1 and χ̃(0) = A^{π,γ}(s, a): the shaping has moved all the credit to the first step.
+pub fn shaped_response(
+    mdp: &Mdp,
+    policy: &Policy,
+    v_hat: &[f64],
+    gamma: f64,
+    s: usize,
+    a: usize,
+    lags: usize,
+) -> Vec<f64> {
+    relative_to_policy(mdp, policy, s, a, |act| {
+        expected_residuals(mdp, policy, v_hat, gamma, s, act, lags)
+    })
+}
+
+/// `conditional(a)` minus its average over the policy's actions in `s`: the part of a per-lag
+/// expectation that is due to choosing `a`.
+fn relative_to_policy(
+    mdp: &Mdp,
+    policy: &Policy,
+    s: usize,
+    a: usize,
+    conditional: impl Fn(usize) -> Vec<f64>,
+) -> Vec<f64> {
     let given = conditional(a);
-    let mut average = vec![0.0; lags];
+    let mut average = vec![0.0; given.len()];
     for b in 0..mdp.n_actions() {
         let p = policy.prob(s, b);
         if p > 0.0 {
@@ -23,6 +56,43 @@ pub fn response(mdp: &Mdp, policy: &Policy, s: usize, a: usize, lags: usize) -> 
         }
     }
     given.iter().zip(&average).map(|(g, m)| g - m).collect()
+}
+
+/// E[δ_{t+l} | s_t = s, a_t = a] for l = 0 … lags−1, δ with critic `v_hat` and discount γ
+/// (zero once the episode has ended).
+pub fn expected_residuals(
+    mdp: &Mdp,
+    policy: &Policy,
+    v_hat: &[f64],
+    gamma: f64,
+    s: usize,
+    a: usize,
+    lags: usize,
+) -> Vec<f64> {
+    if lags == 0 {
+        return Vec::new();
+    }
+    let n = mdp.n_states();
+    let p = alive_transitions(mdp, policy);
+    let r_pi = policy_rewards(mdp, policy);
+    // u(s') = E[δ | s'] under the policy: r_π(s') + γ Σ p_π(s'→t) V̂(t) − V̂(s').
+    let u: Vec<f64> = (0..n)
+        .map(|x| {
+            if mdp.is_terminal(x) {
+                return 0.0;
+            }
+            let ahead: f64 = (0..n).map(|t| p[x * n + t] * v_hat[t]).sum();
+            r_pi[x] + gamma * ahead - v_hat[x]
+        })
+        .collect();
+    let next: f64 = (0..n).map(|t| mdp.prob(s, a, t) * v_hat[t]).sum();
+    let mut out = vec![mdp.expected_reward(s, a) + gamma * next - v_hat[s]];
+    out.extend(
+        state_distributions(mdp, policy, s, a, lags - 1)
+            .iter()
+            .map(|d| d.iter().zip(&u).map(|(p, u)| p * u).sum::<f64>()),
+    );
+    out
 }
 
 /// E[r_{t+l} | s_t = s, a_t = a] for l = 0 … lags−1 (zero once the episode has ended).
@@ -126,6 +196,41 @@ mod tests {
                 assert!((chi[0] - (m.expected_reward(s, a) - mean_r)).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn shaped_response_is_all_at_the_first_step_for_an_exact_critic() {
+        let (m, pi) = setup();
+        let gamma = 0.95;
+        let ex = solve_values(&m, &pi, gamma).unwrap();
+        for (s, a) in [(4, RIGHT), (9, RIGHT), (0, 0)] {
+            let chi = shaped_response(&m, &pi, &ex.v, gamma, s, a, 200);
+            assert!(
+                (chi[0] - ex.advantage(s, a)).abs() < 1e-9,
+                "({s},{a}): {}",
+                chi[0]
+            );
+            assert!(
+                chi[1..].iter().all(|c| c.abs() < 1e-9),
+                "({s},{a}): {:?}",
+                &chi[..5]
+            );
+        }
+        // A wrong critic leaves some response at later lags, and the shaped sum still
+        // telescopes: Σ_l γ^l χ̃(l) = Σ_l γ^l χ(l) = A^{π,γ} (the potential cancels).
+        let v_hat = CriticError::of_kind(ErrorKind::Noise, 1.0, 3).apply(&ex.v, m.terminal());
+        let chi = shaped_response(&m, &pi, &v_hat, gamma, 4, RIGHT, 3000);
+        assert!(chi[1..].iter().any(|c| c.abs() > 1e-3));
+        let mut w = 1.0;
+        let sum: f64 = chi
+            .iter()
+            .map(|c| {
+                let x = w * c;
+                w *= gamma;
+                x
+            })
+            .sum();
+        assert!((sum - ex.advantage(4, RIGHT)).abs() < 1e-8, "{sum}");
     }
 
     #[test]
