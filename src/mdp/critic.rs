@@ -25,6 +25,72 @@ impl ErrorKind {
             _ => ErrorKind::Scale,
         }
     }
+
+    /// The position of this kind in [`ErrorKind::LABELS`].
+    pub fn index(self) -> usize {
+        match self {
+            ErrorKind::Noise => 0,
+            ErrorKind::Offset => 1,
+            ErrorKind::Scale => 2,
+        }
+    }
+}
+
+/// The critic-error knob every widget offers: a kind, a size and a seed, read one way.
+///
+/// "Size" has one meaning everywhere: for the noise kind it is the standard deviation σ of the
+/// per-state field and for the offset kind the constant, both in reward units; for the scale
+/// kind it counts tenths of V^π ([`CriticKnob::SCALE_UNIT`]), so size 1.5 gives
+/// V̂ = 1.15 V^π and one slider range suits all three kinds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CriticKnob {
+    /// The error's shape.
+    pub kind: ErrorKind,
+    /// Its size: reward units for noise and offset, tenths of V^π for scale.
+    pub size: f64,
+    /// Seed of the noise field.
+    pub seed: u64,
+}
+
+impl CriticKnob {
+    /// The relative error of one unit of size for the scale kind: a tenth of V^π.
+    pub const SCALE_UNIT: f64 = 0.1;
+
+    /// The knob at kind index `kind` (of [`ErrorKind::LABELS`]), `size` and `seed`.
+    pub fn new(kind: usize, size: f64, seed: u64) -> Self {
+        CriticKnob {
+            kind: ErrorKind::from_index(kind),
+            size,
+            seed,
+        }
+    }
+
+    /// The critic error this setting describes: the one construction every widget uses.
+    pub fn error(&self) -> CriticError {
+        let magnitude = match self.kind {
+            ErrorKind::Scale => self.size * Self::SCALE_UNIT,
+            ErrorKind::Noise | ErrorKind::Offset => self.size,
+        };
+        CriticError::of_kind(self.kind, magnitude, self.seed)
+    }
+
+    /// V̂ per state for the true values `v` (terminal states keep V̂ = 0).
+    pub fn apply(&self, v: &[f64], terminal: &[bool]) -> Vec<f64> {
+        self.error().apply(v, terminal)
+    }
+
+    /// A short description for captions: "critic noise σ = 1.5".
+    pub fn describe(&self) -> String {
+        let size = self.size;
+        match self.kind {
+            _ if size == 0.0 => "exact critic".to_string(),
+            ErrorKind::Noise => format!("critic noise σ = {size:.1}"),
+            ErrorKind::Offset => format!("critic offset {size:+.1}"),
+            ErrorKind::Scale => {
+                format!("critic scaled by {:.2}", 1.0 + size * Self::SCALE_UNIT)
+            }
+        }
+    }
 }
 
 /// How wrong the critic is: noise field, constant offset and relative scale, all combined.
@@ -91,6 +157,33 @@ pub fn noise_field(n: usize, seed: u64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_knob_reads_size_in_one_unit_per_kind() {
+        let v = [10.0, -2.0, 0.0];
+        let term = [false, false, true];
+        let close = |a: Vec<f64>, b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert!(close(
+            CriticKnob::new(2, 1.5, 3).apply(&v, &term),
+            [11.5, -2.3, 0.0]
+        ));
+        assert!(close(
+            CriticKnob::new(1, 1.5, 3).apply(&v, &term),
+            [11.5, -0.5, 0.0]
+        ));
+        assert_eq!(
+            CriticKnob::new(0, 1.5, 3).error(),
+            CriticError::of_kind(ErrorKind::Noise, 1.5, 3)
+        );
+        assert_eq!(
+            CriticKnob::new(2, 1.5, 0).describe(),
+            "critic scaled by 1.15"
+        );
+        assert_eq!(CriticKnob::new(0, 0.0, 0).describe(), "exact critic");
+        for i in 0..3 {
+            assert_eq!(ErrorKind::from_index(i).index(), i);
+        }
+    }
 
     #[test]
     fn each_kind_shapes_the_error_as_documented() {

@@ -151,15 +151,25 @@ pub fn gae_along_path(path: &Path<'_>, critic: &[f64], gamma: f64, lambda: f64) 
 /// Fills V̂(s_t) per step and the end flags of `path` into `scratch`; returns V̂ of the last
 /// state (the bootstrap if the path was cut).
 fn fill_inputs(path: &Path<'_>, critic: &[f64], scratch: &mut Scratch) -> f64 {
-    let n = path.rewards.len();
-    scratch.values.clear();
-    scratch
-        .values
-        .extend(path.states.iter().map(|s| critic[*s as usize]));
-    scratch.ends.clear();
-    scratch.ends.resize(n, StepEnd::Continues);
+    path_inputs_into(path, critic, &mut scratch.values, &mut scratch.ends)
+}
+
+/// The estimators' inputs for `path` under the critic V̂ (`critic[s]`, one value per state):
+/// V̂(s_t) for every step and each step's [`StepEnd`] (the last one `Terminated`, or
+/// `Truncated` bootstrapping from V̂ of the state reached). Overwrites `values` and `ends`
+/// (keeping their memory) and returns V̂ of the state reached after the last step.
+pub fn path_inputs_into(
+    path: &Path<'_>,
+    critic: &[f64],
+    values: &mut Vec<f64>,
+    ends: &mut Vec<StepEnd>,
+) -> f64 {
+    values.clear();
+    values.extend(path.states.iter().map(|s| critic[*s as usize]));
+    ends.clear();
+    ends.resize(path.rewards.len(), StepEnd::Continues);
     let last_value = critic[path.last_state];
-    if let Some(end) = scratch.ends.last_mut() {
+    if let Some(end) = ends.last_mut() {
         *end = if path.terminated {
             StepEnd::Terminated
         } else {
@@ -169,6 +179,13 @@ fn fill_inputs(path: &Path<'_>, critic: &[f64], scratch: &mut Scratch) -> f64 {
         };
     }
     last_value
+}
+
+/// [`path_inputs_into`] into new vectors: (V̂(s_t) per step, each step's end).
+pub fn path_inputs(path: &Path<'_>, critic: &[f64]) -> (Vec<f64>, Vec<StepEnd>) {
+    let (mut values, mut ends) = (Vec::new(), Vec::new());
+    path_inputs_into(path, critic, &mut values, &mut ends);
+    (values, ends)
 }
 
 /// Scores continuations `from..` of `paths` (those not scored yet), appending to `out`.

@@ -44,8 +44,8 @@ pub mod sampler;
 pub mod stats;
 
 pub use bench::{Bench, BenchConfig, Reference, chain_policy};
-pub use critic::{CriticError, ErrorKind};
-pub use estimates::{Estimator, EstimatorSet, EstimatorValues};
+pub use critic::{CriticError, CriticKnob, ErrorKind};
+pub use estimates::{Estimator, EstimatorSet, EstimatorValues, path_inputs, path_inputs_into};
 pub use exact::{ExactBias, ExactValues, solve_values};
 pub use model::{ChainSpec, LEFT, Mdp, RIGHT, chain};
 pub use policy::Policy;

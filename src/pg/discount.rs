@@ -9,8 +9,8 @@
 use super::exact::{PgProblem, expected_gradient, preference_theta};
 use super::psi::GradientStats;
 use super::response::expected_gae;
-use crate::estimators::{StepEnd, gae};
-use crate::mdp::{CriticError, Policy, Trajectories, solve_values};
+use crate::estimators::gae;
+use crate::mdp::{CriticError, Policy, Trajectories, path_inputs_into, solve_values};
 
 /// The exact experiment: a fixed softmax policy on the chain and its undiscounted gradient.
 #[derive(Clone, Debug)]
@@ -128,17 +128,7 @@ impl DiscountBias {
             if p.rewards.is_empty() {
                 continue;
             }
-            values.clear();
-            values.extend(p.states.iter().map(|s| v_hat[*s as usize]));
-            ends.clear();
-            ends.resize(values.len(), StepEnd::Continues);
-            ends[values.len() - 1] = if p.terminated {
-                StepEnd::Terminated
-            } else {
-                StepEnd::Truncated {
-                    next_value: v_hat[p.last_state],
-                }
-            };
+            path_inputs_into(&p, v_hat, &mut values, &mut ends);
             let adv = gae(p.rewards, &values, &ends, 0.0, gamma, lambda).advantages;
             g.iter_mut().for_each(|x| *x = 0.0);
             for (t, a_hat) in adv.iter().enumerate() {

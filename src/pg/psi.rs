@@ -7,7 +7,7 @@
 use super::exact::{PgProblem, preference_theta};
 use crate::estimators::{StepEnd, discounted_returns, td_residuals};
 use crate::mdp::solve_values;
-use crate::mdp::{CriticError, ExactValues, Path, Policy, Trajectories};
+use crate::mdp::{CriticError, ExactValues, Path, Policy, Trajectories, path_inputs_into};
 
 /// One choice of Ψ_t (the paper's list, eq. 1, plus δ with an imperfect critic).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -285,25 +285,10 @@ impl Context<'_> {
 
     /// Computes the returns and residuals of `path` (through [`crate::estimators`]).
     fn prepare(&self, path: &Path, sc: &mut Scratch) {
-        let n = path.rewards.len();
-        let states = || path.states.iter().map(|s| *s as usize);
-        let end = |v: f64| {
-            if path.terminated {
-                StepEnd::Terminated
-            } else {
-                StepEnd::Truncated { next_value: v }
-            }
-        };
-        sc.ends.clear();
-        sc.ends.resize(n, StepEnd::Continues);
-        sc.v_true.clear();
-        sc.v_true.extend(states().map(|s| self.exact.value(s)));
-        sc.ends[n - 1] = end(self.exact.value(path.last_state));
+        path_inputs_into(path, &self.exact.v, &mut sc.v_true, &mut sc.ends);
         sc.to_go = discounted_returns(path.rewards, &sc.ends, 0.0, 1.0);
         sc.delta = td_residuals(path.rewards, &sc.v_true, &sc.ends, 0.0, 1.0);
-        sc.v_hat.clear();
-        sc.v_hat.extend(states().map(|s| self.critic[s]));
-        sc.ends[n - 1] = end(self.critic[path.last_state]);
+        path_inputs_into(path, self.critic, &mut sc.v_hat, &mut sc.ends);
         sc.delta_hat = td_residuals(path.rewards, &sc.v_hat, &sc.ends, 0.0, 1.0);
     }
 }
@@ -453,6 +438,16 @@ impl PsiExperiment {
     /// The critic V̂ per state.
     pub fn critic(&self) -> &[f64] {
         &self.critic
+    }
+
+    /// The critic's error, V̂ − V^π, as set.
+    pub fn critic_error(&self) -> CriticError {
+        self.critic_error
+    }
+
+    /// The current policy's exact values (γ = 1).
+    pub fn exact(&self) -> &ExactValues {
+        &self.exact
     }
 
     /// The seed of the episodes.

@@ -1,36 +1,109 @@
 //! Controls and wording shared by the estimator widgets that run on the experiment bench.
 
-use crate::mdp::{Bench, CriticError, ErrorKind, Summary};
+use crate::mdp::{Bench, BenchConfig, CriticError, CriticKnob, ErrorKind, Summary};
 use crate::widget::ParamSpec;
 
-/// The critic's error size, in reward units (or relative, for the scale kind).
-pub const ERROR: ParamSpec = ParamSpec::slider("error", "critic error", 0.0, 4.0, 0.1, 1.5);
+/// The critic-error size slider from 0 to `max` in steps of 0.1; units as [`CriticKnob`]
+/// reads them (reward units for noise and offset, tenths of V^π for scale).
+pub const fn error_size(max: f64, default: f64) -> ParamSpec {
+    ParamSpec::slider("error", "critic error size", 0.0, max, 0.1, default)
+}
+
+/// The critic error's size on the bench widgets.
+pub const ERROR: ParamSpec = error_size(4.0, 1.5);
 /// The critic error's shape: a random field, a constant offset, or a relative scale.
-pub const KIND: ParamSpec = ParamSpec::choice("kind", "error kind", ErrorKind::LABELS, 0);
+pub const KIND: ParamSpec = ParamSpec::choice("kind", "critic error kind", ErrorKind::LABELS, 0);
 /// Seed of the sampled continuations and of the critic's noise field.
 pub const SEED: ParamSpec = ParamSpec::integer("seed", "seed", 1.0, 99_999.0, 1.0);
 
 /// The critic error a widget's `error`, `kind` and `seed` controls describe.
-///
-/// The scale kind reads the slider in tenths (error 1.5 → V̂ = 1.15 V^π), so one slider range
-/// suits all three kinds.
 pub fn critic_error(size: f64, kind: usize, seed: u64) -> CriticError {
-    let kind = ErrorKind::from_index(kind);
-    let size = if kind == ErrorKind::Scale {
-        size / 10.0
-    } else {
-        size
-    };
-    CriticError::of_kind(kind, size, seed)
+    CriticKnob::new(kind, size, seed).error()
 }
 
-/// A short description of the critic error, for captions: "noise field σ = 1.5".
+/// A short description of the critic error, for captions: "critic noise σ = 1.5".
 pub fn describe_error(size: f64, kind: usize) -> String {
-    match ErrorKind::from_index(kind) {
-        _ if size == 0.0 => "exact critic".to_string(),
-        ErrorKind::Noise => format!("critic noise σ = {size:.1}"),
-        ErrorKind::Offset => format!("critic offset {size:+.1}"),
-        ErrorKind::Scale => format!("critic scaled by {:.2}", 1.0 + size / 10.0),
+    CriticKnob::new(kind, size, 0).describe()
+}
+
+/// The values of the [`ERROR`], [`KIND`] and [`SEED`] controls of a bench widget, and what
+/// changing each does to its bench.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CriticControls {
+    /// The critic error's size (units as [`CriticKnob`] reads them).
+    pub error: f64,
+    /// Index of the error's kind in [`ErrorKind::LABELS`].
+    pub kind: usize,
+    /// Seed of the continuations and of the critic's noise field.
+    pub seed: u64,
+}
+
+impl Default for CriticControls {
+    fn default() -> Self {
+        CriticControls {
+            error: ERROR.default,
+            kind: KIND.default as usize,
+            seed: SEED.default as u64,
+        }
+    }
+}
+
+impl CriticControls {
+    /// The critic error these controls describe.
+    pub fn critic(&self) -> CriticError {
+        critic_error(self.error, self.kind, self.seed)
+    }
+
+    /// `base` with this critic error and seed.
+    pub fn config(&self, base: BenchConfig) -> BenchConfig {
+        BenchConfig {
+            critic: self.critic(),
+            seed: self.seed,
+            ..base
+        }
+    }
+
+    /// The value of control `key`, or `None` if it is not one of these three.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        match key {
+            "error" => Some(self.error),
+            "kind" => Some(self.kind as f64),
+            "seed" => Some(self.seed as f64),
+            _ => None,
+        }
+    }
+
+    /// Applies control `key` to `bench`: a new critic error re-scores the stored
+    /// continuations; a new seed replaces them with `redraw` fresh ones (the same seed again
+    /// changes nothing). Returns whether `key` was one of these controls.
+    pub fn apply(&mut self, key: &str, value: f64, bench: &mut Bench, redraw: usize) -> bool {
+        match key {
+            "error" => self.error = value,
+            "kind" => self.kind = value as usize,
+            "seed" => {
+                let seed = value as u64;
+                if seed != self.seed {
+                    self.seed = seed;
+                    bench.set_seed(seed);
+                    bench.set_critic(self.critic());
+                    bench.sample(redraw);
+                }
+                return true;
+            }
+            _ => return false,
+        }
+        bench.set_critic(self.critic());
+        true
+    }
+
+    /// The setting for captions: "s = 4, a = right, γ = 0.99, critic noise σ = 1.5".
+    pub fn setting(&self, bench: &Bench) -> String {
+        format!(
+            "{}, γ = {}, {}",
+            start_pair(bench),
+            bench.config().gamma,
+            describe_error(self.error, self.kind)
+        )
     }
 }
 

@@ -2,11 +2,12 @@
 //! the bias from γ < 1 (there whatever the critic), with the reward-shaping view of one
 //! sampled episode and the exact response function χ(l).
 
+use super::bench_params::{KIND, critic_error, describe_error, error_size};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Swatch, legend_strip};
-use crate::estimators::{StepEnd, td_residuals};
-use crate::mdp::{CriticError, ErrorKind, RIGHT, Start, Trajectories, sample_into, solve_values};
+use crate::estimators::td_residuals;
+use crate::mdp::{CriticError, RIGHT, Start, Trajectories, path_inputs, sample_into, solve_values};
 use crate::pg::{DiscountBias, response};
 use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
@@ -15,8 +16,8 @@ use plotters::prelude::*;
 const PARAMS: &[ParamSpec] = &[
     ParamSpec::slider("gamma", "γ (discount)", 0.5, 1.0, 0.001, 0.95),
     ParamSpec::slider("lambda", "λ (GAE)", 0.0, 1.0, 0.01, 0.9),
-    ParamSpec::slider("error", "critic error size", 0.0, 3.0, 0.1, 0.3),
-    ParamSpec::choice("kind", "critic error kind", ErrorKind::LABELS, 0),
+    error_size(3.0, 0.3),
+    KIND,
     ParamSpec::integer("state", "state s_t", 0.0, 9.0, 7.0),
     ParamSpec::integer("seed", "seed", 0.0, 1e9, 1.0),
 ];
@@ -119,7 +120,17 @@ fn grid() -> impl Iterator<Item = f64> {
 impl GammaVsLambda {
     /// The critic's error at the current settings (its noise field follows the seed).
     pub fn critic_error(&self) -> CriticError {
-        CriticError::of_kind(ErrorKind::from_index(self.kind), self.error, self.seed)
+        critic_error(self.error, self.kind, self.seed)
+    }
+
+    /// The critic V̂ = V^{π,γ} + error per state at the current γ and critic settings.
+    pub fn critic(&self) -> Vec<f64> {
+        self.model.critic(self.gamma, &self.critic_error())
+    }
+
+    /// The model behind the curves (the chain, its policy, the exact gradient).
+    pub fn model(&self) -> &DiscountBias {
+        &self.model
     }
 
     /// Relative gradient bias of GAE(γ, λ = 1): the price of discounting alone.
@@ -229,18 +240,8 @@ impl GammaVsLambda {
             (0, 1),
         );
         let p = t.path(0);
-        let v_hat = self.model.critic(self.gamma, &self.critic_error());
-        let values: Vec<f64> = p.states.iter().map(|s| v_hat[*s as usize]).collect();
-        let mut ends = vec![StepEnd::Continues; values.len()];
-        if let Some(last) = ends.last_mut() {
-            *last = if p.terminated {
-                StepEnd::Terminated
-            } else {
-                StepEnd::Truncated {
-                    next_value: v_hat[p.last_state],
-                }
-            };
-        }
+        let v_hat = self.critic();
+        let (values, ends) = path_inputs(&p, &v_hat);
         self.rewards = p.rewards.to_vec();
         self.shaped = td_residuals(p.rewards, &values, &ends, 0.0, self.gamma);
     }
@@ -389,11 +390,10 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
     fn caption(&self) -> String {
         format!(
             "Policy-gradient bias against the undiscounted ∇J on the 10-state chain, exact (curves) \
-             and measured on {} sampled episodes (rings), critic error {:.1}, {}; one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
+             and measured on {} sampled episodes (rings), {}; one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
              the exact response χ(l), l < {LAGS}.",
             self.episodes.len(),
-            self.error,
-            ErrorKind::LABELS[self.kind.min(2)],
+            describe_error(self.error, self.kind),
             self.state,
             self.seed,
             self.gamma

@@ -1,8 +1,6 @@
 //! "k-step estimators" (ch. 4): which rewards Â^(k) uses, and its measured bias² and variance.
 
-use super::bench_params::{
-    ERROR, KIND, SEED, bias_text, critic_error, describe_error, pm, start_pair,
-};
+use super::bench_params::{CriticControls, ERROR, KIND, SEED, bias_text, pm};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Swatch, legend_strip};
@@ -45,31 +43,25 @@ fn x_of(pos: usize) -> f64 {
 pub struct KStep {
     bench: Bench,
     k: usize,
-    error: f64,
-    kind: usize,
-    seed: u64,
+    critic: CriticControls,
     summaries: Vec<Summary>,
     exact_bias: Vec<f64>,
 }
 
 impl Default for KStep {
     fn default() -> Self {
-        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
-        let config = BenchConfig {
-            critic: critic_error(error, kind, seed),
+        let critic = CriticControls::default();
+        let config = critic.config(BenchConfig {
             estimators: EstimatorSet {
                 max_k: MAX_K,
                 lambdas: Vec::new(),
             },
-            seed,
             ..BenchConfig::default()
-        };
+        });
         let mut w = KStep {
             bench: Bench::chain(config),
             k: PARAMS[0].default as usize,
-            error,
-            kind,
-            seed,
+            critic,
             summaries: Vec::new(),
             exact_bias: Vec::new(),
         };
@@ -274,35 +266,16 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
     fn get(&self, key: &str) -> f64 {
         match key {
             "k" => self.k as f64,
-            "error" => self.error,
-            "kind" => self.kind as f64,
-            "seed" => self.seed as f64,
-            _ => f64::NAN,
+            _ => self.critic.get(key).unwrap_or(f64::NAN),
         }
     }
 
     fn set(&mut self, key: &str, value: f64) {
-        match key {
-            "k" => {
-                self.k = value as usize; // only the marker and readouts move
-                return;
-            }
-            "error" => self.error = value,
-            "kind" => self.kind = value as usize,
-            "seed" => {
-                self.seed = value as u64;
-                self.bench.set_seed(self.seed);
-                self.bench
-                    .set_critic(critic_error(self.error, self.kind, self.seed));
-                self.bench.sample(SAMPLES);
-                self.refresh();
-                return;
-            }
-            _ => return,
+        if key == "k" {
+            self.k = value as usize; // only the marker and readouts move
+        } else if self.critic.apply(key, value, &mut self.bench, SAMPLES) {
+            self.refresh();
         }
-        self.bench
-            .set_critic(critic_error(self.error, self.kind, self.seed));
-        self.refresh();
     }
 
     fn readouts(&self) -> Vec<Readout> {
@@ -327,12 +300,10 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
 
     fn caption(&self) -> String {
         format!(
-            "k-step estimator Â^(k) at {}, γ = {}, {}: bias² and variance for k = 1…{MAX_K} and ∞, measured on {} sampled continuations, seed {}.",
-            start_pair(&self.bench),
-            self.bench.config().gamma,
-            describe_error(self.error, self.kind),
+            "k-step estimator Â^(k) at {}: bias² and variance for k = 1…{MAX_K} and ∞, measured on {} sampled continuations, seed {}.",
+            self.critic.setting(&self.bench),
             self.bench.samples(),
-            self.seed
+            self.critic.seed
         )
     }
 

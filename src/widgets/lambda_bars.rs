@@ -2,6 +2,7 @@
 
 use crate::charts::DrawResult;
 use crate::charts::Theme;
+use crate::estimators::{effective_horizon, residual_weights};
 use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -42,19 +43,15 @@ impl LambdaBars {
         self.gamma * self.lambda
     }
 
-    /// The weights (γλ)^l for l = 0 … bars − 1. (0^0 is 1: δ_t always counts fully.)
+    /// The weights (γλ)^l for l = 0 … bars − 1 (see [`residual_weights`]).
     pub fn weights(&self) -> Vec<f64> {
-        let d = self.decay();
-        std::iter::successors(Some(1.0), |w| Some(w * d))
-            .take(self.bars)
-            .collect()
+        residual_weights(self.gamma, self.lambda, self.bars)
     }
 
     /// Sum of the weights of all residuals, Σ_{l≥0} (γλ)^l = 1/(1−γλ): the effective horizon
     /// in steps. `None` when γλ = 1 (the sum diverges).
     pub fn effective_horizon(&self) -> Option<f64> {
-        let d = self.decay();
-        (d < 1.0).then(|| 1.0 / (1.0 - d))
+        effective_horizon(self.gamma, self.lambda)
     }
 
     /// Sum of the weights shown, Σ_{l<bars} (γλ)^l, in closed form.
@@ -270,6 +267,31 @@ mod tests {
         }
         // γλ = 0.9405: 0.9405^75 ≈ 0.01004, 0.9405^76 ≈ 0.00945: the first below 1 % is l = 76.
         assert_eq!(bars(0.99, 0.95, 10).negligible_from(), Some(76));
+    }
+
+    /// The bars are GAE's own sensitivities: raising r_{t+l} by ε raises δ_{t+l} alone by ε
+    /// (the values stay), so Â_t from [`crate::estimators::gae`] moves by ε times bar l.
+    #[test]
+    fn bars_are_the_derivatives_of_gae_by_each_residual() {
+        use crate::estimators::{StepEnd, gae};
+        let n = 30;
+        let rewards: Vec<f64> = (0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
+        let values: Vec<f64> = (0..n).map(|i| ((i * 53 % 13) as f64 - 6.0) / 2.0).collect();
+        let mut ends = vec![StepEnd::Continues; n];
+        ends[n - 1] = StepEnd::Truncated { next_value: 1.5 };
+        for (g, l) in [(0.99, 0.95), (0.9, 0.5), (1.0, 1.0), (0.97, 0.0)] {
+            let m = bars(g, l, n);
+            let base = gae(&rewards, &values, &ends, 0.0, g, l).advantages[0];
+            for (i, w) in m.weights().iter().enumerate() {
+                let mut r = rewards.clone();
+                r[i] += 1.0;
+                let moved = gae(&r, &values, &ends, 0.0, g, l).advantages[0] - base;
+                assert!(
+                    (moved - w).abs() < 1e-9,
+                    "γ={g} λ={l} l={i}: {moved} vs {w}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! "Bias–variance across λ" (ch. 5): measured bias², variance and MSE of GAE(γ, λ) over λ.
 
-use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error, pm, start_pair};
+use super::bench_params::{CriticControls, ERROR, KIND, SEED, pm};
 use super::k_step::log_range;
 use crate::charts::DrawResult;
 use crate::charts::Theme;
@@ -26,31 +26,25 @@ const PARAMS: &[ParamSpec] = &[
 #[derive(Clone, Debug)]
 pub struct LambdaSweep {
     bench: Bench,
-    error: f64,
-    kind: usize,
-    seed: u64,
+    critic: CriticControls,
     summaries: Vec<Summary>,
     exact_bias: Vec<f64>,
 }
 
 impl Default for LambdaSweep {
     fn default() -> Self {
-        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
-        let config = BenchConfig {
+        let critic = CriticControls::default();
+        let config = critic.config(BenchConfig {
             gamma: PARAMS[2].default,
-            critic: critic_error(error, kind, seed),
             estimators: EstimatorSet {
                 max_k: 1,
                 lambdas: EstimatorSet::lambda_grid(POINTS),
             },
-            seed,
             ..BenchConfig::default()
-        };
+        });
         let mut w = LambdaSweep {
             bench: Bench::chain(config),
-            error,
-            kind,
-            seed,
+            critic,
             summaries: Vec::new(),
             exact_bias: Vec::new(),
         };
@@ -87,12 +81,6 @@ impl LambdaSweep {
             .map(|j| self.bench.exact_bias(Estimator::Gae(j)))
             .collect();
     }
-
-    fn update_critic(&mut self) {
-        self.bench
-            .set_critic(critic_error(self.error, self.kind, self.seed));
-        self.refresh();
-    }
 }
 
 impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
@@ -102,34 +90,18 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
 
     fn get(&self, key: &str) -> f64 {
         match key {
-            "error" => self.error,
-            "kind" => self.kind as f64,
             "gamma" => self.bench.config().gamma,
-            "seed" => self.seed as f64,
-            _ => f64::NAN,
+            _ => self.critic.get(key).unwrap_or(f64::NAN),
         }
     }
 
     fn set(&mut self, key: &str, value: f64) {
-        match key {
-            "error" => self.error = value,
-            "kind" => self.kind = value as usize,
-            "gamma" => {
-                self.bench.set_gamma(value); // re-solves and re-scores, no new paths
-                self.refresh();
-                return;
-            }
-            "seed" => {
-                self.seed = value as u64;
-                self.bench.set_seed(self.seed);
-                self.update_critic();
-                self.bench.sample(SAMPLES);
-                self.refresh();
-                return;
-            }
-            _ => return,
+        if key == "gamma" {
+            self.bench.set_gamma(value); // re-solves and re-scores, no new paths
+            self.refresh();
+        } else if self.critic.apply(key, value, &mut self.bench, SAMPLES) {
+            self.refresh();
         }
-        self.update_critic();
     }
 
     fn readouts(&self) -> Vec<Readout> {
@@ -154,12 +126,10 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
 
     fn caption(&self) -> String {
         format!(
-            "GAE(γ, λ) at {}, γ = {}, {}: bias², variance and MSE at {POINTS} values of λ, measured on the same {} sampled continuations, seed {}.",
-            start_pair(&self.bench),
-            self.bench.config().gamma,
-            describe_error(self.error, self.kind),
+            "GAE(γ, λ) at {}: bias², variance and MSE at {POINTS} values of λ, measured on the same {} sampled continuations, seed {}.",
+            self.critic.setting(&self.bench),
             self.bench.samples(),
-            self.seed
+            self.critic.seed
         )
     }
 

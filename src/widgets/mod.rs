@@ -100,4 +100,72 @@ mod tests {
         }
         assert!(create::<SVGBackend>("no-such-widget").is_none());
     }
+
+    /// Every parameter of every widget keeps a clamped value it is given: the page's controls
+    /// and URL show exactly what the model uses.
+    #[test]
+    fn every_parameter_round_trips_through_set_and_get() {
+        for e in CATALOG {
+            let mut w = create::<SVGBackend>(e.name).expect("in the catalogue");
+            for spec in w.params() {
+                let mid = (spec.min + spec.max) / 2.0;
+                for raw in [spec.max, spec.min + spec.step, mid, spec.min, spec.default] {
+                    let v = spec.clamp(raw);
+                    w.set(spec.key, v);
+                    assert_eq!(w.get(spec.key), v, "{}: {} = {v}", e.name, spec.key);
+                }
+            }
+            assert!(w.get("no-such-key").is_nan(), "{}", e.name);
+        }
+    }
+
+    /// The same (kind, size, seed) gives the same critic in every widget that offers the knob:
+    /// V̂ = V^π + the error [`crate::mdp::CriticKnob`] builds, on each widget's own V^π.
+    #[test]
+    fn one_critic_knob_gives_the_same_critic_everywhere() {
+        use crate::mdp::{CriticKnob, solve_values};
+        type B = SVGBackend<'static>;
+        for (kind, size, seed) in [(0, 1.3, 7), (1, 0.8, 3), (2, 2.5, 11), (0, 0.0, 5)] {
+            let knob = CriticKnob::new(kind, size, seed);
+            let set = |w: &mut dyn Widget<B>| {
+                for (key, v) in [
+                    ("seed", seed as f64),
+                    ("kind", kind as f64),
+                    ("error", size),
+                ] {
+                    w.set(key, v);
+                    assert_eq!(w.get(key), v);
+                }
+            };
+            let mut benches = (
+                td_vs_mc::TdVsMc::default(),
+                k_step::KStep::default(),
+                lambda_sweep::LambdaSweep::default(),
+            );
+            set(&mut benches.0);
+            set(&mut benches.1);
+            set(&mut benches.2);
+            for b in [benches.0.bench(), benches.1.bench(), benches.2.bench()] {
+                assert_eq!(b.config().critic, knob.error());
+                assert_eq!(b.critic(), knob.apply(&b.exact().v, b.mdp().terminal()));
+            }
+            let mut psi = psi_choices::PsiChoices::default();
+            set(&mut psi);
+            let e = psi.experiment();
+            assert_eq!(e.critic_error(), knob.error());
+            assert_eq!(
+                e.critic(),
+                knob.apply(&e.exact().v, e.problem().mdp.terminal())
+            );
+            let mut gvl = gamma_vs_lambda::GammaVsLambda::default();
+            set(&mut gvl);
+            assert_eq!(gvl.critic_error(), knob.error());
+            let m = gvl.model();
+            let gamma = Widget::<B>::get(&gvl, "gamma");
+            let v = solve_values(&m.problem().mdp, m.policy(), gamma)
+                .expect("episodic")
+                .v;
+            assert_eq!(gvl.critic(), knob.apply(&v, m.problem().mdp.terminal()));
+        }
+    }
 }

@@ -1,10 +1,11 @@
 //! "Ψ choices": the variance and the bias of the policy-gradient estimate under each choice of
 //! Ψ, measured on sampled episodes of the bench's chain against the exact gradient.
 
+use super::bench_params::{KIND, critic_error, error_size};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Swatch, legend_strip};
-use crate::mdp::{CriticError, ErrorKind};
+use crate::mdp::CriticError;
 use crate::pg::{MAX_EPISODES, Psi, PsiExperiment};
 use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
@@ -20,8 +21,8 @@ const PARAMS: &[ParamSpec] = &[
         0.05,
         0.4,
     ),
-    ParamSpec::slider("error", "critic error size", 0.0, 3.0, 0.1, 1.0),
-    ParamSpec::choice("kind", "critic error kind", ErrorKind::LABELS, 0),
+    error_size(3.0, 1.0),
+    KIND,
     ParamSpec::integer("seed", "seed", 0.0, 1e9, 1.0),
 ];
 
@@ -75,7 +76,7 @@ impl Default for PsiChoices {
 
 /// The critic's error: its kind, size, and a noise field seeded like the episodes.
 fn critic(kind: usize, size: f64, seed: u64) -> CriticError {
-    CriticError::of_kind(ErrorKind::from_index(kind), size, seed)
+    critic_error(size, kind, seed)
 }
 
 impl PsiChoices {

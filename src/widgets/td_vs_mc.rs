@@ -1,9 +1,6 @@
 //! "TD vs Monte Carlo" (ch. 3): sampled δ_t and Monte Carlo advantages against the true target.
 
-use super::bench_params::{
-    ERROR, KIND, SEED, bias_text, critic_error, describe_error, jitter, padded_range, pm,
-    start_pair,
-};
+use super::bench_params::{CriticControls, ERROR, KIND, SEED, bias_text, jitter, padded_range, pm};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Swatch, legend_strip};
@@ -40,30 +37,24 @@ pub const DRAWN: usize = 1_500;
 #[derive(Clone, Debug)]
 pub struct TdVsMc {
     bench: Bench,
-    error: f64,
-    kind: usize,
-    seed: u64,
+    critic: CriticControls,
     td: Summary,
     mc: Summary,
 }
 
 impl Default for TdVsMc {
     fn default() -> Self {
-        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
-        let config = BenchConfig {
-            critic: critic_error(error, kind, seed),
+        let critic = CriticControls::default();
+        let config = critic.config(BenchConfig {
             estimators: EstimatorSet {
                 max_k: 1,
                 lambdas: Vec::new(),
             },
-            seed,
             ..BenchConfig::default()
-        };
+        });
         let mut w = TdVsMc {
             bench: Bench::chain(config),
-            error,
-            kind,
-            seed,
+            critic,
             td: Summary::of(&[], 0.0),
             mc: Summary::of(&[], 0.0),
         };
@@ -100,12 +91,6 @@ impl TdVsMc {
         self.mc = self.bench.summary(Estimator::MonteCarlo);
     }
 
-    fn update_critic(&mut self) {
-        self.bench
-            .set_critic(critic_error(self.error, self.kind, self.seed));
-        self.refresh();
-    }
-
     /// The ends of the x axis: every drawn estimate, the target and A^π.
     fn x_range(&self) -> (f64, f64) {
         let v = self.bench.values();
@@ -131,29 +116,15 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
     }
 
     fn get(&self, key: &str) -> f64 {
-        match key {
-            "error" => self.error,
-            "kind" => self.kind as f64,
-            "seed" => self.seed as f64,
-            _ => f64::NAN,
-        }
+        self.critic.get(key).unwrap_or(f64::NAN)
     }
 
     fn set(&mut self, key: &str, value: f64) {
-        match key {
-            "error" => self.error = value,
-            "kind" => self.kind = value as usize,
-            "seed" => {
-                self.seed = value as u64;
-                let n = self.bench.samples().max(INITIAL);
-                self.bench.set_seed(self.seed);
-                self.update_critic();
-                self.sample(n);
-                return;
-            }
-            _ => return,
+        // A new seed redraws as many continuations as there were (at least the initial ones).
+        let redraw = self.bench.samples().clamp(INITIAL, MAX_SAMPLES);
+        if self.critic.apply(key, value, &mut self.bench, redraw) {
+            self.refresh();
         }
-        self.update_critic();
     }
 
     fn actions(&self) -> &'static [Action] {
@@ -193,12 +164,10 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
 
     fn caption(&self) -> String {
         format!(
-            "TD residual δ_t and Monte Carlo estimates of the advantage at {}, γ = {}, {} (V is the critic): {} sampled continuations, seed {}.",
-            start_pair(&self.bench),
-            self.bench.config().gamma,
-            describe_error(self.error, self.kind),
+            "TD residual δ_t and Monte Carlo estimates of the advantage at {} (V is the critic): {} sampled continuations, seed {}.",
+            self.critic.setting(&self.bench),
             self.bench.samples(),
-            self.seed
+            self.critic.seed
         )
     }
 

@@ -1,17 +1,16 @@
 //! "The weighted average": GAE as a λ-weighted mean of k-step estimators, and as a (γλ)-
-//! discounted sum of TD residuals, evaluated both ways on the same sampled trajectory.
-//!
-//! On a trajectory with n steps left, the paper's average (1−λ) Σ_k λ^{k−1} Â^(k) is finite:
-//! the estimators for k ≥ n all equal Â^(n), so Â^(n) takes the whole tail weight λ^{n−1}
-//! and the n weights still sum to one.
+//! discounted sum of TD residuals, evaluated both ways on the same sampled trajectory (the
+//! weights themselves live in [`crate::estimators::mixture`]).
 
+use super::bench_params::critic_error;
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Swatch, legend_strip};
-use crate::estimators::kstep::k_step;
-use crate::estimators::{StepEnd, gae, td_residuals};
+use crate::estimators::{
+    StepEnd, average_of_k_step, gae, k_step, k_step_weights, residual_weights, td_residuals,
+};
 use crate::mdp::{
-    ChainSpec, CriticError, ErrorKind, Mdp, Policy, Start, Trajectories, chain, chain_policy,
+    ChainSpec, ErrorKind, Mdp, Policy, Start, Trajectories, chain, chain_policy, path_inputs,
     sample_into, solve_values,
 };
 use crate::rng;
@@ -149,48 +148,17 @@ impl ChainSource {
         let v = solve_values(&self.mdp, &self.policy, gamma)
             .expect("the chain's episodes end")
             .v;
-        let v_hat = CriticError::of_kind(ErrorKind::Noise, CRITIC_NOISE, self.seed)
+        let v_hat = critic_error(CRITIC_NOISE, ErrorKind::Noise.index(), self.seed)
             .apply(&v, self.mdp.terminal());
         let p = self.path.path(0);
+        let (values, ends) = path_inputs(&p, &v_hat);
         Trajectory {
             rewards: p.rewards.to_vec(),
-            values: p.states.iter().map(|s| v_hat[*s as usize]).collect(),
-            end: if p.terminated {
-                StepEnd::Terminated
-            } else {
-                StepEnd::Truncated {
-                    next_value: v_hat[p.last_state],
-                }
-            },
+            values,
+            // The start state is not terminal, so every sampled stretch has a last step.
+            end: ends.last().copied().unwrap_or(StepEnd::Terminated),
         }
     }
-}
-
-/// The weights on Â^(1) … Â^(n): (1−λ)λ^{k−1} for k < n and the tail λ^{n−1} for k = n.
-pub fn k_step_weights(lambda: f64, n: usize) -> Vec<f64> {
-    let mut out = Vec::with_capacity(n);
-    let mut lk = 1.0; // λ^{k−1}, by repeated products so every target gets the same bits
-    for k in 1..=n {
-        out.push(if k < n { (1.0 - lambda) * lk } else { lk });
-        lk *= lambda;
-    }
-    out
-}
-
-/// The weights (γλ)^l on δ_{t+l} for l = 0 … n−1.
-pub fn residual_weights(gamma: f64, lambda: f64, n: usize) -> Vec<f64> {
-    std::iter::successors(Some(1.0), |w| Some(w * gamma * lambda))
-        .take(n)
-        .collect()
-}
-
-/// Â_t as the weighted average of the k-step estimators Â^(k) = Σ_{l<k} γ^l δ_{t+l}.
-pub fn average_of_k_step(deltas: &[f64], gamma: f64, lambda: f64) -> f64 {
-    k_step_weights(lambda, deltas.len())
-        .iter()
-        .enumerate()
-        .map(|(i, w)| w * k_step(deltas, gamma, i + 1))
-        .sum()
 }
 
 /// The two views of GAE evaluated at the first step of one trajectory.
@@ -511,20 +479,6 @@ mod tests {
     use rand::RngExt;
 
     type W = dyn Widget<SVGBackend<'static>>;
-
-    #[test]
-    fn weights_sum_to_one_with_the_tail() {
-        for &(l, n) in &[(0.0, 1), (0.0, 5), (0.5, 7), (0.95, 30), (1.0, 4)] {
-            let w = k_step_weights(l, n);
-            let s: f64 = w.iter().sum();
-            assert!((s - 1.0).abs() < 1e-12, "λ={l} n={n}: sum {s}");
-            assert_eq!(w.len(), n);
-        }
-        // λ = 1: all the weight sits on the longest estimator (Monte Carlo plus bootstrap).
-        assert_eq!(k_step_weights(1.0, 4), [0.0, 0.0, 0.0, 1.0]);
-        // λ = 0: all of it on Â^(1) = δ_t.
-        assert_eq!(k_step_weights(0.0, 3), [1.0, 0.0, 0.0]);
-    }
 
     #[test]
     fn the_two_averages_agree_on_random_trajectories() {
