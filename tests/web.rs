@@ -176,3 +176,22 @@ fn every_catalogue_widget_mounts_draws_and_reacts() {
         );
     }
 }
+
+#[wasm_bindgen_test]
+fn a_button_click_does_what_act_does() {
+    let (clicked, called) = (host(&[]), host(&[]));
+    let a = mount_plain(&clicked, "td-vs-mc");
+    let b = mount_plain(&called, "td-vs-mc");
+    let buttons = clicked.query_selector_all("button.gae-button").unwrap();
+    let sample100 = (0..buttons.length())
+        .filter_map(|i| buttons.item(i))
+        .filter_map(|n| n.dyn_into::<HtmlElement>().ok())
+        .find(|b| b.text_content().as_deref() == Some("Sample 100"))
+        .expect("td-vs-mc has a Sample 100 button");
+    let draws = a.draws();
+    sample100.click();
+    assert!(a.draws() > draws, "the click redrew");
+    b.act("sample100");
+    assert_eq!(a.readouts(), b.readouts());
+    assert!(a.readouts().contains("200"), "{}", a.readouts());
+}

@@ -17,21 +17,15 @@ const TICK_BUDGET_MS: f64 = 10.0;
 
 /// Narrowest and widest chart, in CSS pixels: readable on a 360 px phone, not sprawling on a desk.
 const MIN_WIDTH: f64 = 240.0;
+const MAX_WIDTH: f64 = 760.0;
 /// How long the URL write waits for the reader to stop moving a control, ms.
 const URL_DEBOUNCE_MS: i32 = 200;
-const MAX_WIDTH: f64 = 760.0;
 
 /// What the widget's DOM and state are; shared by its event handlers.
 struct Mounted {
     widget: Box<dyn Widget<CanvasBackend>>,
     root: HtmlElement,
-    canvas: HtmlCanvasElement,
-    /// Each parameter's input and the `<output>` that shows its value.
-    controls: Vec<(ParamSpec, Element, Element)>,
-    readouts: Element,
-    caption: Element,
-    note: Element,
-    status: Element,
+    dom: Dom,
     prefix: String,
     sync_url: bool,
     /// The URL parameters waiting for the debounced write (see `write_url`).
@@ -58,20 +52,21 @@ impl Mounted {
             (css_w * theme.scale).round() as u32,
             (css_h * theme.scale).round() as u32,
         );
-        if self.canvas.width() != w || self.canvas.height() != h {
-            self.canvas.set_width(w);
-            self.canvas.set_height(h);
+        if self.dom.canvas.width() != w || self.dom.canvas.height() != h {
+            self.dom.canvas.set_width(w);
+            self.dom.canvas.set_height(h);
         }
-        let style = self.canvas.style();
+        let style = self.dom.canvas.style();
         let _ = style.set_property("width", &format!("{css_w}px"));
         let _ = style.set_property("height", &format!("{css_h}px"));
 
         let widget = &self.widget;
-        let result = dom::draw_on(&self.canvas, |area| widget.draw(area, &theme));
+        let result = dom::draw_on(&self.dom.canvas, |area| widget.draw(area, &theme));
         self.last_draw_ms = dom::now_ms() - start;
         self.draws += 1;
         match result {
             Ok(()) => self
+                .dom
                 .status
                 .set_text_content(Some(&format!("drawn in {:.1} ms", self.last_draw_ms))),
             Err(e) => self.notes.push(e.to_string()),
@@ -81,24 +76,24 @@ impl Mounted {
 
     /// Updates the value labels, readouts, caption and notes from the widget's state.
     fn refresh_text(&mut self) {
-        for (spec, input, output) in &self.controls {
+        for (spec, input, output) in &self.dom.controls {
             let v = self.widget.get(spec.key);
             set_text_if_changed(output, &spec.display(v));
             set_input_value(input, spec, v);
         }
         let caption = self.widget.caption();
-        if self.caption.text_content().as_deref() != Some(caption.as_str()) {
-            self.caption.set_text_content(Some(&caption));
-            let _ = self.canvas.set_attribute("aria-label", &caption);
+        if self.dom.caption.text_content().as_deref() != Some(caption.as_str()) {
+            self.dom.caption.set_text_content(Some(&caption));
+            let _ = self.dom.canvas.set_attribute("aria-label", &caption);
         }
         // Rows are reused and only changed text is written: rebuilding them on every redraw
         // dirtied the layout that the next redraw's text measurement then had to redo.
         let readouts = self.widget.readouts();
-        let rows = self.readouts.children();
+        let rows = self.dom.readouts.children();
         if rows.length() as usize != readouts.len() {
-            self.readouts.set_text_content(None);
+            self.dom.readouts.set_text_content(None);
             for _ in &readouts {
-                if let Ok(row) = child(&self.readouts, "div", "gae-readout") {
+                if let Ok(row) = child(&self.dom.readouts, "div", "gae-readout") {
                     let _ = (child(&row, "dt", ""), child(&row, "dd", ""));
                 }
             }
@@ -117,8 +112,8 @@ impl Mounted {
             }
         }
         let text = self.notes.join(" ");
-        self.note.set_text_content(Some(&text));
-        dom::set_hidden(&self.note, text.is_empty());
+        self.dom.note.set_text_content(Some(&text));
+        dom::set_hidden(&self.dom.note, text.is_empty());
     }
 
     /// Writes every parameter into the page URL under this widget's prefix, once the reader
@@ -172,6 +167,10 @@ impl Mounted {
         self.write_url();
     }
 }
+
+/// An event handler: dropping it would leave the listener calling freed code, so it lives as
+/// long as the widget (the handle keeps it).
+type Listener = Closure<dyn FnMut(Event)>;
 
 /// URL parameters (key, value) waiting to be written, shared with the timer that writes them.
 type PendingUrl = Rc<RefCell<Option<Vec<(String, String)>>>>;
@@ -242,7 +241,7 @@ fn set_input_value(input: &Element, spec: &ParamSpec, v: f64) {
 #[wasm_bindgen]
 pub struct WidgetHandle {
     state: Rc<RefCell<Mounted>>,
-    _listeners: Vec<Closure<dyn FnMut(Event)>>,
+    _listeners: Vec<Listener>,
 }
 
 #[wasm_bindgen]
@@ -250,25 +249,14 @@ impl WidgetHandle {
     /// Sets parameter `key` from text as a control would (clamped, with a note if needed) and
     /// redraws. Returns the milliseconds the redraw took.
     pub fn set(&self, key: &str, value: &str) -> f64 {
-        let ms = {
-            let mut m = self.state.borrow_mut();
-            m.set_from_control(key, value);
-            m.last_draw_ms
-        };
-        pump(&self.state);
-        ms
+        set_param(&self.state, key, value);
+        self.state.borrow().last_draw_ms
     }
 
     /// Runs the button `id` and redraws; returns the milliseconds that took, model and drawing.
     pub fn act(&self, id: &str) -> f64 {
         let start = dom::now_ms();
-        {
-            let mut m = self.state.borrow_mut();
-            m.widget.act(id);
-            m.notes.clear();
-            m.redraw();
-        }
-        pump(&self.state);
+        act(&self.state, id);
         dom::now_ms() - start
     }
 
@@ -331,6 +319,38 @@ fn title_of(name: &str) -> &'static str {
         .map_or("", |e| e.title)
 }
 
+/// What a reader's change of a control does (and what [`WidgetHandle::set`] does): apply the
+/// value, redraw, write the URL, then run any background work it started.
+fn set_param(state: &Rc<RefCell<Mounted>>, key: &str, raw: &str) {
+    state.borrow_mut().set_from_control(key, raw);
+    pump(state);
+}
+
+/// What a button click does (and what [`WidgetHandle::act`] does): run the action, clear the
+/// notes about earlier input, redraw, then run any background work it started.
+fn act(state: &Rc<RefCell<Mounted>>, id: &str) {
+    {
+        let mut m = state.borrow_mut();
+        m.widget.act(id);
+        m.notes.clear();
+        m.redraw();
+    }
+    pump(state);
+}
+
+/// The elements of a mounted widget that its code updates later.
+struct Dom {
+    canvas: HtmlCanvasElement,
+    /// Each parameter's input and the `<output>` that shows its value.
+    controls: Vec<(ParamSpec, Element, Element)>,
+    /// Each action's id and its button.
+    buttons: Vec<(&'static str, Element)>,
+    readouts: Element,
+    caption: Element,
+    note: Element,
+    status: Element,
+}
+
 pub(super) fn mount(
     root: HtmlElement,
     name: &str,
@@ -349,7 +369,6 @@ pub(super) fn mount(
             known.join(", ")
         )));
     };
-    let hidden = |part: &str| hide.split(',').any(|h| h.trim() == part);
 
     // Attributes first, then the URL: a shared link must reproduce what its author saw.
     let mut notes = apply_raw(widget.as_mut(), |k| {
@@ -360,20 +379,56 @@ pub(super) fn mount(
         url.get(&format!("{prefix}{k}"))
     }));
 
+    let dom = build_dom(&root, widget.as_ref(), title_of(name), hide)?;
+    let state = Rc::new(RefCell::new(Mounted {
+        widget,
+        root,
+        dom,
+        prefix: prefix.to_string(),
+        sync_url,
+        url_pending: Rc::new(RefCell::new(None)),
+        notes,
+        last_draw_ms: 0.0,
+        draws: 0,
+        pumping: false,
+    }));
+    let listeners = attach_listeners(&state)?;
+    {
+        let mut m = state.borrow_mut();
+        m.redraw();
+        m.write_url();
+    }
+    pump(&state);
+    Ok(WidgetHandle {
+        state,
+        _listeners: listeners,
+    })
+}
+
+/// Replaces `root`'s content with the widget's figure, controls, readouts and notes.
+///
+/// `hide` is the comma-separated list of parts left hidden (see [`super::mount`]).
+fn build_dom(
+    root: &HtmlElement,
+    widget: &dyn Widget<CanvasBackend>,
+    title_text: &str,
+    hide: &str,
+) -> Result<Dom, JsError> {
+    let hidden = |part: &str| hide.split(',').any(|h| h.trim() == part);
     root.set_text_content(None);
     root.class_list().add_1("gae-mounted").map_err(js_err)?;
     let uid = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
 
-    let figure = child(&root, "figure", "gae-figure")?;
+    let figure = child(root, "figure", "gae-figure")?;
     let title = child(&figure, "div", "gae-title")?;
-    title.set_text_content(Some(title_of(name)));
+    title.set_text_content(Some(title_text));
     dom::set_hidden(&title, hidden("title"));
     let canvas: HtmlCanvasElement = typed_child(&figure, "canvas", "gae-canvas")?;
     attr(&canvas, "role", "img")?;
     let caption = child(&figure, "figcaption", "gae-caption")?;
     dom::set_hidden(&caption, hidden("caption"));
 
-    let panel = child(&root, "div", "gae-controls")?;
+    let panel = child(root, "div", "gae-controls")?;
     dom::set_hidden(&panel, hidden("controls"));
     let mut controls = Vec::new();
     for spec in widget.params() {
@@ -399,91 +454,67 @@ pub(super) fn mount(
     }
     dom::set_hidden(&actions, buttons.is_empty());
 
-    let readouts = child(&root, "dl", "gae-readouts")?;
+    let readouts = child(root, "dl", "gae-readouts")?;
     dom::set_hidden(&readouts, hidden("readouts"));
-    let note = child(&root, "p", "gae-note")?;
+    let note = child(root, "p", "gae-note")?;
     attr(&note, "role", "status")?;
     attr(&note, "aria-live", "polite")?;
-    let status = child(&root, "p", "gae-status")?;
-
-    let state = Rc::new(RefCell::new(Mounted {
-        widget,
-        root,
+    let status = child(root, "p", "gae-status")?;
+    Ok(Dom {
         canvas,
-        controls: controls.clone(),
+        controls,
+        buttons,
         readouts,
         caption,
         note,
         status,
-        prefix: prefix.to_string(),
-        sync_url,
-        url_pending: Rc::new(RefCell::new(None)),
-        notes,
-        last_draw_ms: 0.0,
-        draws: 0,
-        pumping: false,
-    }));
+    })
+}
 
+/// Listens to every control, button and window resize; the returned closures must be kept
+/// alive as long as the widget is (the handle holds them).
+fn attach_listeners(state: &Rc<RefCell<Mounted>>) -> Result<Vec<Listener>, JsError> {
+    let (controls, buttons) = {
+        let m = state.borrow();
+        (m.dom.controls.clone(), m.dom.buttons.clone())
+    };
     let mut listeners = Vec::new();
-    for (spec, input, _) in &controls {
+    let mut listen = |target: &web_sys::EventTarget, event: &str, cb: Listener| {
+        target
+            .add_event_listener_with_callback(event, cb.as_ref().unchecked_ref())
+            .map_err(js_err)?;
+        listeners.push(cb);
+        Ok::<(), JsError>(())
+    };
+    for (spec, input, _) in controls {
         let event = if spec.control == Control::Slider {
             "input"
         } else {
             "change"
         };
-        let key = spec.key;
-        let st = Rc::clone(&state);
+        let st = Rc::clone(state);
         let el = input.clone();
-        let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
-            let raw = input_text(&el);
-            st.borrow_mut().set_from_control(key, &raw);
-            pump(&st);
+        let cb = Listener::new(move |_e: Event| {
+            set_param(&st, spec.key, &input_text(&el));
         });
-        input
-            .add_event_listener_with_callback(event, cb.as_ref().unchecked_ref())
-            .map_err(js_err)?;
-        listeners.push(cb);
+        listen(&input, event, cb)?;
     }
     for (id, button) in buttons {
-        let st = Rc::clone(&state);
-        let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
-            {
-                let mut m = st.borrow_mut();
-                m.widget.act(id);
-                m.notes.clear();
-                m.redraw();
-            }
-            pump(&st);
-        });
-        button
-            .add_event_listener_with_callback("click", cb.as_ref().unchecked_ref())
-            .map_err(js_err)?;
-        listeners.push(cb);
+        let st = Rc::clone(state);
+        let cb = Listener::new(move |_e: Event| act(&st, id));
+        listen(&button, "click", cb)?;
     }
     if let Some(window) = web_sys::window() {
-        let st = Rc::clone(&state);
-        let cb = Closure::<dyn FnMut(Event)>::new(move |_e: Event| {
+        let st = Rc::clone(state);
+        let cb = Listener::new(move |_e: Event| {
             // A resize can arrive while another handler holds the state; skip it then.
             if let Ok(mut m) = st.try_borrow_mut() {
                 m.redraw();
             }
         });
-        window
-            .add_event_listener_with_callback("resize", cb.as_ref().unchecked_ref())
-            .map_err(js_err)?;
-        listeners.push(cb);
+        listen(&window, "resize", cb)?;
     }
-
-    {
-        let mut m = state.borrow_mut();
-        m.redraw();
-        m.write_url();
-    }
-    pump(&state);
-    Ok(WidgetHandle {
-        state,
-        _listeners: listeners,
-    })
+    Ok(listeners)
 }
 
 fn build_input(row: &Element, spec: &ParamSpec) -> Result<Element, JsError> {
