@@ -1,10 +1,10 @@
 //! "The chain" (ch. 1): the 10-state test problem drawn from its own tables, one sampled episode
 //! played a step at a time, and the critic V beside the true V^(π,γ) for the chosen error.
 
-use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error};
+use super::bench_params::{ERROR, KIND, SEED, describe_error};
 use crate::charts::{DrawResult, Swatch, Theme, legend_strip};
 use crate::mdp::sampler::path_seed;
-use crate::mdp::{ChainSpec, Mdp, Policy, RIGHT, chain, chain_policy, solve_values};
+use crate::mdp::{ChainSpec, CriticKnob, Mdp, Policy, RIGHT, chain, chain_policy, solve_values};
 use crate::rng::{Rng, seeded};
 use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
@@ -113,8 +113,8 @@ impl ChainView {
     }
 
     fn refresh_critic(&mut self) {
-        let e = critic_error(self.error, self.kind, self.seed);
-        self.v_critic = e.apply(&self.v_true, self.mdp.terminal());
+        self.v_critic = CriticKnob::new(self.kind, self.error, self.seed)
+            .apply(&self.v_true, self.mdp.terminal());
     }
 
     /// Back to the start state of the current episode, with its own random stream.

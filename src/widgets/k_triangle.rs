@@ -2,9 +2,9 @@
 //! and the column sums that collapse to (γλ)^l: the derivation of GAE as a picture.
 
 use crate::charts::{DrawResult, Theme};
+use crate::estimators::{k_step_weights, residual_weights};
 use crate::widget::{ParamSpec, Readout, Widget};
 use crate::widgets::chain::anchored;
-use crate::widgets::weighted_average::{k_step_weights, residual_weights};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::HPos;
