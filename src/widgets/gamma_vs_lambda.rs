@@ -8,7 +8,7 @@ use crate::charts::Theme;
 use crate::charts::{Swatch, legend_strip};
 use crate::estimators::td_residuals;
 use crate::mdp::{CriticError, RIGHT, Start, Trajectories, path_inputs, sample_into, solve_values};
-use crate::pg::{DiscountBias, response};
+use crate::pg::{DiscountBias, response, shaped_response};
 use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -44,6 +44,9 @@ pub struct Measured {
     pub bias: f64,
     /// √(Σ Var / n) / ‖∇J‖: what an unbiased estimator would show on as many episodes.
     pub noise: f64,
+    /// Σ Var / ‖∇J‖²: the variance of one episode's gradient estimate, relative to the size
+    /// of the true gradient (what the bias is bought with).
+    pub variance: f64,
 }
 
 /// The policy's preference for "right" (logit), the same as the Ψ widget's default.
@@ -73,6 +76,8 @@ pub struct GammaVsLambda {
     /// Bias of GAE(γ, λ = x) at the current γ and critic error.
     both_curve: Vec<(f64, f64)>,
     chi: Vec<f64>,
+    /// The shaped response χ̃(l): the same, for the TD residuals under the current critic.
+    chi_shaped: Vec<f64>,
     rewards: Vec<f64>,
     shaped: Vec<f64>,
     /// Episodes from μ0 for the measured biases.
@@ -95,6 +100,7 @@ impl Default for GammaVsLambda {
             lambda_curve: Vec::new(),
             both_curve: Vec::new(),
             chi: Vec::new(),
+            chi_shaped: Vec::new(),
             rewards: Vec::new(),
             shaped: Vec::new(),
             episodes: Trajectories::new(),
@@ -195,7 +201,12 @@ impl GammaVsLambda {
                 .model
                 .sampled_estimates(&self.episodes, &v_hat, gamma, lambda);
             let (bias, noise) = self.model.measured_bias(&stats);
-            Some(Measured { bias, noise })
+            let variance = noise * noise * self.episodes.len() as f64;
+            Some(Measured {
+                bias,
+                noise,
+                variance,
+            })
         };
         self.measured = [
             at(self.gamma, 1.0),
@@ -223,6 +234,27 @@ impl GammaVsLambda {
     fn refresh_response(&mut self) {
         let m = &self.model.problem().mdp;
         self.chi = response(m, self.model.policy(), self.state, RIGHT, LAGS);
+        self.refresh_shaped_response();
+    }
+
+    /// χ̃ depends on the critic and γ as well as the state.
+    fn refresh_shaped_response(&mut self) {
+        let v_hat = self.critic();
+        let m = &self.model.problem().mdp;
+        self.chi_shaped = shaped_response(
+            m,
+            self.model.policy(),
+            &v_hat,
+            self.gamma,
+            self.state,
+            RIGHT,
+            LAGS,
+        );
+    }
+
+    /// The shaped response χ̃(l), l < 40 (see [`shaped_response`]).
+    pub fn shaped(&self) -> &[f64] {
+        &self.chi_shaped
     }
 
     /// Draws one episode from (s_t, right) and shapes its rewards with the current critic.
@@ -310,6 +342,9 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
         if matches!(key, "gamma" | "lambda" | "error" | "kind") {
             self.measure();
         }
+        if matches!(key, "gamma" | "error" | "kind" | "seed") {
+            self.refresh_shaped_response();
+        }
     }
 
     fn actions(&self) -> &'static [Action] {
@@ -379,6 +414,24 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
                     })
                     .collect::<Vec<_>>()
                     .join("; "),
+            ),
+            Readout::new(
+                "variance per episode ÷ ‖∇J‖²: γ alone, λ alone, both",
+                self.measured
+                    .iter()
+                    .map(|m| m.map_or("—".to_string(), |m| format!("{:.2}", m.variance)))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            ),
+            Readout::new(
+                "shaped response: largest |χ̃(l)|, l ≥ 1",
+                format!(
+                    "{:.3}",
+                    self.chi_shaped
+                        .iter()
+                        .skip(1)
+                        .fold(0.0, |m: f64, c| m.max(c.abs()))
+                ),
             ),
             Readout::new(
                 "episode length (seed)",
@@ -555,17 +608,19 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (bc, lc) = (t.palette[0], t.palette[1]);
+        let (bc, lc, sc) = (t.palette[0], t.palette[1], t.palette[2]);
         let area = legend_strip(
             area,
             &[
-                ("χ(l), exact", Swatch::Block(bc)),
+                ("χ(l), raw rewards", Swatch::Block(bc)),
+                ("χ̃(l), shaped by V", Swatch::Block(sc)),
                 ("γ^l χ(l): what A^(π,γ) keeps", Swatch::Line(lc)),
             ],
             t,
         )?;
-        let lo = self.chi.iter().copied().fold(0.0, f64::min);
-        let hi = self.chi.iter().copied().fold(0.0, f64::max).max(1e-6);
+        let both = || self.chi.iter().chain(&self.chi_shaped).copied();
+        let lo = both().fold(0.0, f64::min);
+        let hi = both().fold(0.0, f64::max).max(1e-6);
         let pad = 0.1 * (hi - lo);
         let mut chart = ChartBuilder::on(&area)
             .margin(t.px(8.0))
@@ -574,15 +629,20 @@ impl GammaVsLambda {
             .build_cartesian_2d(-0.5f64..(LAGS as f64 - 0.5), (lo - pad)..(hi + pad))?;
         t.mesh(&mut chart)
             .x_desc("l (delay after (s_t, a_t), steps)")
-            .y_desc("χ(l) (reward)")
+            .y_desc("response (reward)")
             .x_labels(8)
             .y_labels(5)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
             .draw()?;
+        // Raw and shaped side by side at each lag: the shaping moves the credit to l = 0.
         let half = 0.38;
         chart.draw_series(self.chi.iter().enumerate().map(|(l, c)| {
             let x = l as f64;
-            Rectangle::new([(x - half, 0.0), (x + half, *c)], bc.mix(0.85).filled())
+            Rectangle::new([(x - half, 0.0), (x, *c)], bc.mix(0.85).filled())
+        }))?;
+        chart.draw_series(self.chi_shaped.iter().enumerate().map(|(l, c)| {
+            let x = l as f64;
+            Rectangle::new([(x, 0.0), (x + half, *c)], sc.mix(0.85).filled())
         }))?;
         let mut w = 1.0;
         let kept: Vec<(f64, f64)> = self
@@ -677,6 +737,20 @@ mod tests {
     }
 
     #[test]
+    fn the_shaped_response_vanishes_after_the_first_step_only_for_an_exact_critic() {
+        let mut w = GammaVsLambda::default();
+        let largest_later =
+            |w: &GammaVsLambda| w.shaped()[1..].iter().fold(0.0, |m: f64, c| m.max(c.abs()));
+        assert!(largest_later(&w) > 1e-3, "the default critic is not exact");
+        Widget::<SVGBackend>::set(&mut w, "error", 0.0);
+        assert!(largest_later(&w) < 1e-9);
+        // Lowering λ lowers the variance of the gradient estimate it buys with bias.
+        let before = w.measured()[1].expect("measured").variance;
+        Widget::<SVGBackend>::set(&mut w, "lambda", 0.5);
+        assert!(w.measured()[1].expect("measured").variance < before);
+    }
+
+    #[test]
     fn renders_at_phone_and_desktop_widths() {
         let w = GammaVsLambda::default();
         for width in [360, 720] {
@@ -686,7 +760,8 @@ mod tests {
                 "gradient bias (rel.)",
                 "t (step of the sampled episode)",
                 "l (delay after (s_t, a_t), steps)",
-                "χ(l), exact",
+                "χ(l), raw rewards",
+                "χ̃(l), shaped by V",
                 "γ varies, λ = 1",
                 "λ varies, γ = 1",
                 "reward r_t",

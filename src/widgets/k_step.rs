@@ -285,7 +285,7 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
             Readout::new("k", self.k_label()),
             Readout::new("samples", self.bench.samples()),
             Readout::new(
-                "target Q^π(s,a) − V̂(s)",
+                "target Q^(π,γ)(s,a) − V(s)",
                 format!("{:.3}", self.bench.target()),
             ),
             Readout::new(

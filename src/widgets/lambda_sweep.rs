@@ -118,7 +118,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             Readout::new("MSE at λ = 1 (MC)", pm(at(1.0).mse, at(1.0).se_mse)),
             Readout::new("samples", self.bench.samples()),
             Readout::new(
-                "target Q^π(s,a) − V̂(s)",
+                "target Q^(π,γ)(s,a) − V(s)",
                 format!("{:.3}", self.bench.target()),
             ),
         ]

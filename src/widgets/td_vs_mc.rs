@@ -148,8 +148,8 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
         let (td, mc) = (&self.td, &self.mc);
         vec![
             Readout::new("samples", b.samples()),
-            Readout::new("target Q^π(s,a) − V̂(s)", format!("{:.3}", b.target())),
-            Readout::new("true A^π(s,a)", format!("{:.3}", b.true_advantage())),
+            Readout::new("target Q^(π,γ)(s,a) − V(s)", format!("{:.3}", b.target())),
+            Readout::new("true A^(π,γ)(s,a)", format!("{:.3}", b.true_advantage())),
             Readout::new("TD bias", bias_text(td, b.exact_bias(Estimator::Td))),
             Readout::new("TD variance", pm(td.variance, td.se_variance)),
             Readout::new("TD MSE", pm(td.mse, td.se_mse)),
@@ -184,10 +184,10 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
         let mut entries = vec![
             ("TD δ_t", Swatch::Dot(td_c)),
             ("Monte Carlo", Swatch::Dot(mc_c)),
-            ("target Q^π(s,a) − V(s)", Swatch::Line(t.ink)),
+            ("target Q^(π,γ)(s,a) − V(s)", Swatch::Line(t.ink)),
         ];
         if shifted {
-            entries.push(("true A^π", Swatch::Dashed(t.muted)));
+            entries.push(("true A^(π,γ)", Swatch::Dashed(t.muted)));
         }
         entries.push(("mean ± 2 SE", Swatch::Line(t.palette[3])));
         let plot = legend_strip(area, &entries, t)?;

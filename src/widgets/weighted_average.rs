@@ -252,7 +252,7 @@ impl WeightedAverage {
         match self.traj.end {
             StepEnd::Truncated { next_value } => {
                 format!(
-                    "cut after {} steps; bootstraps V̂ = {next_value:.3}",
+                    "cut after {} steps; bootstraps V = {next_value:.3}",
                     self.traj.len()
                 )
             }
