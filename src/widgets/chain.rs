@@ -40,6 +40,14 @@ const ACTIONS: &[Action] = &[
     },
 ];
 
+/// The track's cell width, circle radius and circle centre height for a chart `w` device
+/// pixels wide with `n` live states: room above the circles for the agent and the goal's label.
+fn track_geometry(w: u32, n: usize, t: &Theme) -> (f64, f64, f64) {
+    let cell = w as f64 / (n as f64 + 1.6);
+    let r = cell * 0.32;
+    (cell, r, r * 2.6 + t.px(16.0) as f64)
+}
+
 /// `style` anchored at `h` horizontally and centred vertically on the text's position.
 pub(crate) fn anchored(style: TextStyle<'_>, h: HPos) -> TextStyle<'_> {
     style.pos(Pos::new(h, VPos::Center))
@@ -195,11 +203,9 @@ impl ChainView {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (w, h) = area.dim_in_pixel();
+        let (w, _) = area.dim_in_pixel();
         let n = self.goal(); // live states 0 … n−1, goal at n
-        let cell = w as f64 / (n as f64 + 1.6);
-        let r = (cell * 0.32).min(h as f64 * 0.18);
-        let cy = h as f64 * 0.42;
+        let (cell, r, cy) = track_geometry(w, n, t);
         let x_of = |s: usize| cell * (s as f64 + 0.8);
         let small = t.font(11.0).color(&t.ink);
         let centre = |style| anchored(style, HPos::Center);
@@ -486,13 +492,16 @@ impl<DB: DrawingBackend> Widget<DB> for ChainView {
     }
 
     fn aspect(&self) -> f64 {
-        0.62
+        0.7
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
         area.fill(&t.paper)?;
-        let (_, h) = area.dim_in_pixel();
-        let (top, bottom) = area.split_vertically((h as f64 * 0.42) as u32);
+        let (w, h) = area.dim_in_pixel();
+        // The track needs a fixed height for its three lines of text; the values get the rest.
+        let (_, r, cy) = track_geometry(w, self.goal(), t);
+        let needed = cy + r + t.px(14.0 + 3.0 * 15.0 + 6.0) as f64;
+        let (top, bottom) = area.split_vertically((needed as u32).min(h * 3 / 5));
         self.draw_track(&top, t)?;
         self.draw_values(&bottom, t)
     }
