@@ -148,11 +148,16 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
         let centre = |s| anchored(s, HPos::Center);
         let right = |s| anchored(s, HPos::Right);
         let x0 = label_w;
-        // Column headers.
+        // Column headers: the residual's offset l; the label column says what l counts.
+        area.draw(&Text::new(
+            "δ_(t+l), l =",
+            ((x0 - t.px(6.0) as f64) as i32, (top * 0.5) as i32),
+            right(t.font(11.0).color(&t.ink)),
+        ))?;
         for l in 0..n {
             let cx = x0 + cw * (l as f64 + 0.5);
             area.draw(&Text::new(
-                format!("δ_(t+{l})"),
+                l.to_string(),
                 (cx as i32, (top * 0.5) as i32),
                 centre(t.font(11.0).color(&t.ink)),
             ))?;
@@ -205,7 +210,7 @@ impl<DB: DrawingBackend> Widget<DB> for KTriangle {
             t.ink.stroke_width(t.px(1.5)),
         ))?;
         area.draw(&Text::new(
-            "column sum = (γλ)^l",
+            "sum = (γλ)^l",
             ((x0 - t.px(6.0) as f64) as i32, (y + rh / 2.0) as i32),
             right(t.font(11.0).color(&t.ink)),
         ))?;
@@ -274,7 +279,7 @@ mod tests {
     #[test]
     fn chart_names_the_columns_and_the_sums() {
         let svg = crate::render::widget_svg(&KTriangle::default(), 640).expect("draws");
-        for text in ["δ_(t+0)", "Â^(1) × 0.200", "column sum = (γλ)^l"] {
+        for text in ["δ_(t+l), l =", "Â^(1) × 0.200", "sum = (γλ)^l"] {
             assert!(svg.contains(text), "SVG lacks {text:?}");
         }
     }
