@@ -253,7 +253,7 @@ impl GammaVsLambda {
     }
 
     /// The shaped response χ̃(l), l < 40 (see [`shaped_response`]).
-    pub fn shaped(&self) -> &[f64] {
+    pub fn shaped_chi(&self) -> &[f64] {
         &self.chi_shaped
     }
 
@@ -739,8 +739,11 @@ mod tests {
     #[test]
     fn the_shaped_response_vanishes_after_the_first_step_only_for_an_exact_critic() {
         let mut w = GammaVsLambda::default();
-        let largest_later =
-            |w: &GammaVsLambda| w.shaped()[1..].iter().fold(0.0, |m: f64, c| m.max(c.abs()));
+        let largest_later = |w: &GammaVsLambda| {
+            w.shaped_chi()[1..]
+                .iter()
+                .fold(0.0, |m: f64, c| m.max(c.abs()))
+        };
         assert!(largest_later(&w) > 1e-3, "the default critic is not exact");
         Widget::<SVGBackend>::set(&mut w, "error", 0.0);
         assert!(largest_later(&w) < 1e-9);
