@@ -69,14 +69,47 @@ pub fn expected_residuals(
     a: usize,
     lags: usize,
 ) -> Vec<f64> {
+    let u = residual_by_state(mdp, policy, v_hat, gamma);
+    let first = first_residual(mdp, v_hat, gamma, s, a);
+    expected_along(mdp, policy, s, a, lags, first, &u)
+}
+
+/// E[r_{t+l} | s_t = s, a_t = a] for l = 0 … lags−1 (zero once the episode has ended).
+pub fn expected_rewards(mdp: &Mdp, policy: &Policy, s: usize, a: usize, lags: usize) -> Vec<f64> {
+    let r_pi = policy_rewards(mdp, policy);
+    expected_along(mdp, policy, s, a, lags, mdp.expected_reward(s, a), &r_pi)
+}
+
+/// `first` at l = 0, then E[x(s_{t+l}) | s_t = s, a_t = a] for l = 1 … lags−1, where `x` gives
+/// a per-state expectation under the policy (zero on terminal states).
+fn expected_along(
+    mdp: &Mdp,
+    policy: &Policy,
+    s: usize,
+    a: usize,
+    lags: usize,
+    first: f64,
+    x: &[f64],
+) -> Vec<f64> {
     if lags == 0 {
         return Vec::new();
     }
+    let mut out = vec![first];
+    out.extend(
+        state_distributions(mdp, policy, s, a, lags - 1)
+            .iter()
+            .map(|d| d.iter().zip(x).map(|(p, x)| p * x).sum::<f64>()),
+    );
+    out
+}
+
+/// u(s') = E[δ | s'] under the policy, r_π(s') + γ Σ_t p_π(s'→t) V̂(t) − V̂(s') (0 on terminal
+/// states): the expected residual of a state reached later.
+fn residual_by_state(mdp: &Mdp, policy: &Policy, v_hat: &[f64], gamma: f64) -> Vec<f64> {
     let n = mdp.n_states();
     let p = alive_transitions(mdp, policy);
     let r_pi = policy_rewards(mdp, policy);
-    // u(s') = E[δ | s'] under the policy: r_π(s') + γ Σ p_π(s'→t) V̂(t) − V̂(s').
-    let u: Vec<f64> = (0..n)
+    (0..n)
         .map(|x| {
             if mdp.is_terminal(x) {
                 return 0.0;
@@ -84,30 +117,15 @@ pub fn expected_residuals(
             let ahead: f64 = (0..n).map(|t| p[x * n + t] * v_hat[t]).sum();
             r_pi[x] + gamma * ahead - v_hat[x]
         })
-        .collect();
-    let next: f64 = (0..n).map(|t| mdp.prob(s, a, t) * v_hat[t]).sum();
-    let mut out = vec![mdp.expected_reward(s, a) + gamma * next - v_hat[s]];
-    out.extend(
-        state_distributions(mdp, policy, s, a, lags - 1)
-            .iter()
-            .map(|d| d.iter().zip(&u).map(|(p, u)| p * u).sum::<f64>()),
-    );
-    out
+        .collect()
 }
 
-/// E[r_{t+l} | s_t = s, a_t = a] for l = 0 … lags−1 (zero once the episode has ended).
-pub fn expected_rewards(mdp: &Mdp, policy: &Policy, s: usize, a: usize, lags: usize) -> Vec<f64> {
-    if lags == 0 {
-        return Vec::new();
-    }
-    let r_pi = policy_rewards(mdp, policy);
-    let mut out = vec![mdp.expected_reward(s, a)];
-    out.extend(
-        state_distributions(mdp, policy, s, a, lags - 1)
-            .iter()
-            .map(|d| d.iter().zip(&r_pi).map(|(p, r)| p * r).sum::<f64>()),
-    );
-    out
+/// E[δ_t | s_t = s, a_t = a] = R(s, a) + γ Σ_t p(t|s,a) V̂(t) − V̂(s).
+fn first_residual(mdp: &Mdp, v_hat: &[f64], gamma: f64, s: usize, a: usize) -> f64 {
+    let next: f64 = (0..mdp.n_states())
+        .map(|t| mdp.prob(s, a, t) * v_hat[t])
+        .sum();
+    mdp.expected_reward(s, a) + gamma * next - v_hat[s]
 }
 
 /// E[Â_t^{GAE(γ,λ)} | s_t = s, a_t = a] for every (s, a) (at `[s·A + a]`), over infinitely
@@ -125,18 +143,7 @@ pub fn expected_gae(
 ) -> Result<Vec<f64>, SolveError> {
     let (n, na) = (mdp.n_states(), mdp.n_actions());
     let p = alive_transitions(mdp, policy);
-    let r_pi = policy_rewards(mdp, policy);
-    let next_value =
-        |s: usize, a: usize| -> f64 { (0..n).map(|t| mdp.prob(s, a, t) * v_hat[t]).sum() };
-    let u: Vec<f64> = (0..n)
-        .map(|s| {
-            if mdp.is_terminal(s) {
-                return 0.0;
-            }
-            let ahead: f64 = (0..n).map(|t| p[s * n + t] * v_hat[t]).sum();
-            r_pi[s] + gamma * ahead - v_hat[s]
-        })
-        .collect();
+    let u = residual_by_state(mdp, policy, v_hat, gamma);
     let gl = gamma * lambda;
     let mut m = vec![0.0; n * n];
     for i in 0..n {
@@ -148,7 +155,7 @@ pub fn expected_gae(
     let mut out = vec![0.0; n * na];
     for s in (0..n).filter(|s| !mdp.is_terminal(*s)) {
         for a in 0..na {
-            let delta = mdp.expected_reward(s, a) + gamma * next_value(s, a) - v_hat[s];
+            let delta = first_residual(mdp, v_hat, gamma, s, a);
             let later: f64 = (0..n).map(|t| mdp.prob(s, a, t) * w[t]).sum();
             out[s * na + a] = delta + gl * later;
         }
