@@ -96,10 +96,11 @@ impl CriticControls {
         true
     }
 
-    /// The setting for captions: "s = 4, a = right, γ = 0.99, critic noise σ = 1.5".
+    /// The setting for captions: "the chain's s = 4, a = right, γ = 0.99, critic noise σ = 1.5"
+    /// (the chain is the test problem the book introduces once, in its own widget).
     pub fn setting(&self, bench: &Bench) -> String {
         format!(
-            "{}, γ = {}, {}",
+            "the chain's {}, γ = {}, {}",
             start_pair(bench),
             bench.config().gamma,
             describe_error(self.error, self.kind)
