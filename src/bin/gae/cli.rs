@@ -2,10 +2,12 @@
 //! CSV data, figures and a results table into the book.
 //!
 //! ```text
-//! cargo run --release --bin gae -- cartpole-lambda [--seeds 21] [--iterations 50] [--out DIR]
-//! cargo run --release --bin gae -- cartpole-grid   [--seeds 5]  [--iterations 20] [--out DIR]
+//! cargo run --release --bin gae -- cartpole-lambda [--seeds 21] [--iterations 50] [--out DIR] [--md DIR]
+//! cargo run --release --bin gae -- cartpole-grid   [--seeds 5]  [--iterations 20] [--out DIR] [--md DIR]
+//! cargo run --release --bin gae -- --help
 //! ```
 
+use clap::{Args, Parser, Subcommand};
 use gae_explained::charts::Theme;
 use gae_explained::charts::theme::{INK, PAPER};
 use gae_explained::envs::cartpole::MAX_STEPS;
@@ -22,6 +24,56 @@ use std::time::Instant;
 /// The γ rows of the grid (the paper's best range is γ ∈ [0.96, 0.99]).
 const GRID_GAMMAS: [f64; 7] = [0.9, 0.95, 0.96, 0.97, 0.98, 0.99, 1.0];
 
+/// The command line, parsed by clap: `gae --help` lists the commands, `gae CMD --help` their
+/// flags, and a bad value is refused with a message naming its flag.
+#[derive(Parser, Debug)]
+#[command(
+    name = "gae",
+    about = "Reproduces the paper's cart-pole experiments natively: CSV data, figures and tables for the book"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Learning curves for each λ of the paper, and for the time-dependent baseline.
+    CartpoleLambda {
+        /// Independent runs per curve (seeds 1000, 1001, …).
+        #[arg(long, default_value_t = 21, value_parser = clap::value_parser!(u32).range(1..))]
+        seeds: u32,
+        /// Training iterations per run (20 episodes each).
+        #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
+        #[command(flatten)]
+        paths: Paths,
+    },
+    /// Final returns over the (γ, λ) grid.
+    CartpoleGrid {
+        /// Independent runs per cell (seeds 1000, 1001, …).
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+        seeds: u32,
+        /// Training iterations per run (20 episodes each).
+        #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..))]
+        iterations: u32,
+        #[command(flatten)]
+        paths: Paths,
+    },
+}
+
+/// Where the outputs go.
+#[derive(Args, Debug)]
+struct Paths {
+    /// Folder for the CSV data and the PNG/SVG figures.
+    #[arg(long, default_value = "book/src/figures")]
+    out: PathBuf,
+    /// Folder for the generated Markdown tables.
+    #[arg(long, default_value = "book/src/generated")]
+    md: PathBuf,
+}
+
+/// One run's settings, as the sweeps use them.
 struct Options {
     seeds: usize,
     iterations: usize,
@@ -29,30 +81,15 @@ struct Options {
     md: PathBuf,
 }
 
-fn parse(args: &[String], seeds: usize, iterations: usize) -> Result<Options, String> {
-    let mut o = Options {
-        seeds,
-        iterations,
-        out: PathBuf::from("book/src/figures"),
-        md: PathBuf::from("book/src/generated"),
-    };
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
-        let number = || {
-            value
-                .parse::<usize>()
-                .map_err(|e| format!("{flag} {value}: {e}"))
-        };
-        match flag.as_str() {
-            "--seeds" => o.seeds = number()?.max(1),
-            "--iterations" => o.iterations = number()?.max(1),
-            "--out" => o.out = PathBuf::from(value),
-            "--md" => o.md = PathBuf::from(value),
-            _ => return Err(format!("unknown option {flag}")),
+impl Options {
+    fn new(seeds: u32, iterations: u32, paths: Paths) -> Self {
+        Options {
+            seeds: seeds as usize,
+            iterations: iterations as usize,
+            out: paths.out,
+            md: paths.md,
         }
     }
-    Ok(o)
 }
 
 /// Runs `job(i)` for i in 0..count on both cores; results come back in index order, so the
@@ -512,14 +549,49 @@ fn combine_markdown(dir: &Path) -> Result<(), String> {
 }
 
 pub fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("cartpole-lambda") => parse(&args[1..], 21, 50).and_then(|o| lambda_sweep(&o)),
-        Some("cartpole-grid") => parse(&args[1..], 5, 20).and_then(|o| grid_sweep(&o)),
-        _ => Err("usage: gae (cartpole-lambda | cartpole-grid) [--seeds N] [--iterations N] [--out DIR] [--md DIR]".into()),
+    let result = match Cli::parse().command {
+        Command::CartpoleLambda {
+            seeds,
+            iterations,
+            paths,
+        } => lambda_sweep(&Options::new(seeds, iterations, paths)),
+        Command::CartpoleGrid {
+            seeds,
+            iterations,
+            paths,
+        } => grid_sweep(&Options::new(seeds, iterations, paths)),
     };
     if let Err(e) = result {
-        eprintln!("{e}");
+        eprintln!("error: {e}");
         std::process::exit(1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_parser_is_consistent_and_names_bad_flags() {
+        Cli::command().debug_assert();
+        let cli = Cli::try_parse_from(["gae", "cartpole-grid", "--seeds", "3"]).expect("parses");
+        match cli.command {
+            Command::CartpoleGrid {
+                seeds, iterations, ..
+            } => assert_eq!((seeds, iterations), (3, 20)),
+            other => panic!("{other:?}"),
+        }
+        for (args, flag) in [
+            (&["gae", "cartpole-lambda", "--seeds", "x"][..], "--seeds"),
+            (
+                &["gae", "cartpole-lambda", "--iterations", "0"][..],
+                "--iterations",
+            ),
+            (&["gae", "cartpole-grid", "--bogus", "1"][..], "--bogus"),
+        ] {
+            let err = Cli::try_parse_from(args).expect_err("refused").to_string();
+            assert!(err.contains(flag), "{args:?}: {err}");
+        }
     }
 }
