@@ -4,6 +4,7 @@
 // Unit tests are native (they use proptest and the SVG renderer); the browser tests live in
 // tests/web.rs. wasm-pack builds every test target, so the unit-test crate is empty on wasm32.
 #![cfg(not(all(test, target_arch = "wasm32")))]
+#![warn(missing_docs)]
 
 pub mod env;
 pub mod envs;

@@ -1,5 +1,6 @@
 // Page smoke test: serves site/ on 127.0.0.1, opens every page in headless Chromium, and fails on
-// any console error, uncaught exception, widget that did not mount, or blank widget canvas.
+// any console error, console warning from our own scripts, uncaught exception, widget that did
+// not mount, or blank widget canvas.
 // Also saves screenshots at devicePixelRatio 1 and 2 into out/screenshots/.
 import { chromium } from "playwright-core";
 import { createServer } from "node:http";
@@ -48,11 +49,29 @@ async function pages(dir) {
   return out.sort();
 }
 
+/// Our scripts: the wasm glue in pkg/ and every script www/ contributes (mdBook's and KaTeX's
+/// own scripts may warn about things that are not ours to fix).
+const OURS = await (async () => {
+  const names = new Set();
+  try {
+    for (const f of await readdir("www")) if (/\.m?js$/.test(f)) names.add(f);
+  } catch { /* no www/ beside the site: only pkg/ counts */ }
+  return (url) => {
+    let path;
+    try { path = new URL(url).pathname; } catch { return false; }
+    return path.startsWith("/pkg/") || names.has(path.split("/").pop());
+  };
+})();
+
 /// Loads a page and returns what went wrong on it.
 async function check(context, url, { blankOk = false } = {}) {
   const page = await context.newPage();
   const problems = [];
-  page.on("console", (m) => { if (m.type() === "error") problems.push("console: " + m.text() + " " + (m.location().url || "")); });
+  page.on("console", (m) => {
+    const where = m.location().url || "";
+    if (m.type() === "error") problems.push("console: " + m.text() + " " + where);
+    else if (m.type() === "warning" && OURS(where)) problems.push("console.warn: " + m.text() + " " + where);
+  });
   page.on("requestfailed", (r) => problems.push("request failed: " + r.url()));
   page.on("response", (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
   page.on("pageerror", (e) => problems.push("exception: " + e.message));
@@ -132,6 +151,29 @@ async function main() {
       const back = await page.evaluate(() => document.querySelector(".gae-widget").gaeHandle.get("lambda"));
       if (back !== 0.5) problems.push(`reloading ${search} gave λ = ${back}`);
       if (problems.length) failures.push("URL state:\n  " + problems.join("\n  "));
+      await page.close();
+      checked++;
+    }
+    // The same on a book page, where every key carries the widget's prefix: a link with
+    // ?k-step.k=5 opens k-step at k = 5, a control move writes k-step.k back, and a reload keeps it.
+    {
+      const { page, problems } = await check(ctx1, `${base}ch04.html?k-step.k=5&k-step.seed=7`);
+      const kstep = (call) => page.evaluate((c) => {
+        const h = document.querySelector('.gae-widget[data-widget="k-step"]').gaeHandle;
+        return c[0] === "set" ? h.set(c[1], c[2]) : h.get(c[1]);
+      }, call);
+      const first = [await kstep(["get", "k"]), await kstep(["get", "seed"])];
+      if (first[0] !== 5 || first[1] !== 7) problems.push(`?k-step.k=5&k-step.seed=7 opened k-step at k = ${first[0]}, seed = ${first[1]}`);
+      await kstep(["set", "k", "8"]);
+      await page.waitForFunction(() => /k-step\.k=8/.test(location.search), null, { timeout: 3000 }).catch(() => {});
+      const search = await page.evaluate(() => location.search);
+      if (!/k-step\.k=8/.test(search) || !/k-step\.seed=7/.test(search)) problems.push("the book page's URL did not follow the control: " + search);
+      if (/(^|[?&])k=/.test(search)) problems.push("a key was written without its prefix: " + search);
+      await page.reload();
+      await page.evaluate(() => window.gaeWidgets.ready);
+      const back = await kstep(["get", "k"]);
+      if (back !== 8) problems.push(`reloading ${search} gave k = ${back}`);
+      if (problems.length) failures.push("URL state on a book page:\n  " + problems.join("\n  "));
       await page.close();
       checked++;
     }

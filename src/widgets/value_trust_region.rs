@@ -84,7 +84,6 @@ pub struct ValueTrustRegion {
     seed: u64,
     rng: Rng,
     constrained: ValueFunction,
-    constrained_old: ValueFunction,
     free: ValueFunction,
     batch: Sample,
     /// Per batch: (error of the trust-region fit, error of the unconstrained fit).
@@ -106,7 +105,6 @@ impl Default for ValueTrustRegion {
             seed: PARAMS[4].default as u64,
             rng: seeded(0),
             constrained: ValueFunction::new(1, &[20], &mut seeded(0)),
-            constrained_old: ValueFunction::new(1, &[20], &mut seeded(0)),
             free: ValueFunction::new(1, &[20], &mut seeded(0)),
             batch: Sample::default(),
             history: Vec::new(),
@@ -125,7 +123,6 @@ impl ValueTrustRegion {
     pub fn reset(&mut self) {
         let mut init = seeded(self.seed);
         self.constrained = ValueFunction::new(1, &[20], &mut init);
-        self.constrained_old = self.constrained.clone();
         self.free = self.constrained.clone();
         self.initial_error = error_to_truth(&self.constrained);
         self.rng = seeded(self.seed ^ 0x5EED_BA7C);
@@ -158,7 +155,6 @@ impl ValueTrustRegion {
             epsilon: self.epsilon,
             ..ValueConfig::default()
         };
-        self.constrained_old = self.constrained.clone();
         let tr = fit_trust_region(
             &mut self.constrained,
             &batch.states,
