@@ -4,6 +4,7 @@
 pub mod axes;
 pub mod error;
 pub mod legend;
+pub mod marks;
 pub mod theme;
 
 pub use error::{DrawError, DrawResult};

@@ -470,12 +470,7 @@ impl GammaVsLambda {
             clip(&self.lambda_curve),
             lc.stroke_width(w),
         ))?;
-        chart.draw_series(DashedLineSeries::new(
-            clip(&self.both_curve),
-            t.px(6.0),
-            t.px(4.0),
-            lc.stroke_width(w),
-        ))?;
+        chart.draw_series(t.dashed(clip(&self.both_curve), lc, 2.0))?;
         let r = t.px(5.0);
         let marks = [
             (self.gamma, self.bias_from_gamma(), gc),

@@ -230,19 +230,9 @@ impl KStep {
             finite.clone().map(|p| at(&noise, p)),
             t.muted.stroke_width(t.px(1.5)),
         ))?;
-        chart.draw_series(DashedLineSeries::new(
-            finite.map(|p| at(&exact_sq, p)),
-            t.px(5.0),
-            t.px(4.0),
-            ShapeStyle::from(bias_c).stroke_width(t.px(1.5)),
-        ))?;
+        chart.draw_series(t.dashed(finite.map(|p| at(&exact_sq, p)), bias_c, 1.5))?;
         let x = x_of(self.k);
-        chart.draw_series(DashedLineSeries::new(
-            [(x, floor), (x, top)],
-            t.px(6.0),
-            t.px(4.0),
-            ShapeStyle::from(mark_c).stroke_width(t.px(2.0)),
-        ))?;
+        chart.draw_series(t.marker(x, (floor, top), mark_c))?;
         Ok(())
     }
 }

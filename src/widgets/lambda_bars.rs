@@ -178,12 +178,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
             let mark = t.palette[2];
             let x = l as f64 - 0.5;
             chart
-                .draw_series(DashedLineSeries::new(
-                    [(x, 0.0), (x, 1.05)],
-                    t.px(6.0),
-                    t.px(4.0),
-                    ShapeStyle::from(mark).stroke_width(t.px(2.0)),
-                ))?
+                .draw_series(t.marker(x, (0.0, 1.05), mark))?
                 .label(format!("< 1 % from l = {l}"))
                 .legend(move |(x, y)| {
                     PathElement::new([(x, y), (x + 14, y)], mark.stroke_width(2))

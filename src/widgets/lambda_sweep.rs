@@ -190,19 +190,9 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             clip(&noise),
             t.muted.stroke_width(t.px(1.5)),
         ))?;
-        chart.draw_series(DashedLineSeries::new(
-            clip(&exact_sq),
-            t.px(5.0),
-            t.px(4.0),
-            ShapeStyle::from(bias_c).stroke_width(t.px(1.5)),
-        ))?;
+        chart.draw_series(t.dashed(clip(&exact_sq), bias_c, 1.5))?;
         let best = self.best_lambda();
-        chart.draw_series(DashedLineSeries::new(
-            [(best, floor), (best, top)],
-            t.px(6.0),
-            t.px(4.0),
-            ShapeStyle::from(best_c).stroke_width(t.px(2.0)),
-        ))?;
+        chart.draw_series(t.marker(best, (floor, top), best_c))?;
         Ok(())
     }
 }

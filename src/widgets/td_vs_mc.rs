@@ -231,12 +231,7 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
             t.ink.stroke_width(t.px(2.0)),
         ))?;
         if shifted {
-            chart.draw_series(DashedLineSeries::new(
-                vertical(adv),
-                t.px(6.0),
-                t.px(4.0),
-                ShapeStyle::from(t.muted).stroke_width(t.px(1.5)),
-            ))?;
+            chart.draw_series(t.dashed(vertical(adv), t.muted, 1.5))?;
         }
         let mean_c = t.palette[3];
         for (s, row) in [(&self.td, TD_ROW), (&self.mc, MC_ROW)] {

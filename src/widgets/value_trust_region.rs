@@ -255,12 +255,7 @@ impl ValueTrustRegion {
         });
         let ink = t.ink;
         chart
-            .draw_series(DashedLineSeries::new(
-                truth,
-                t.px(5.0),
-                t.px(4.0),
-                t.ink.stroke_width(t.px(1.5)),
-            ))?
+            .draw_series(t.dashed(truth, t.ink, 1.5))?
             .label("true V*")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], ink.stroke_width(1)));
         let clip = |pts: Vec<(f64, f64)>| pts.into_iter().map(move |(s, v)| (s, v.clamp(lo, hi)));
