@@ -128,7 +128,7 @@ pub fn discounted_returns(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimators::kstep::k_step;
+    use crate::estimators::average_of_k_step;
     use proptest::prelude::*;
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
@@ -154,7 +154,8 @@ mod tests {
     }
 
     /// The paper's definition: (1−λ) Σ_k λ^{k−1} Â^(k), where on a finite episode the
-    /// longest estimator takes the whole tail weight λ^{n−1} (n = steps left).
+    /// longest estimator takes the whole tail weight λ^{n−1} (n = steps left in the episode;
+    /// the weights are [`crate::estimators::k_step_weights`], which sum to one).
     fn weighted_average_gae(
         rewards: &[f64],
         values: &[f64],
@@ -170,19 +171,7 @@ mod tests {
                 while t + n - 1 < deltas.len() - 1 && !breaks_after(ends[t + n - 1]) {
                     n += 1;
                 }
-                let mut total = 0.0;
-                let mut weight_sum = 0.0;
-                for k in 1..=n {
-                    let w = if k < n {
-                        (1.0 - lambda) * lambda.powi(k as i32 - 1)
-                    } else {
-                        lambda.powi(n as i32 - 1)
-                    };
-                    weight_sum += w;
-                    total += w * k_step(&deltas[t..t + n], gamma, k);
-                }
-                assert!(close(weight_sum, 1.0, 1e-12), "weights sum to {weight_sum}");
-                total
+                average_of_k_step(&deltas[t..t + n], gamma, lambda)
             })
             .collect()
     }
