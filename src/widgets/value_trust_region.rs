@@ -84,7 +84,6 @@ pub struct ValueTrustRegion {
     seed: u64,
     rng: Rng,
     constrained: ValueFunction,
-    constrained_old: ValueFunction,
     free: ValueFunction,
     batch: Sample,
     /// Per batch: (error of the trust-region fit, error of the unconstrained fit).
@@ -106,7 +105,6 @@ impl Default for ValueTrustRegion {
             seed: PARAMS[4].default as u64,
             rng: seeded(0),
             constrained: ValueFunction::new(1, &[20], &mut seeded(0)),
-            constrained_old: ValueFunction::new(1, &[20], &mut seeded(0)),
             free: ValueFunction::new(1, &[20], &mut seeded(0)),
             batch: Sample::default(),
             history: Vec::new(),
@@ -125,7 +123,6 @@ impl ValueTrustRegion {
     pub fn reset(&mut self) {
         let mut init = seeded(self.seed);
         self.constrained = ValueFunction::new(1, &[20], &mut init);
-        self.constrained_old = self.constrained.clone();
         self.free = self.constrained.clone();
         self.initial_error = error_to_truth(&self.constrained);
         self.rng = seeded(self.seed ^ 0x5EED_BA7C);
@@ -158,7 +155,6 @@ impl ValueTrustRegion {
             epsilon: self.epsilon,
             ..ValueConfig::default()
         };
-        self.constrained_old = self.constrained.clone();
         let tr = fit_trust_region(
             &mut self.constrained,
             &batch.states,
@@ -259,12 +255,7 @@ impl ValueTrustRegion {
         });
         let ink = t.ink;
         chart
-            .draw_series(DashedLineSeries::new(
-                truth,
-                t.px(5.0),
-                t.px(4.0),
-                t.ink.stroke_width(t.px(1.5)),
-            ))?
+            .draw_series(t.dashed(truth, t.ink, 1.5))?
             .label("true V*")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], ink.stroke_width(1)));
         let clip = |pts: Vec<(f64, f64)>| pts.into_iter().map(move |(s, v)| (s, v.clamp(lo, hi)));
