@@ -5,7 +5,7 @@
 // summary's total, and "Reset progress".
 //
 //   node tests/guided.mjs [site]
-import { readdir } from "node:fs/promises";
+import { readdir, readFile } from "node:fs/promises";
 import { serve, launch } from "./smoke.mjs";
 import { checkQuizzes } from "./quiz-check.mjs";
 
@@ -50,6 +50,14 @@ async function main() {
       await page.goto(base + file, { waitUntil: "load" });
       await page.evaluate(() => window.gaeWidgets.ready);
       quizzesOnPages += await page.evaluate(() => document.querySelectorAll(".quiz").length);
+      // Cross-references between chapters (e.g. back to the chain) must land on a heading.
+      const anchors = await page.evaluate(() => Array.from(document.querySelectorAll("main a[href*='.html#']"))
+        .map((a) => a.getAttribute("href")).filter((h) => /^[\w-]+\.html#/.test(h)));
+      for (const href of anchors) {
+        const [target, id] = href.split("#");
+        const html = await readFile(`${root}/${target}`, "utf8").catch(() => "");
+        if (!html.includes(`id="${decodeURIComponent(id)}"`)) failures.push(`${file}: link ${href} has no target`);
+      }
       const buttons = await page.$$("ol.steps .step-go");
       for (const [i, button] of buttons.entries()) {
         const info = await button.evaluate((b) => {
