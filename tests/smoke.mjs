@@ -169,6 +169,8 @@ async function main() {
       const search = await page.evaluate(() => location.search);
       if (!/k-step\.k=8/.test(search) || !/k-step\.seed=7/.test(search)) problems.push("the book page's URL did not follow the control: " + search);
       if (/(^|[?&])k=/.test(search)) problems.push("a key was written without its prefix: " + search);
+      // Let the book page's late requests (its favicon) finish, so the reload aborts nothing.
+      await page.waitForLoadState("networkidle");
       await page.reload();
       await page.evaluate(() => window.gaeWidgets.ready);
       const back = await kstep(["get", "k"]);
