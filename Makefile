@@ -11,7 +11,7 @@ build: setup
 
 serve: build
 	@echo "Serving the explainer at http://127.0.0.1:$(PORT)/ (Ctrl-C stops)"
-	@python3 -m http.server $(PORT) --bind 127.0.0.1 --directory site
+	@python3 scripts/serve.py $(PORT) site
 
 test: setup
 	@bash scripts/test.sh

@@ -1,26 +1,57 @@
 #!/usr/bin/env bash
-#! Builds the release wasm, the book and the pages into one static folder, site/.
+#! Builds the two release wasm modules, the book and the pages into one static folder, site/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "[build] wasm (release)"
-wasm-pack --quiet build --release --target web --out-dir pkg --no-typescript --no-pack
+# Binaryen passes per module (empty: skip wasm-opt). Overridable for measurements, e.g.
+# `WASM_OPT_WALKER= bash scripts/build-site.sh` builds the walker without it.
+WASM_OPT_WIDGETS=${WASM_OPT_WIDGETS--Oz}
+WASM_OPT_WALKER=${WASM_OPT_WALKER--O3}
+# The features rustc's wasm32 target emits by default, plus the simd128 of .cargo/config.toml;
+# Debian's binaryen (108) must be told them.
+WASM_OPT_FEATURES="--enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int
+  --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue"
+
+# One crate, two modules: a page downloads only the module it runs. The chapters' widgets carry
+# no physics; the walker carries no widgets.
+build_module() { # NAME FEATURES PASSES
+  local name=$1 features=$2 passes=$3
+  echo "[build] wasm module $name (features: $features)"
+  wasm-pack --quiet build --release --target web --out-dir pkg --out-name "$name" \
+    --no-typescript --no-pack -- --no-default-features --features "$features"
+  local wasm="pkg/${name}_bg.wasm"
+  if [ -n "$passes" ] && command -v wasm-opt >/dev/null; then
+    local before
+    before=$(stat -c %s "$wasm")
+    # shellcheck disable=SC2086 # word splitting of the pass and feature lists is intended
+    wasm-opt $passes $WASM_OPT_FEATURES "$wasm" -o "$wasm.opt" && mv "$wasm.opt" "$wasm"
+    echo "[build]   wasm-opt $passes: $before → $(stat -c %s "$wasm") bytes"
+  elif [ -n "$passes" ]; then
+    echo "[build]   wasm-opt not found (scripts/setup.sh installs binaryen): module left unoptimised"
+  fi
+}
+rm -rf pkg
+build_module gae_widgets "widgets,console_error_panic_hook" "$WASM_OPT_WIDGETS"
+build_module gae_walker "walker,console_error_panic_hook" "$WASM_OPT_WALKER"
 
 # book.toml names these files relative to book/ (additional-css/js); they are built or vendored,
 # so they are placed there for the build only (and ignored by git). KaTeX's fonts go beside
 # the stylesheet in book/src/katex/ so that mdBook copies them next to it in the output.
 echo "[build] book"
-cp www/gae-loader.js www/widgets.css www/quiz.js www/quiz.css book/
+cp www/gae-widget.js www/widgets.css www/quiz.js www/quiz.css book/
 mkdir -p book/katex book/src/katex
 cp node_modules/katex/dist/katex.min.css book/katex/
 rm -rf book/src/katex/fonts && cp -r node_modules/katex/dist/fonts book/src/katex/fonts
 rm -rf site
 mdbook build book --dest-dir "$PWD/site"
 
+# The landing page replaces mdBook's index.html (a copy of introduction.html, which stays).
 echo "[build] pages"
 cp www/*.html www/*.js www/*.css site/ 2>/dev/null || true
 [ -d www/assets ] && cp -r www/assets site/
 mkdir -p site/pkg && cp pkg/*.js pkg/*.wasm site/pkg/
 # Pages without an icon link (mdBook's toc.html) make browsers ask for /favicon.ico.
 cp site/favicon.png site/favicon.ico
-echo "[build] site/ is ready ($(du -sh site | cut -f1); wasm $(du -h pkg/gae_explained_bg.wasm | cut -f1))"
+sizes=$(for m in gae_widgets gae_walker; do printf '%s %s (%s gzipped); ' "$m" \
+  "$(stat -c %s "pkg/${m}_bg.wasm")" "$(gzip -9c "pkg/${m}_bg.wasm" | wc -c)"; done)
+echo "[build] site/ is ready ($(du -sh site | cut -f1); wasm bytes: ${sizes%; })"

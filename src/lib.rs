@@ -12,9 +12,11 @@ pub mod mdp;
 pub mod pg;
 pub mod rl;
 pub mod rng;
+#[cfg(feature = "walker")]
 pub mod walker;
 
 pub mod charts;
+pub mod param_help;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 pub mod widget;

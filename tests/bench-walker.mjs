@@ -37,8 +37,8 @@ async function open() {
 {
   const page = await open();
   const t = await page.evaluate(async (pkg) => {
-    const src = `import init, { walker_throughput } from "${pkg}gae_explained.js";
-      await init({ module_or_path: "${pkg}gae_explained_bg.wasm" });
+    const src = `import init, { walker_throughput } from "${pkg}gae_walker.js";
+      await init({ module_or_path: "${pkg}gae_walker_bg.wasm" });
       // V8 tiers hot wasm functions up lazily: run one full round first, then report the
       // median of three.
       walker_throughput(30000);
@@ -107,7 +107,7 @@ if (throughputOnly) {
         // when that one looks like walking, on the policy snapshot of that moment.
         if (fell || dist < 10) continue;
         const ev = await page.evaluate(async () => {
-          const { walker_evaluate } = await import("./pkg/gae_explained.js");
+          const { walker_evaluate } = await import("./pkg/gae_walker.js");
           return JSON.parse(walker_evaluate(window.walkerProbe.policy(), 5));
         });
         if (ev.falls === 0 && ev.mean_distance >= 10) {

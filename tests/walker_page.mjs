@@ -21,7 +21,7 @@ console.log("policy:", await page.textContent("#how"));
 // Physics alone: the browser's torso trajectory against the native one (cargo test writes it).
 try {
   const native = (await readFile(new URL("../target/walker-fingerprint-native.txt", import.meta.url), "utf8")).split(" ");
-  const web = (await page.evaluate(async () => (await import("./pkg/gae_explained.js")).walker_fingerprint(7, 60))).split(" ");
+  const web = (await page.evaluate(async () => (await import("./pkg/gae_walker.js")).walker_fingerprint(7, 60))).split(" ");
   const first = native.findIndex((v, i) => v !== web[i]);
   if (first < 0 && native.length === web.length) console.log(`physics: native and browser trajectories identical over ${native.length} steps`);
   else problems.push(`physics: native and browser trajectories first differ at control step ${first + 1}`);

@@ -1,8 +1,8 @@
 // The walker's trainer in a module Web Worker: one iteration at a time, posting the statistics
 // and a policy snapshot after each, so the page stays responsive and can pause between them.
-import init, { WalkerTrainer } from "./pkg/gae_explained.js";
+import init, { WalkerTrainer } from "./pkg/gae_walker.js";
 
-const ready = init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+const ready = init({ module_or_path: new URL("./pkg/gae_walker_bg.wasm", import.meta.url) });
 let wasm = null;
 ready.then((w) => { wasm = w; });
 let trainer = null;

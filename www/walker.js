@@ -1,6 +1,6 @@
 // The walker page's main thread: replays the latest policy at 60 fps, draws the curves when new
 // statistics arrive, and talks to the training worker.
-import init, { WalkerPlayer, walker_draw_curves } from "./pkg/gae_explained.js";
+import init, { WalkerPlayer, walker_draw_curves } from "./pkg/gae_walker.js";
 
 const $ = (id) => document.getElementById(id);
 const STORE = "gae-walker-policy";
@@ -14,7 +14,7 @@ function fit(canvas) {
 }
 
 async function main() {
-  const wasm = await init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+  const wasm = await init({ module_or_path: new URL("./pkg/gae_walker_bg.wasm", import.meta.url) });
   const player = new WalkerPlayer();
   const history = [];
   // For the page test and benchmark: native and browser runs must agree, and frame times and

@@ -1,0 +1,138 @@
+// The widgets' one script, for the book's chapters, the embed page and other sites' pages alike.
+// - Mounts every <div class="gae-widget" data-widget="NAME" data-PARAM="…"> on the page.
+// - Defines <gae-widget name="NAME" PARAM="…" hide="…" show="…">, whose attributes are the
+//   widget's parameters (clamped like URL values, with a note for a bad one); changing an
+//   attribute updates the widget.
+// Module URLs are resolved against this script's own address, so a page on another host can
+// include it by absolute URL (the server must send Access-Control-Allow-Origin). Every widget on
+// a page shares the one module, loaded once.
+(function () {
+  "use strict";
+  if (window.gaeWidgets) return; // included twice: the first copy serves both
+  const here = (document.currentScript && document.currentScript.src) || location.href;
+  const pkg = new URL("pkg/gae_widgets.js", here);
+  const wasm = new URL("pkg/gae_widgets_bg.wasm", here);
+  const handles = [];
+  let module = null;
+  let exports = null; // the wasm instance's exports (its memory, for the benchmark page)
+
+  function load() {
+    if (!module) {
+      module = import(pkg.href).then(async (m) => {
+        exports = await m.default({ module_or_path: wasm });
+        return m;
+      });
+    }
+    return module;
+  }
+
+  function fail(el, message) {
+    el.classList.add("gae-failed");
+    const p = document.createElement("p");
+    p.className = "gae-note";
+    p.setAttribute("role", "alert");
+    p.textContent = message; // text, never HTML: names come from URLs
+    el.replaceChildren(p);
+  }
+
+  // Mounts `name` in `el`; returns the handle or null (the reason is shown in `el`).
+  async function mountOne(el, name, prefix, syncUrl, hide) {
+    let m;
+    try {
+      m = await load();
+    } catch (e) {
+      fail(el, "The simulations could not load (" + e.message + "). Serve the site over http, not file://.");
+      el.setAttribute("data-mounted", "error");
+      return null;
+    }
+    try {
+      const handle = m.mount(el, name, prefix, syncUrl, hide);
+      handles.push(handle);
+      el.setAttribute("data-mounted", "1");
+      el.gaeHandle = handle;
+      return handle;
+    } catch (e) {
+      fail(el, e.message || String(e));
+      el.setAttribute("data-mounted", "error");
+      return null;
+    }
+  }
+
+  async function mountAll(root) {
+    const nodes = Array.from((root || document).querySelectorAll("div.gae-widget:not([data-mounted])"));
+    nodes.forEach((el) => el.setAttribute("data-mounted", "pending"));
+    const embed = document.body.dataset.embed === "1";
+    for (const el of nodes) {
+      const name = el.dataset.widget || "";
+      const prefix = embed ? "" : (el.dataset.id || name) + ".";
+      await mountOne(el, name, prefix, el.dataset.syncUrl !== "0", el.dataset.hide || "");
+    }
+    return handles;
+  }
+
+  // Attributes of <gae-widget> that are not widget parameters.
+  const OWN = new Set(["name", "hide", "show", "id", "class", "style", "title", "lang", "dir", "hidden", "slot"]);
+
+  class GaeWidget extends HTMLElement {
+    connectedCallback() {
+      if (this.gaeMounting) return;
+      this.gaeMounting = this.remount();
+      // Any attribute can be a parameter, so watch them all rather than a fixed list.
+      this.gaeObserver = new MutationObserver((records) => this.changed(records));
+      this.gaeObserver.observe(this, { attributes: true });
+    }
+
+    disconnectedCallback() {
+      if (this.gaeObserver) this.gaeObserver.disconnect();
+      this.gaeObserver = null;
+      this.gaeMounting = null;
+    }
+
+    // Builds the widget afresh from the current attributes (parameters become data-* of the
+    // inner element, which is where the mount reads them).
+    async remount() {
+      const inner = document.createElement("div");
+      inner.className = "gae-widget";
+      inner.setAttribute("data-mounted", "pending"); // ours, not the page scan's
+      for (const a of Array.from(this.attributes)) {
+        if (!OWN.has(a.name)) inner.setAttribute("data-" + a.name, a.value);
+      }
+      const show = this.getAttribute("show");
+      if (show !== null) inner.setAttribute("data-show", show);
+      this.replaceChildren(inner);
+      // Never read or write the host page's URL: the attributes are the whole state.
+      this.gaeHandle = await mountOne(inner, this.getAttribute("name") || "", "\u0000", false, this.getAttribute("hide") || "");
+      return this.gaeHandle;
+    }
+
+    async changed(records) {
+      await this.gaeMounting;
+      let rebuild = !this.gaeHandle;
+      const sets = [];
+      for (const r of records) {
+        if (OWN.has(r.attributeName)) rebuild = rebuild || ["name", "hide", "show"].includes(r.attributeName);
+        else sets.push(r.attributeName);
+      }
+      if (rebuild) {
+        this.gaeMounting = this.remount();
+        return;
+      }
+      for (const key of new Set(sets)) {
+        const v = this.getAttribute(key);
+        // A removed attribute goes back to the default: set() turns "" into the default + a note,
+        // so the widget is rebuilt instead.
+        if (v === null) { this.gaeMounting = this.remount(); return; }
+        this.gaeHandle.set(key, v);
+      }
+    }
+  }
+
+  const ready = new Promise((resolve) => {
+    const go = () => mountAll().then(resolve);
+    if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", go);
+    else go();
+  });
+  if (!customElements.get("gae-widget")) customElements.define("gae-widget", GaeWidget);
+  const wasmBytes = () => (exports && exports.memory ? exports.memory.buffer.byteLength : 0);
+  window.gaeWidgets = { mountAll, handles, ready, load, wasmBytes, base: new URL(".", here).href };
+})();
