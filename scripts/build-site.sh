@@ -7,8 +7,9 @@ cd "$(dirname "$0")/.."
 # `WASM_OPT_WALKER= bash scripts/build-site.sh` builds the walker without it.
 WASM_OPT_WIDGETS=${WASM_OPT_WIDGETS--Oz}
 WASM_OPT_WALKER=${WASM_OPT_WALKER--O3}
-# The features rustc's wasm32 target emits by default, plus the simd128 of .cargo/config.toml;
-# Debian's binaryen (108) must be told them.
+# npm's binaryen (package.json; see scripts/setup.sh for why not Debian's). It must be told the
+# features rustc's wasm32 target emits by default, plus the simd128 of .cargo/config.toml.
+WASM_OPT=node_modules/binaryen/bin/wasm-opt
 WASM_OPT_FEATURES="--enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int
   --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue"
 
@@ -20,14 +21,14 @@ build_module() { # NAME FEATURES PASSES
   wasm-pack --quiet build --release --target web --out-dir pkg --out-name "$name" \
     --no-typescript --no-pack -- --no-default-features --features "$features"
   local wasm="pkg/${name}_bg.wasm"
-  if [ -n "$passes" ] && command -v wasm-opt >/dev/null; then
+  if [ -n "$passes" ] && [ -x "$WASM_OPT" ]; then
     local before
     before=$(stat -c %s "$wasm")
     # shellcheck disable=SC2086 # word splitting of the pass and feature lists is intended
-    wasm-opt $passes $WASM_OPT_FEATURES "$wasm" -o "$wasm.opt" && mv "$wasm.opt" "$wasm"
+    "$WASM_OPT" $passes $WASM_OPT_FEATURES "$wasm" -o "$wasm.opt" && mv "$wasm.opt" "$wasm"
     echo "[build]   wasm-opt $passes: $before → $(stat -c %s "$wasm") bytes"
   elif [ -n "$passes" ]; then
-    echo "[build]   wasm-opt not found (scripts/setup.sh installs binaryen): module left unoptimised"
+    echo "[build]   $WASM_OPT not found (scripts/setup.sh installs it): module left unoptimised"
   fi
 }
 rm -rf pkg
@@ -42,6 +43,12 @@ cp www/gae-widget.js www/widgets.css www/quiz.js www/quiz.css book/
 mkdir -p book/katex book/src/katex
 cp node_modules/katex/dist/katex.min.css book/katex/
 rm -rf book/src/katex/fonts && cp -r node_modules/katex/dist/fonts book/src/katex/fonts
+# book/theme/highlight.js is a stand-in that loads mdBook's own highlighter only on pages with a
+# code block; that highlighter is taken from the installed mdBook, so the two always match.
+hl=$(mktemp -d)
+(cd "$hl" && mdbook init --theme --force . </dev/null >/dev/null 2>&1)
+cp "$hl/theme/highlight.js" book/src/hljs-full.js
+rm -rf "$hl"
 rm -rf site
 mdbook build book --dest-dir "$PWD/site"
 

@@ -54,20 +54,14 @@ if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; the
   apt-get install -y -qq chromium chromium-driver >/dev/null
 fi
 
-# wasm-opt shrinks the wasm modules; wasm-pack would download binaryen from a host these
-# machines cannot reach, so Debian's package is used (scripts/build-site.sh runs it).
-if ! command -v wasm-opt >/dev/null; then
-  log "installing Debian's binaryen (wasm-opt)"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq binaryen >/dev/null
-fi
-
-# Node packages for the page smoke test: playwright-core drives /usr/bin/chromium and
-# never downloads a browser of its own; katex supplies the self-hosted math CSS and fonts.
+# Node packages for the page tests and the build: playwright-core drives /usr/bin/chromium and
+# never downloads a browser of its own; katex supplies the self-hosted math CSS and fonts;
+# axe-core audits the pages; binaryen's wasm-opt shrinks the wasm modules. (wasm-pack would
+# download binaryen from a host these machines cannot reach, and Debian's binaryen 108 writes
+# wasm-bindgen's externref table back as a table the browser refuses, so npm's is used.)
 lock_sum=$(sha256sum package-lock.json | cut -d' ' -f1)
 if [ "$(cat node_modules/.setup-stamp 2>/dev/null)" != "$lock_sum" ]; then
-  log "installing npm packages (playwright-core, katex, axe-core)"
+  log "installing npm packages (playwright-core, katex, axe-core, binaryen)"
   npm ci --no-audit --no-fund --silent
   echo "$lock_sum" > node_modules/.setup-stamp
 fi

@@ -100,7 +100,7 @@ async function bytes(browser, base) {
   const chapters = [];
   for (const p of pages) {
     const html = await readFile(join(root, p), "utf8");
-    if (/class="gae-widget"/.test(html) && !["embed.html", "gallery.html"].includes(p)) chapters.push(p);
+    if (/class="gae-widget"/.test(html) && !["embed.html", "gallery.html", "print.html"].includes(p)) chapters.push(p);
   }
   const line = (name, r, budget, wasmBudget) => {
     const over = r.total > budget || (wasmBudget && r.wasm > wasmBudget);

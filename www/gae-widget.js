@@ -65,7 +65,17 @@
     for (const el of nodes) {
       const name = el.dataset.widget || "";
       const prefix = embed ? "" : (el.dataset.id || name) + ".";
-      await mountOne(el, name, prefix, el.dataset.syncUrl !== "0", el.dataset.hide || "");
+      const handle = await mountOne(el, name, prefix, el.dataset.syncUrl !== "0", el.dataset.hide || "");
+      // Every widget of the book points to its gallery entry, where the snippets are.
+      if (handle && !embed && el.dataset.embedLink !== "0") {
+        const p = document.createElement("p");
+        p.className = "gae-embed-link";
+        const a = document.createElement("a");
+        a.href = new URL("gallery.html#" + encodeURIComponent(name), here).href;
+        a.textContent = "Embed this simulation in your own page";
+        p.append(a);
+        el.append(p);
+      }
     }
     return handles;
   }
@@ -132,6 +142,8 @@
     if (document.readyState === "loading") document.addEventListener("DOMContentLoaded", go);
     else go();
   });
+  // mdBook's theme picker swaps a class on <html>; the widgets read it when they draw.
+  new MutationObserver(() => handles.forEach((h) => h.redraw())).observe(document.documentElement, { attributes: true, attributeFilter: ["class"] });
   if (!customElements.get("gae-widget")) customElements.define("gae-widget", GaeWidget);
   const wasmBytes = () => (exports && exports.memory ? exports.memory.buffer.byteLength : 0);
   window.gaeWidgets = { mountAll, handles, ready, load, wasmBytes, base: new URL(".", here).href };

@@ -75,6 +75,7 @@
     preview.dataset.widget = w.name;
     preview.dataset.id = "gallery-" + w.name;
     preview.dataset.syncUrl = "0";
+    preview.dataset.embedLink = "0";
     section.append(preview);
 
     const table = el("table", { className: "params" });
