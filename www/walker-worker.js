@@ -2,7 +2,9 @@
 // and a policy snapshot after each, so the page stays responsive and can pause between them.
 import init, { WalkerTrainer } from "./pkg/gae_walker.js";
 
-const ready = init({ module_or_path: new URL("./pkg/gae_walker_bg.wasm", import.meta.url) });
+// The page sends its compiled module first (see walker.js), so it is fetched and compiled once.
+let gotModule;
+const ready = new Promise((resolve) => { gotModule = resolve; }).then((module) => init({ module_or_path: module }));
 let wasm = null;
 ready.then((w) => { wasm = w; });
 let trainer = null;
@@ -28,6 +30,7 @@ async function loop() {
 }
 
 onmessage = async (e) => {
+  if (e.data.type === "module") { gotModule(e.data.module); return; }
   await ready;
   const m = e.data;
   if (m.type === "reset") {

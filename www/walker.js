@@ -14,7 +14,9 @@ function fit(canvas) {
 }
 
 async function main() {
-  const wasm = await init({ module_or_path: new URL("./pkg/gae_walker_bg.wasm", import.meta.url) });
+  // Compiled once here and handed to the worker, so the page downloads the module only once.
+  const compiled = await WebAssembly.compileStreaming(fetch(new URL("./pkg/gae_walker_bg.wasm", import.meta.url)));
+  const wasm = await init({ module_or_path: compiled });
   const player = new WalkerPlayer();
   const history = [];
   // For the page test and benchmark: native and browser runs must agree, and frame times and
@@ -53,6 +55,7 @@ async function main() {
   if (!(saved && show(saved, "Last policy (kept in this browser)"))) await shipped();
 
   const worker = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
+  worker.postMessage({ type: "module", module: compiled });
   const settings = () => ({
     seed: Number($("seed").value), gamma: Number($("gamma").value), lambda: Number($("lambda").value),
     kl: Number($("kl").value), batch: Number($("batch").value),
