@@ -2,21 +2,22 @@
 //! the bias from γ < 1 (there whatever the critic), with the reward-shaping view of one
 //! sampled episode and the exact response function χ(l).
 
+use super::bench_params::{KIND, critic_error, describe_error, error_size};
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
-use crate::estimators::{StepEnd, td_residuals};
-use crate::mdp::{CriticError, ErrorKind, RIGHT, Start, Trajectories, sample_into, solve_values};
+use crate::charts::{Swatch, legend_strip};
+use crate::estimators::td_residuals;
+use crate::mdp::{CriticError, RIGHT, Start, Trajectories, path_inputs, sample_into, solve_values};
 use crate::pg::{DiscountBias, response};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
-use crate::widgets::legend_strip::{Swatch, legend_strip};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 const PARAMS: &[ParamSpec] = &[
     ParamSpec::slider("gamma", "γ (discount)", 0.5, 1.0, 0.001, 0.95),
     ParamSpec::slider("lambda", "λ (GAE)", 0.0, 1.0, 0.01, 0.9),
-    ParamSpec::slider("error", "critic error size", 0.0, 3.0, 0.1, 0.3),
-    ParamSpec::choice("kind", "critic error kind", ErrorKind::LABELS, 0),
+    error_size(3.0, 0.3),
+    KIND,
     ParamSpec::integer("state", "state s_t", 0.0, 9.0, 7.0),
     ParamSpec::integer("seed", "seed", 0.0, 1e9, 1.0),
 ];
@@ -119,7 +120,17 @@ fn grid() -> impl Iterator<Item = f64> {
 impl GammaVsLambda {
     /// The critic's error at the current settings (its noise field follows the seed).
     pub fn critic_error(&self) -> CriticError {
-        CriticError::of_kind(ErrorKind::from_index(self.kind), self.error, self.seed)
+        critic_error(self.error, self.kind, self.seed)
+    }
+
+    /// The critic V̂ = V^{π,γ} + error per state at the current γ and critic settings.
+    pub fn critic(&self) -> Vec<f64> {
+        self.model.critic(self.gamma, &self.critic_error())
+    }
+
+    /// The model behind the curves (the chain, its policy, the exact gradient).
+    pub fn model(&self) -> &DiscountBias {
+        &self.model
     }
 
     /// Relative gradient bias of GAE(γ, λ = 1): the price of discounting alone.
@@ -229,18 +240,8 @@ impl GammaVsLambda {
             (0, 1),
         );
         let p = t.path(0);
-        let v_hat = self.model.critic(self.gamma, &self.critic_error());
-        let values: Vec<f64> = p.states.iter().map(|s| v_hat[*s as usize]).collect();
-        let mut ends = vec![StepEnd::Continues; values.len()];
-        if let Some(last) = ends.last_mut() {
-            *last = if p.terminated {
-                StepEnd::Terminated
-            } else {
-                StepEnd::Truncated {
-                    next_value: v_hat[p.last_state],
-                }
-            };
-        }
+        let v_hat = self.critic();
+        let (values, ends) = path_inputs(&p, &v_hat);
         self.rewards = p.rewards.to_vec();
         self.shaped = td_residuals(p.rewards, &values, &ends, 0.0, self.gamma);
     }
@@ -389,11 +390,10 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
     fn caption(&self) -> String {
         format!(
             "Policy-gradient bias against the undiscounted ∇J on the 10-state chain, exact (curves) \
-             and measured on {} sampled episodes (rings), critic error {:.1}, {}; one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
+             and measured on {} sampled episodes (rings), {}; one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
              the exact response χ(l), l < {LAGS}.",
             self.episodes.len(),
-            self.error,
-            ErrorKind::LABELS[self.kind.min(2)],
+            describe_error(self.error, self.kind),
             self.state,
             self.seed,
             self.gamma
@@ -405,7 +405,7 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let h = area.dim_in_pixel().1;
         let (top, rest) = area.split_vertically(h * 40 / 100);
         let (middle, bottom) = rest.split_vertically(h * 30 / 100);
@@ -429,7 +429,7 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (gc, lc) = (PALETTE[1], PALETTE[0]);
+        let (gc, lc) = (t.palette[1], t.palette[0]);
         let both = format!("λ varies, γ = {:.3}", self.gamma);
         let area = legend_strip(
             area,
@@ -437,7 +437,7 @@ impl GammaVsLambda {
                 ("γ varies, λ = 1", Swatch::Line(gc)),
                 ("λ varies, γ = 1", Swatch::Line(lc)),
                 (both.as_str(), Swatch::Dashed(lc)),
-                ("dot: exact; ring: measured ± noise", Swatch::Dot(INK)),
+                ("dot: exact; ring: measured ± noise", Swatch::Dot(t.ink)),
             ],
             t,
         )?;
@@ -456,15 +456,9 @@ impl GammaVsLambda {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(0f64..1f64, 0f64..top)?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("value of γ or λ")
             .y_desc("gradient bias (rel.)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(6)
             .y_labels(5)
             .y_label_formatter(&|y| format!("{:.0}%", 100.0 * y))
@@ -476,12 +470,7 @@ impl GammaVsLambda {
             clip(&self.lambda_curve),
             lc.stroke_width(w),
         ))?;
-        chart.draw_series(DashedLineSeries::new(
-            clip(&self.both_curve),
-            t.px(6.0),
-            t.px(4.0),
-            lc.stroke_width(w),
-        ))?;
+        chart.draw_series(t.dashed(clip(&self.both_curve), lc, 2.0))?;
         let r = t.px(5.0);
         let marks = [
             (self.gamma, self.bias_from_gamma(), gc),
@@ -516,7 +505,7 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (rc, dc) = (PALETTE[4], PALETTE[2]);
+        let (rc, dc) = (t.palette[4], t.palette[2]);
         let area = legend_strip(
             area,
             &[
@@ -535,15 +524,9 @@ impl GammaVsLambda {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("t (step of the sampled episode)")
             .y_desc("reward")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(8)
             .y_labels(5)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
@@ -567,7 +550,7 @@ impl GammaVsLambda {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (bc, lc) = (PALETTE[0], PALETTE[1]);
+        let (bc, lc) = (t.palette[0], t.palette[1]);
         let area = legend_strip(
             area,
             &[
@@ -584,15 +567,9 @@ impl GammaVsLambda {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(48.0))
             .build_cartesian_2d(-0.5f64..(LAGS as f64 - 0.5), (lo - pad)..(hi + pad))?;
-        chart
-            .configure_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("l (delay after (s_t, a_t), steps)")
             .y_desc("χ(l) (reward)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(8)
             .y_labels(5)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))

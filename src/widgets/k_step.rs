@@ -1,13 +1,11 @@
 //! "k-step estimators" (ch. 4): which rewards Â^(k) uses, and its measured bias² and variance.
 
-use super::bench_params::{
-    ERROR, KIND, SEED, bias_text, critic_error, describe_error, pm, start_pair,
-};
-use super::legend_strip::{Swatch, legend_strip};
+use super::bench_params::{CriticControls, ERROR, KIND, SEED, bias_text, pm};
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -30,9 +28,6 @@ const PARAMS: &[ParamSpec] = &[
     SEED,
 ];
 
-/// Colour of the sampling-noise level line.
-pub(crate) const NOISE: RGBColor = RGBColor(160, 160, 160);
-
 /// Where slider position `pos` sits on the k axis: ∞ one step beyond MAX_K + 1, so a gap
 /// sets it apart from the finite k.
 fn x_of(pos: usize) -> f64 {
@@ -48,31 +43,25 @@ fn x_of(pos: usize) -> f64 {
 pub struct KStep {
     bench: Bench,
     k: usize,
-    error: f64,
-    kind: usize,
-    seed: u64,
+    critic: CriticControls,
     summaries: Vec<Summary>,
     exact_bias: Vec<f64>,
 }
 
 impl Default for KStep {
     fn default() -> Self {
-        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
-        let config = BenchConfig {
-            critic: critic_error(error, kind, seed),
+        let critic = CriticControls::default();
+        let config = critic.config(BenchConfig {
             estimators: EstimatorSet {
                 max_k: MAX_K,
                 lambdas: Vec::new(),
             },
-            seed,
             ..BenchConfig::default()
-        };
+        });
         let mut w = KStep {
             bench: Bench::chain(config),
             k: PARAMS[0].default as usize,
-            error,
-            kind,
-            seed,
+            critic,
             summaries: Vec::new(),
             exact_bias: Vec::new(),
         };
@@ -131,7 +120,7 @@ impl KStep {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (reward_c, boot_c, base_c) = (PALETTE[2], PALETTE[4], RGBColor(130, 130, 130));
+        let (reward_c, boot_c, base_c) = (t.palette[2], t.palette[4], t.muted);
         let mut entries = vec![("reward r_(t+l)", Swatch::Block(reward_c))];
         if !self.is_infinite() {
             entries.push(("V(s_(t+k))", Swatch::Block(boot_c)));
@@ -149,16 +138,10 @@ impl KStep {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(44.0))
             .build_cartesian_2d(-0.5f64..(shown as f64 - 0.5), -1.15f64..1.15f64)?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_x_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("step t + l (l)")
             .y_desc("weight")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(shown.min(11))
             .y_labels(3)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
@@ -181,13 +164,13 @@ impl KStep {
         area: &DrawingArea<DB, Shift>,
         t: &Theme,
     ) -> DrawResult {
-        let (bias_c, var_c, mark_c) = (PALETTE[1], PALETTE[0], PALETTE[3]);
+        let (bias_c, var_c, mark_c) = (t.palette[1], t.palette[0], t.palette[3]);
         let plot = legend_strip(
             area,
             &[
                 ("bias²", Swatch::Line(bias_c)),
                 ("exact bias²", Swatch::Dashed(bias_c)),
-                ("noise level s²/n", Swatch::Line(NOISE)),
+                ("noise level s²/n", Swatch::Line(t.muted)),
                 ("variance", Swatch::Line(var_c)),
                 ("current k", Swatch::Dashed(mark_c)),
             ],
@@ -215,15 +198,9 @@ impl KStep {
             .x_label_area_size(t.px(34.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(0.5f64..(x_of(MAX_K + 1) + 0.5), (floor..top).log_scale())?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("k (steps of real reward)")
             .y_desc("bias², variance")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(11)
             .y_labels(6)
             .x_label_formatter(&|x| {
@@ -251,21 +228,11 @@ impl KStep {
         }
         chart.draw_series(LineSeries::new(
             finite.clone().map(|p| at(&noise, p)),
-            NOISE.stroke_width(t.px(1.5)),
+            t.muted.stroke_width(t.px(1.5)),
         ))?;
-        chart.draw_series(DashedLineSeries::new(
-            finite.map(|p| at(&exact_sq, p)),
-            t.px(5.0),
-            t.px(4.0),
-            ShapeStyle::from(bias_c).stroke_width(t.px(1.5)),
-        ))?;
+        chart.draw_series(t.dashed(finite.map(|p| at(&exact_sq, p)), bias_c, 1.5))?;
         let x = x_of(self.k);
-        chart.draw_series(DashedLineSeries::new(
-            [(x, floor), (x, top)],
-            t.px(6.0),
-            t.px(4.0),
-            ShapeStyle::from(mark_c).stroke_width(t.px(2.0)),
-        ))?;
+        chart.draw_series(t.marker(x, (floor, top), mark_c))?;
         Ok(())
     }
 }
@@ -289,35 +256,16 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
     fn get(&self, key: &str) -> f64 {
         match key {
             "k" => self.k as f64,
-            "error" => self.error,
-            "kind" => self.kind as f64,
-            "seed" => self.seed as f64,
-            _ => f64::NAN,
+            _ => self.critic.get(key).unwrap_or(f64::NAN),
         }
     }
 
     fn set(&mut self, key: &str, value: f64) {
-        match key {
-            "k" => {
-                self.k = value as usize; // only the marker and readouts move
-                return;
-            }
-            "error" => self.error = value,
-            "kind" => self.kind = value as usize,
-            "seed" => {
-                self.seed = value as u64;
-                self.bench.set_seed(self.seed);
-                self.bench
-                    .set_critic(critic_error(self.error, self.kind, self.seed));
-                self.bench.sample(SAMPLES);
-                self.refresh();
-                return;
-            }
-            _ => return,
+        if key == "k" {
+            self.k = value as usize; // only the marker and readouts move
+        } else if self.critic.apply(key, value, &mut self.bench, SAMPLES) {
+            self.refresh();
         }
-        self.bench
-            .set_critic(critic_error(self.error, self.kind, self.seed));
-        self.refresh();
     }
 
     fn readouts(&self) -> Vec<Readout> {
@@ -342,12 +290,10 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
 
     fn caption(&self) -> String {
         format!(
-            "k-step estimator Â^(k) at {}, γ = {}, {}: bias² and variance for k = 1…{MAX_K} and ∞, measured on {} sampled continuations, seed {}.",
-            start_pair(&self.bench),
-            self.bench.config().gamma,
-            describe_error(self.error, self.kind),
+            "k-step estimator Â^(k) at {}: bias² and variance for k = 1…{MAX_K} and ∞, measured on {} sampled continuations, seed {}.",
+            self.critic.setting(&self.bench),
             self.bench.samples(),
-            self.seed
+            self.critic.seed
         )
     }
 
@@ -356,7 +302,7 @@ impl<DB: DrawingBackend> Widget<DB> for KStep {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let (_, h) = area.dim_in_pixel();
         let (top, bottom) = area.split_vertically((h as f64 * 0.42) as u32);
         self.draw_timeline(&top, t)?;

@@ -1,8 +1,9 @@
 //! "λ weight bars": the weight (γλ)^l that GAE(γ, λ) puts on each TD residual δ_{t+l}.
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::estimators::{effective_horizon, residual_weights};
+use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -42,19 +43,15 @@ impl LambdaBars {
         self.gamma * self.lambda
     }
 
-    /// The weights (γλ)^l for l = 0 … bars − 1. (0^0 is 1: δ_t always counts fully.)
+    /// The weights (γλ)^l for l = 0 … bars − 1 (see [`residual_weights`]).
     pub fn weights(&self) -> Vec<f64> {
-        let d = self.decay();
-        std::iter::successors(Some(1.0), |w| Some(w * d))
-            .take(self.bars)
-            .collect()
+        residual_weights(self.gamma, self.lambda, self.bars)
     }
 
     /// Sum of the weights of all residuals, Σ_{l≥0} (γλ)^l = 1/(1−γλ): the effective horizon
     /// in steps. `None` when γλ = 1 (the sum diverges).
     pub fn effective_horizon(&self) -> Option<f64> {
-        let d = self.decay();
-        (d < 1.0).then(|| 1.0 / (1.0 - d))
+        effective_horizon(self.gamma, self.lambda)
     }
 
     /// Sum of the weights shown, Σ_{l<bars} (γλ)^l, in closed form.
@@ -142,29 +139,23 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
+        area.fill(&t.paper)?;
         let n = self.bars;
         let mut chart = ChartBuilder::on(area)
             .margin(t.px(12.0))
             .x_label_area_size(t.px(40.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..1.05f64)?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_x_mesh()
-            .light_line_style(TRANSPARENT)
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("l (steps after t)")
             .y_desc("weight on δ_(t+l)")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(10)
             .y_labels(6)
             .x_label_formatter(&|x| format!("{}", x.round() as i64))
             .draw()?;
 
-        let bar = PALETTE[0];
+        let bar = t.palette[0];
         let half = 0.4;
         chart
             .draw_series(self.weights().into_iter().enumerate().map(|(l, w)| {
@@ -173,7 +164,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
             .label("(γλ)^l, GAE")
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], bar.filled()));
 
-        let mc = PALETTE[1];
+        let mc = t.palette[1];
         let g = self.gamma;
         chart
             .draw_series(LineSeries::new(
@@ -184,22 +175,17 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaBars {
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], mc.stroke_width(2)));
 
         if let Some(l) = self.negligible_from().filter(|l| *l < n) {
-            let mark = PALETTE[2];
+            let mark = t.palette[2];
             let x = l as f64 - 0.5;
             chart
-                .draw_series(DashedLineSeries::new(
-                    [(x, 0.0), (x, 1.05)],
-                    t.px(6.0),
-                    t.px(4.0),
-                    ShapeStyle::from(mark).stroke_width(t.px(2.0)),
-                ))?
+                .draw_series(t.marker(x, (0.0, 1.05), mark))?
                 .label(format!("< 1 % from l = {l}"))
                 .legend(move |(x, y)| {
                     PathElement::new([(x, y), (x + 14, y)], mark.stroke_width(2))
                 });
         }
 
-        crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperRight, t)?;
+        crate::charts::legend_box(&mut chart, SeriesLabelPosition::UpperRight, t)?;
         Ok(())
     }
 }
@@ -276,6 +262,31 @@ mod tests {
         }
         // γλ = 0.9405: 0.9405^75 ≈ 0.01004, 0.9405^76 ≈ 0.00945: the first below 1 % is l = 76.
         assert_eq!(bars(0.99, 0.95, 10).negligible_from(), Some(76));
+    }
+
+    /// The bars are GAE's own sensitivities: raising r_{t+l} by ε raises δ_{t+l} alone by ε
+    /// (the values stay), so Â_t from [`crate::estimators::gae`] moves by ε times bar l.
+    #[test]
+    fn bars_are_the_derivatives_of_gae_by_each_residual() {
+        use crate::estimators::{StepEnd, gae};
+        let n = 30;
+        let rewards: Vec<f64> = (0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
+        let values: Vec<f64> = (0..n).map(|i| ((i * 53 % 13) as f64 - 6.0) / 2.0).collect();
+        let mut ends = vec![StepEnd::Continues; n];
+        ends[n - 1] = StepEnd::Truncated { next_value: 1.5 };
+        for (g, l) in [(0.99, 0.95), (0.9, 0.5), (1.0, 1.0), (0.97, 0.0)] {
+            let m = bars(g, l, n);
+            let base = gae(&rewards, &values, &ends, 0.0, g, l).advantages[0];
+            for (i, w) in m.weights().iter().enumerate() {
+                let mut r = rewards.clone();
+                r[i] += 1.0;
+                let moved = gae(&r, &values, &ends, 0.0, g, l).advantages[0] - base;
+                assert!(
+                    (moved - w).abs() < 1e-9,
+                    "γ={g} λ={l} l={i}: {moved} vs {w}"
+                );
+            }
+        }
     }
 
     #[test]

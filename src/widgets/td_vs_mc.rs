@@ -1,14 +1,11 @@
 //! "TD vs Monte Carlo" (ch. 3): sampled δ_t and Monte Carlo advantages against the true target.
 
-use super::bench_params::{
-    ERROR, KIND, SEED, bias_text, critic_error, describe_error, jitter, padded_range, pm,
-    start_pair,
-};
-use super::legend_strip::{Swatch, legend_strip};
+use super::bench_params::{CriticControls, ERROR, KIND, SEED, bias_text, jitter, padded_range, pm};
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -40,30 +37,24 @@ pub const DRAWN: usize = 1_500;
 #[derive(Clone, Debug)]
 pub struct TdVsMc {
     bench: Bench,
-    error: f64,
-    kind: usize,
-    seed: u64,
+    critic: CriticControls,
     td: Summary,
     mc: Summary,
 }
 
 impl Default for TdVsMc {
     fn default() -> Self {
-        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
-        let config = BenchConfig {
-            critic: critic_error(error, kind, seed),
+        let critic = CriticControls::default();
+        let config = critic.config(BenchConfig {
             estimators: EstimatorSet {
                 max_k: 1,
                 lambdas: Vec::new(),
             },
-            seed,
             ..BenchConfig::default()
-        };
+        });
         let mut w = TdVsMc {
             bench: Bench::chain(config),
-            error,
-            kind,
-            seed,
+            critic,
             td: Summary::of(&[], 0.0),
             mc: Summary::of(&[], 0.0),
         };
@@ -100,12 +91,6 @@ impl TdVsMc {
         self.mc = self.bench.summary(Estimator::MonteCarlo);
     }
 
-    fn update_critic(&mut self) {
-        self.bench
-            .set_critic(critic_error(self.error, self.kind, self.seed));
-        self.refresh();
-    }
-
     /// The ends of the x axis: every drawn estimate, the target and A^π.
     fn x_range(&self) -> (f64, f64) {
         let v = self.bench.values();
@@ -131,29 +116,15 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
     }
 
     fn get(&self, key: &str) -> f64 {
-        match key {
-            "error" => self.error,
-            "kind" => self.kind as f64,
-            "seed" => self.seed as f64,
-            _ => f64::NAN,
-        }
+        self.critic.get(key).unwrap_or(f64::NAN)
     }
 
     fn set(&mut self, key: &str, value: f64) {
-        match key {
-            "error" => self.error = value,
-            "kind" => self.kind = value as usize,
-            "seed" => {
-                self.seed = value as u64;
-                let n = self.bench.samples().max(INITIAL);
-                self.bench.set_seed(self.seed);
-                self.update_critic();
-                self.sample(n);
-                return;
-            }
-            _ => return,
+        // A new seed redraws as many continuations as there were (at least the initial ones).
+        let redraw = self.bench.samples().clamp(INITIAL, MAX_SAMPLES);
+        if self.critic.apply(key, value, &mut self.bench, redraw) {
+            self.refresh();
         }
-        self.update_critic();
     }
 
     fn actions(&self) -> &'static [Action] {
@@ -193,12 +164,10 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
 
     fn caption(&self) -> String {
         format!(
-            "TD residual δ_t and Monte Carlo estimates of the advantage at {}, γ = {}, {} (V is the critic): {} sampled continuations, seed {}.",
-            start_pair(&self.bench),
-            self.bench.config().gamma,
-            describe_error(self.error, self.kind),
+            "TD residual δ_t and Monte Carlo estimates of the advantage at {} (V is the critic): {} sampled continuations, seed {}.",
+            self.critic.setting(&self.bench),
             self.bench.samples(),
-            self.seed
+            self.critic.seed
         )
     }
 
@@ -207,20 +176,20 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
-        let (td_c, mc_c) = (PALETTE[0], PALETTE[1]);
+        area.fill(&t.paper)?;
+        let (td_c, mc_c) = (t.palette[0], t.palette[1]);
         let target = self.bench.target();
         let adv = self.bench.true_advantage();
         let shifted = (target - adv).abs() > 1e-9;
         let mut entries = vec![
             ("TD δ_t", Swatch::Dot(td_c)),
             ("Monte Carlo", Swatch::Dot(mc_c)),
-            ("target Q^π(s,a) − V(s)", Swatch::Line(INK)),
+            ("target Q^π(s,a) − V(s)", Swatch::Line(t.ink)),
         ];
         if shifted {
-            entries.push(("true A^π", Swatch::Dashed(RGBColor(120, 120, 120))));
+            entries.push(("true A^π", Swatch::Dashed(t.muted)));
         }
-        entries.push(("mean ± 2 SE", Swatch::Line(PALETTE[3])));
+        entries.push(("mean ± 2 SE", Swatch::Line(t.palette[3])));
         let plot = legend_strip(area, &entries, t)?;
 
         let (lo, hi) = self.x_range();
@@ -229,16 +198,10 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
             .x_label_area_size(t.px(40.0))
             .y_label_area_size(t.px(36.0))
             .build_cartesian_2d(lo..hi, -0.6f64..1.6f64)?;
-        chart
-            .configure_mesh()
+        t.mesh(&mut chart)
             .disable_y_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
             .x_desc("advantage estimate Â_t")
             .y_desc("estimator")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(6)
             .y_labels(3)
             .y_label_formatter(&|y| {
@@ -265,17 +228,12 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
         let vertical = |x: f64| [(x, -0.6), (x, 1.6)];
         chart.draw_series(LineSeries::new(
             vertical(target),
-            INK.stroke_width(t.px(2.0)),
+            t.ink.stroke_width(t.px(2.0)),
         ))?;
         if shifted {
-            chart.draw_series(DashedLineSeries::new(
-                vertical(adv),
-                t.px(6.0),
-                t.px(4.0),
-                ShapeStyle::from(RGBColor(120, 120, 120)).stroke_width(t.px(1.5)),
-            ))?;
+            chart.draw_series(t.dashed(vertical(adv), t.muted, 1.5))?;
         }
-        let mean_c = PALETTE[3];
+        let mean_c = t.palette[3];
         for (s, row) in [(&self.td, TD_ROW), (&self.mc, MC_ROW)] {
             if s.n >= 2 {
                 let (a, b) = (s.mean - 2.0 * s.se_bias, s.mean + 2.0 * s.se_bias);
