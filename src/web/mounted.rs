@@ -44,7 +44,7 @@ impl Mounted {
     fn redraw(&mut self) {
         let start = dom::now_ms();
         let dpr = web_sys::window().map_or(1.0, |w| w.device_pixel_ratio());
-        let theme = Theme::new(dpr);
+        let theme = page_theme(dpr);
         let avail = f64::from(self.root.client_width()).max(MIN_WIDTH);
         let css_w = avail.min(MAX_WIDTH).floor();
         let css_h = (css_w * self.widget.aspect()).round();
@@ -78,23 +78,37 @@ impl Mounted {
     fn refresh_text(&mut self) {
         for (spec, input, output) in &self.dom.controls {
             let v = self.widget.get(spec.key);
-            set_text_if_changed(output, &spec.display(v));
+            let shown = spec.display(v);
+            set_text_if_changed(output, &shown);
             set_input_value(input, spec, v);
+            if input.get_attribute("aria-valuetext").as_deref() != Some(shown.as_str()) {
+                let _ = input.set_attribute("aria-valuetext", &shown);
+            }
         }
         let caption = self.widget.caption();
         if self.dom.caption.text_content().as_deref() != Some(caption.as_str()) {
             self.dom.caption.set_text_content(Some(&caption));
-            let _ = self.dom.canvas.set_attribute("aria-label", &caption);
         }
         // Rows are reused and only changed text is written: rebuilding them on every redraw
         // dirtied the layout that the next redraw's text measurement then had to redo.
         let readouts = self.widget.readouts();
+        // The canvas's text equivalent: what the chart shows now, in words and numbers.
+        let summary = std::iter::once(caption.clone())
+            .chain(readouts.iter().map(|r| format!("{}: {}", r.label, r.value)))
+            .collect::<Vec<_>>()
+            .join(". ");
+        if self.dom.canvas.get_attribute("aria-label").as_deref() != Some(summary.as_str()) {
+            let _ = self.dom.canvas.set_attribute("aria-label", &summary);
+        }
         let rows = self.dom.readouts.children();
         if rows.length() as usize != readouts.len() {
             self.dom.readouts.set_text_content(None);
             for _ in &readouts {
                 if let Ok(row) = child(&self.dom.readouts, "div", "gae-readout") {
-                    let _ = (child(&row, "dt", ""), child(&row, "dd", ""));
+                    let _ = child(&row, "dt", "");
+                    if let Ok(dd) = child(&row, "dd", "") {
+                        let _ = child(&dd, "output", "");
+                    }
                 }
             }
         }
@@ -102,10 +116,8 @@ impl Mounted {
             let Some(row) = rows.item(i as u32) else {
                 continue;
             };
-            for (cell, text) in [
-                (row.first_element_child(), &r.label),
-                (row.last_element_child(), &r.value),
-            ] {
+            let value = row.last_element_child().and_then(|dd| dd.first_element_child());
+            for (cell, text) in [(row.first_element_child(), &r.label), (value, &r.value)] {
                 if let Some(cell) = cell {
                     set_text_if_changed(&cell, text);
                 }
@@ -171,6 +183,101 @@ impl Mounted {
 /// An event handler: dropping it would leave the listener calling freed code, so it lives as
 /// long as the widget (the handle keeps it).
 type Listener = Closure<dyn FnMut(Event)>;
+
+/// Whether the page is in one of mdBook's dark themes (a class on `<html>`).
+fn page_is_dark() -> bool {
+    let Some(html) = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.document_element())
+    else {
+        return false;
+    };
+    let classes = html.class_list();
+    ["navy", "coal", "ayu"].iter().any(|c| classes.contains(c))
+}
+
+/// The chart theme for the page at `dpr` device pixels per CSS pixel.
+fn page_theme(dpr: f64) -> Theme {
+    let theme = Theme::new(dpr);
+    if page_is_dark() { theme.dark() } else { theme }
+}
+
+impl Mounted {
+    /// A link to this page that reproduces this widget's current state (its parameters in the
+    /// query under the widget's prefix; the widget's id, if any, as the fragment).
+    fn state_link(&self) -> String {
+        let Some(window) = web_sys::window() else {
+            return String::new();
+        };
+        let location = window.location();
+        let params = dom::url_params();
+        for spec in self.widget.params() {
+            params.set(
+                &format!("{}{}", self.prefix, spec.key),
+                &spec.format(self.widget.get(spec.key)),
+            );
+        }
+        let query: String = params.to_string().into();
+        let origin = location.origin().unwrap_or_default();
+        let path = location.pathname().unwrap_or_default();
+        let id = self.root.id();
+        let hash = if id.is_empty() {
+            String::new()
+        } else {
+            format!("#{id}")
+        };
+        format!("{origin}{path}?{query}{hash}")
+    }
+
+    /// The chart drawn afresh at `scale` device pixels per CSS pixel, as a PNG data URL.
+    fn png(&self, scale: f64) -> Result<String, JsError> {
+        let canvas: HtmlCanvasElement = dom::document()?
+            .create_element("canvas")
+            .map_err(js_err)?
+            .dyn_into()
+            .map_err(|_| JsError::new("no canvas"))?;
+        let css_w = f64::from(self.dom.canvas.client_width()).max(MIN_WIDTH);
+        let css_h = (css_w * self.widget.aspect()).round();
+        canvas.set_width((css_w * scale).round() as u32);
+        canvas.set_height((css_h * scale).round() as u32);
+        let theme = page_theme(scale);
+        dom::draw_on(&canvas, |area| self.widget.draw(area, &theme))?;
+        canvas.to_data_url().map_err(js_err)
+    }
+}
+
+/// Copies `text` to the clipboard (through the async Clipboard API, where the page may use it).
+fn copy_to_clipboard(text: &str) -> bool {
+    let Some(window) = web_sys::window() else {
+        return false;
+    };
+    // Through Reflect, so web-sys needs no Navigator/Clipboard features for one call.
+    let navigator = js_sys::Reflect::get(&window, &JsValue::from_str("navigator")).ok();
+    let clipboard = navigator
+        .and_then(|n| js_sys::Reflect::get(&n, &JsValue::from_str("clipboard")).ok())
+        .filter(|c| !c.is_undefined());
+    let Some(clipboard) = clipboard else {
+        return false;
+    };
+    let write = js_sys::Reflect::get(&clipboard, &JsValue::from_str("writeText"))
+        .ok()
+        .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+    write.is_some_and(|f| f.call1(&clipboard, &JsValue::from_str(text)).is_ok())
+}
+
+/// Offers `url` for download as `file` through a temporary link.
+fn download(url: &str, file: &str) -> Result<(), JsError> {
+    let doc = dom::document()?;
+    let a: HtmlElement = doc
+        .create_element("a")
+        .map_err(js_err)?
+        .dyn_into()
+        .map_err(|_| JsError::new("no link element"))?;
+    attr(&a, "href", url)?;
+    attr(&a, "download", file)?;
+    a.click();
+    Ok(())
+}
 
 /// URL parameters (key, value) waiting to be written, shared with the timer that writes them.
 type PendingUrl = Rc<RefCell<Option<Vec<(String, String)>>>>;
@@ -338,6 +445,38 @@ fn act(state: &Rc<RefCell<Mounted>>, id: &str) {
     pump(state);
 }
 
+/// Ids of the sharing buttons every widget has.
+const EDGE_LINK: &str = "copy-link";
+const EDGE_PNG: &str = "png";
+/// Device pixels per CSS pixel of the downloaded PNG.
+const PNG_SCALE: f64 = 2.0;
+
+/// What a sharing button does; the outcome is shown in the widget's status line.
+fn share(state: &Rc<RefCell<Mounted>>, id: &str) {
+    let Ok(m) = state.try_borrow() else {
+        return;
+    };
+    let name = m.root.get_attribute("data-widget").unwrap_or_default();
+    let outcome = match id {
+        EDGE_LINK => {
+            let link = m.state_link();
+            if copy_to_clipboard(&link) {
+                "Link copied.".to_string()
+            } else {
+                format!("Link: {link}")
+            }
+        }
+        _ => match m
+            .png(PNG_SCALE)
+            .and_then(|url| download(&url, &format!("{name}.png")))
+        {
+            Ok(()) => "PNG saved.".to_string(),
+            Err(_) => "The PNG could not be made in this browser.".to_string(),
+        },
+    };
+    m.dom.status.set_text_content(Some(&outcome));
+}
+
 /// The elements of a mounted widget that its code updates later.
 struct Dom {
     canvas: HtmlCanvasElement,
@@ -345,6 +484,8 @@ struct Dom {
     controls: Vec<(ParamSpec, Element, Element)>,
     /// Each action's id and its button.
     buttons: Vec<(&'static str, Element)>,
+    /// The sharing buttons (copy link, PNG), by id.
+    edge: Vec<(&'static str, Element)>,
     readouts: Element,
     caption: Element,
     note: Element,
@@ -430,9 +571,27 @@ fn build_dom(
 
     let panel = child(root, "div", "gae-controls")?;
     dom::set_hidden(&panel, hidden("controls"));
+    // data-show="k1,k2": those controls stay in view; the rest fold behind "More controls".
+    let show = root.get_attribute("data-show").unwrap_or_default();
+    let shown: Vec<&str> = show
+        .split(',')
+        .map(str::trim)
+        .filter(|k| !k.is_empty())
+        .collect();
+    let more = if shown.is_empty() || widget.params().iter().all(|p| shown.contains(&p.key)) {
+        None
+    } else {
+        let details = child(&panel, "details", "gae-more")?;
+        child(&details, "summary", "")?.set_text_content(Some("More controls"));
+        Some(child(&details, "div", "gae-more-controls")?)
+    };
     let mut controls = Vec::new();
     for spec in widget.params() {
-        let row = child(&panel, "div", "gae-control")?;
+        let parent = match &more {
+            Some(m) if !shown.contains(&spec.key) => m,
+            _ => &panel,
+        };
+        let row = child(parent, "div", "gae-control")?;
         let id = format!("gae-{uid}-{}", spec.key);
         let label = child(&row, "label", "")?;
         attr(&label, "for", &id)?;
@@ -444,6 +603,12 @@ fn build_dom(
         attr(&output, "for", &id)?;
         controls.push((*spec, input, output));
     }
+    // The folded controls come after the ones in view.
+    if let Some(m) = &more {
+        if let Some(details) = m.parent_element() {
+            panel.append_child(&details).map_err(js_err)?;
+        }
+    }
     let actions = child(&panel, "div", "gae-actions")?;
     let mut buttons = Vec::new();
     for a in widget.actions() {
@@ -453,6 +618,19 @@ fn build_dom(
         buttons.push((a.id, b));
     }
     dom::set_hidden(&actions, buttons.is_empty());
+
+    let share = child(root, "div", "gae-share")?;
+    dom::set_hidden(&share, hidden("share"));
+    let mut edge = Vec::new();
+    for (id, label) in [
+        (EDGE_LINK, "Copy link to this state"),
+        (EDGE_PNG, "Download PNG"),
+    ] {
+        let b = child(&share, "button", "gae-button gae-share-button")?;
+        attr(&b, "type", "button")?;
+        b.set_text_content(Some(label));
+        edge.push((id, b));
+    }
 
     let readouts = child(root, "dl", "gae-readouts")?;
     dom::set_hidden(&readouts, hidden("readouts"));
@@ -464,6 +642,7 @@ fn build_dom(
         canvas,
         controls,
         buttons,
+        edge,
         readouts,
         caption,
         note,
@@ -474,9 +653,13 @@ fn build_dom(
 /// Listens to every control, button and window resize; the returned closures must be kept
 /// alive as long as the widget is (the handle holds them).
 fn attach_listeners(state: &Rc<RefCell<Mounted>>) -> Result<Vec<Listener>, JsError> {
-    let (controls, buttons) = {
+    let (controls, buttons, edge) = {
         let m = state.borrow();
-        (m.dom.controls.clone(), m.dom.buttons.clone())
+        (
+            m.dom.controls.clone(),
+            m.dom.buttons.clone(),
+            m.dom.edge.clone(),
+        )
     };
     let mut listeners = Vec::new();
     let mut listen = |target: &web_sys::EventTarget, event: &str, cb: Listener| {
@@ -502,6 +685,11 @@ fn attach_listeners(state: &Rc<RefCell<Mounted>>) -> Result<Vec<Listener>, JsErr
     for (id, button) in buttons {
         let st = Rc::clone(state);
         let cb = Listener::new(move |_e: Event| act(&st, id));
+        listen(&button, "click", cb)?;
+    }
+    for (id, button) in edge {
+        let st = Rc::clone(state);
+        let cb = Listener::new(move |_e: Event| share(&st, id));
         listen(&button, "click", cb)?;
     }
     if let Some(window) = web_sys::window() {
