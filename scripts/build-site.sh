@@ -57,6 +57,8 @@ echo "[build] pages"
 cp www/*.html www/*.js www/*.css site/ 2>/dev/null || true
 [ -d www/assets ] && cp -r www/assets site/
 mkdir -p site/pkg && cp pkg/*.js pkg/*.wasm site/pkg/
+# mdBook's toc.html (the sidebar for browsers without JavaScript) has no <title>.
+grep -q "<title>" site/toc.html || sed -i '0,/<head>/s##<head><title>Contents — GAE Explained</title>#' site/toc.html
 # Pages without an icon link (mdBook's toc.html) make browsers ask for /favicon.ico.
 cp site/favicon.png site/favicon.ico
 sizes=$(for m in gae_widgets gae_walker; do printf '%s %s (%s gzipped); ' "$m" \

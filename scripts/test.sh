@@ -13,6 +13,9 @@ cargo clippy --all-targets -- -D warnings
 
 step "cargo clippy (wasm32: the browser edge and its tests)"
 cargo clippy --target wasm32-unknown-unknown --lib --test web -- -D warnings
+# The two modules the site ships are built with one feature each: lint them as built.
+cargo clippy --target wasm32-unknown-unknown --lib --no-default-features --features widgets -- -D warnings
+cargo clippy --target wasm32-unknown-unknown --lib --no-default-features --features walker -- -D warnings
 
 step "cargo test (native)"
 cargo test
@@ -36,5 +39,8 @@ node tests/smoke.mjs site
 
 step "walker page: shipped policy, refused file, training in the worker matches the native run"
 node tests/walker_page.mjs site 15
+
+step "reach: byte budgets, embeds from another origin, gallery snippets, axe-core audit"
+node tests/reach.mjs site
 
 echo "== done ($(date +%T))"

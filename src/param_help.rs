@@ -137,7 +137,11 @@ mod tests {
 
     #[test]
     fn a_widget_specific_sentence_wins_and_unknown_keys_have_none() {
-        assert!(meaning("lambda-learning", "seed").unwrap().contains("first run"));
+        assert!(
+            meaning("lambda-learning", "seed")
+                .unwrap()
+                .contains("first run")
+        );
         assert!(meaning("k-step", "seed").unwrap().contains("same seed"));
         assert_eq!(meaning("k-step", "no-such-key"), None);
     }

@@ -157,7 +157,7 @@ async function embed(browser, base) {
   const host = await serve(null, hostPages);
   const hostBase = `http://127.0.0.1:${host.address().port}/`;
   const recorder = `<script>window.resizes = []; addEventListener("message", (e) => { if (e.data && e.data.type === "gae-explained:resize") resizes.push(e.data.height); });</script>`;
-  hostPages["/host.html"] = `<!doctype html><html lang="en"><head><meta charset="utf-8"><title>A course page</title>${recorder}
+  hostPages["/host.html"] = `<!doctype html><html lang="en"><head><meta charset="utf-8"><link rel="icon" href="data:,"><title>A course page</title>${recorder}
     <script src="${base}embed-helper.js" async></script></head><body style="font-family: sans-serif; max-width: 760px">
     <h1>Course notes</h1>
     <iframe id="f1" title="λ bars" src="${base}embed.html?widget=lambda-bars&amp;lambda=0.5" style="width: 100%; height: 150px; border: 0"></iframe>
@@ -227,7 +227,7 @@ async function embed(browser, base) {
   });
   await gallery.close();
   console.log("  copied from the gallery:\n    " + snippets.iframe.replace(/\n/g, "\n    ") + "\n    " + snippets.element.replace(/\n/g, "\n    "));
-  hostPages["/pasted.html"] = `<!doctype html><html lang="en"><head><meta charset="utf-8"><title>Pasted</title>${recorder}</head><body>
+  hostPages["/pasted.html"] = `<!doctype html><html lang="en"><head><meta charset="utf-8"><link rel="icon" href="data:,"><title>Pasted</title>${recorder}</head><body>
     ${snippets.iframe}\n${snippets.element}</body></html>`;
   const pasted = await ctx.newPage();
   await pasted.goto(hostBase + "pasted.html");

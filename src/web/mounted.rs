@@ -81,7 +81,9 @@ impl Mounted {
             let shown = spec.display(v);
             set_text_if_changed(output, &shown);
             set_input_value(input, spec, v);
-            if input.get_attribute("aria-valuetext").as_deref() != Some(shown.as_str()) {
+            // aria-valuetext belongs to range and number inputs; a <select> announces its option.
+            let ranged = input.dyn_ref::<HtmlInputElement>().is_some();
+            if ranged && input.get_attribute("aria-valuetext").as_deref() != Some(shown.as_str()) {
                 let _ = input.set_attribute("aria-valuetext", &shown);
             }
         }
@@ -116,7 +118,9 @@ impl Mounted {
             let Some(row) = rows.item(i as u32) else {
                 continue;
             };
-            let value = row.last_element_child().and_then(|dd| dd.first_element_child());
+            let value = row
+                .last_element_child()
+                .and_then(|dd| dd.first_element_child());
             for (cell, text) in [(row.first_element_child(), &r.label), (value, &r.value)] {
                 if let Some(cell) = cell {
                     set_text_if_changed(&cell, text);
