@@ -34,7 +34,7 @@ try {
         h.set(key, orig);
         out.sliders[key] = stats(xs.slice(1));
       }
-      const buttons = Array.from(el.querySelectorAll(".gae-button"));
+      const buttons = Array.from(el.querySelectorAll(".gae-actions .gae-button")); // not the share row
       for (const b of buttons) {
         const xs = [];
         for (let i = 0; i < 5; i++) b.click();
