@@ -9,11 +9,11 @@
 //   page, are pasted into a second host page and must reproduce the preview's state.
 // - axe: axe-core on every page of the site, the gallery and the embed page, in mdBook's light
 //   and navy themes; fails on any serious or critical violation.
-import { chromium } from "playwright-core";
 import { createServer } from "node:http";
-import { readFile, readdir } from "node:fs/promises";
+import { readFile } from "node:fs/promises";
 import { extname, join, normalize } from "node:path";
 import { gzipSync } from "node:zlib";
+import { launch, pages as sitePages } from "./smoke.mjs";
 
 const root = process.argv[2] || "site";
 const only = process.argv.slice(3);
@@ -48,25 +48,6 @@ function serve(dir, pages = {}) {
     }
   });
   return new Promise((resolve) => server.listen(0, "127.0.0.1", () => resolve(server)));
-}
-
-function launch() {
-  return chromium.launch({
-    executablePath: "/usr/bin/chromium",
-    args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-      "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"],
-  });
-}
-
-async function sitePages(dir) {
-  const out = [];
-  for (const entry of await readdir(dir, { withFileTypes: true, recursive: true })) {
-    if (entry.isFile() && entry.name.endsWith(".html")) {
-      const rel = join(entry.parentPath ?? entry.path, entry.name).slice(dir.length + 1);
-      if (!rel.startsWith("pkg/") && !rel.startsWith("katex/")) out.push(rel);
-    }
-  }
-  return out.sort();
 }
 
 const failures = [];

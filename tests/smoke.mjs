@@ -38,7 +38,7 @@ export async function launch() {
   });
 }
 
-async function pages(dir) {
+export async function pages(dir) {
   const out = [];
   for (const entry of await readdir(dir, { withFileTypes: true, recursive: true })) {
     if (entry.isFile() && entry.name.endsWith(".html")) {
