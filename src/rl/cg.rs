@@ -11,17 +11,31 @@ pub struct CgResult {
     pub residual_norms: Vec<f64>,
 }
 
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+/// The dot product Σ aᵢbᵢ.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Runs at most `iterations` CG steps from x = 0, stopping early once ‖r‖² < `residual_tol`
 /// (the convention of the TRPO reference code, which compares the squared norm).
 pub fn conjugate_gradient(
+    apply: impl FnMut(&[f64]) -> Vec<f64>,
+    b: &[f64],
+    iterations: usize,
+    residual_tol: f64,
+) -> CgResult {
+    conjugate_gradient_observed(apply, b, iterations, residual_tol, |_| {})
+}
+
+/// [`conjugate_gradient`], calling `on_iterate(x_k)` after each iteration k = 1, 2, … with the
+/// current iterate, so a chart can draw the path CG takes. The arithmetic is the same: the
+/// observer only reads.
+pub fn conjugate_gradient_observed(
     mut apply: impl FnMut(&[f64]) -> Vec<f64>,
     b: &[f64],
     iterations: usize,
     residual_tol: f64,
+    mut on_iterate: impl FnMut(&[f64]),
 ) -> CgResult {
     let mut x = vec![0.0; b.len()];
     let mut r = b.to_vec();
@@ -44,6 +58,7 @@ pub fn conjugate_gradient(
             .for_each(|(ri, api)| *ri -= alpha * api);
         let rr_new = dot(&r, &r);
         residual_norms.push(rr_new.sqrt());
+        on_iterate(&x);
         let beta = rr_new / rr;
         p.iter_mut()
             .zip(&r)

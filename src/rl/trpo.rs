@@ -2,7 +2,7 @@
 //! product, conjugate gradient, the step β = √(2δ/sᵀFs), and a backtracking line search that
 //! checks both the improvement and the KL, restoring the old parameters when nothing passes.
 
-use crate::rl::cg::{conjugate_gradient, dot};
+use crate::rl::cg::{conjugate_gradient_observed, dot};
 use crate::rl::mlp::Trace;
 use crate::rl::policy::GaussianPolicy;
 use serde::{Deserialize, Serialize};
@@ -185,6 +185,81 @@ pub fn trpo_step(
     batch: &PolicyBatch,
     cfg: &TrpoConfig,
 ) -> TrpoDiagnostics {
+    trpo_step_recorded(policy, batch, cfg, None)
+}
+
+/// The line search's four tests of one trial step; a step is accepted when all pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LineSearchCheck {
+    /// The trial's surrogate and KL are finite numbers.
+    pub finite: bool,
+    /// Surrogate(new) − surrogate(old) > 0.
+    pub improves: bool,
+    /// actual / expected improvement > `accept_ratio`.
+    pub ratio_ok: bool,
+    /// Mean KL(old ‖ new) ≤ `max_kl`.
+    pub within_kl: bool,
+}
+
+impl LineSearchCheck {
+    /// The tests of a trial with these numbers under `cfg`.
+    pub fn of(surrogate: f64, actual: f64, expected: f64, kl: f64, cfg: &TrpoConfig) -> Self {
+        LineSearchCheck {
+            finite: surrogate.is_finite() && kl.is_finite(),
+            improves: actual > 0.0,
+            ratio_ok: actual / expected > cfg.accept_ratio,
+            within_kl: kl <= cfg.max_kl,
+        }
+    }
+
+    /// Whether every test passed.
+    pub fn passed(&self) -> bool {
+        self.finite && self.improves && self.ratio_ok && self.within_kl
+    }
+}
+
+/// One trial step of the line search.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LineSearchTrial {
+    /// The fraction of the full step tried (1, ratio, ratio², …).
+    pub fraction: f64,
+    /// The parameters tried, θ_old + fraction·β·s.
+    pub theta: Vec<f64>,
+    /// Surrogate(new) − surrogate(old).
+    pub actual_improvement: f64,
+    /// gᵀ(fraction·β·s), the linearised improvement.
+    pub expected_improvement: f64,
+    /// Mean KL(old ‖ new) over the batch, in nats.
+    pub kl: f64,
+    /// Which tests passed.
+    pub check: LineSearchCheck,
+}
+
+/// The path one TRPO update took, for charts (filled by [`trpo_step_recorded`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrpoRecord {
+    /// θ_old.
+    pub theta_old: Vec<f64>,
+    /// The surrogate's gradient g at θ_old (the "vanilla" gradient).
+    pub gradient: Vec<f64>,
+    /// The CG iterates x_k of (F + damping·I) x = g, one per iteration.
+    pub cg_iterates: Vec<Vec<f64>>,
+    /// The CG solution s ≈ (F + damping·I)⁻¹ g (the natural-gradient direction).
+    pub direction: Vec<f64>,
+    /// The full step β·s.
+    pub full_step: Vec<f64>,
+    /// Every trial of the line search, in order.
+    pub trials: Vec<LineSearchTrial>,
+}
+
+/// [`trpo_step`] that also writes every intermediate into `record` when given one. The numbers
+/// computed are the same either way.
+pub fn trpo_step_recorded(
+    policy: &mut GaussianPolicy,
+    batch: &PolicyBatch,
+    cfg: &TrpoConfig,
+    mut record: Option<&mut TrpoRecord>,
+) -> TrpoDiagnostics {
     let mut diag = TrpoDiagnostics::default();
     if batch.n == 0 {
         return reject(diag, "empty batch", policy);
@@ -207,7 +282,12 @@ pub fn trpo_step(
     let (sub_obs, m) = subsample(batch.obs, batch.n, policy.obs_dim(), cfg.fvp_fraction);
     let sub_trace = policy.trace(&sub_obs, m);
     let fvp = |v: &[f64]| fisher_vector_product(policy, &sub_trace, v, cfg.cg_damping);
-    let cg = conjugate_gradient(fvp, &g, cfg.cg_iterations, cfg.cg_residual_tol);
+    let mut iterates = Vec::new();
+    let cg = conjugate_gradient_observed(fvp, &g, cfg.cg_iterations, cfg.cg_residual_tol, |x| {
+        if record.is_some() {
+            iterates.push(x.to_vec());
+        }
+    });
     diag.cg_residuals = cg.residual_norms;
     let s = cg.x;
     diag.shs = dot(
@@ -220,6 +300,16 @@ pub fn trpo_step(
     diag.beta = (2.0 * cfg.max_kl / diag.shs).sqrt();
     let full_step: Vec<f64> = s.iter().map(|x| diag.beta * x).collect();
     let full_expected = dot(&g, &full_step);
+    if let Some(r) = record.as_deref_mut() {
+        *r = TrpoRecord {
+            theta_old: theta_old.clone(),
+            gradient: g.clone(),
+            cg_iterates: iterates,
+            direction: s.clone(),
+            full_step: full_step.clone(),
+            trials: Vec::new(),
+        };
+    }
     let mut frac = 1.0;
     for k in 0..cfg.max_backtracks {
         let theta: Vec<f64> = theta_old
@@ -238,13 +328,24 @@ pub fn trpo_step(
         diag.actual_improvement = surr - surr_old;
         diag.expected_improvement = frac * full_expected;
         diag.backtracks = k;
-        let ratio = diag.actual_improvement / diag.expected_improvement;
-        let finite = surr.is_finite() && diag.kl.is_finite();
-        if finite
-            && diag.actual_improvement > 0.0
-            && ratio > cfg.accept_ratio
-            && diag.kl <= cfg.max_kl
-        {
+        let check = LineSearchCheck::of(
+            surr,
+            diag.actual_improvement,
+            diag.expected_improvement,
+            diag.kl,
+            cfg,
+        );
+        if let Some(r) = record.as_deref_mut() {
+            r.trials.push(LineSearchTrial {
+                fraction: frac,
+                theta: theta.clone(),
+                actual_improvement: diag.actual_improvement,
+                expected_improvement: diag.expected_improvement,
+                kl: diag.kl,
+                check,
+            });
+        }
+        if check.passed() {
             diag.accepted = true;
             diag.entropy = policy.entropy();
             return diag;

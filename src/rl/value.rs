@@ -6,7 +6,7 @@
 //! Linearising V around φ_old, the constraint is ½ Δᵀ (H/σ²) Δ with the Gauss-Newton matrix
 //! H = (1/N) Σ j_n j_nᵀ; CG on H gives the direction, which is scaled to the boundary.
 
-use crate::rl::cg::{conjugate_gradient, dot};
+use crate::rl::cg::{conjugate_gradient_observed, dot};
 use crate::rl::mlp::{Mlp, Trace};
 use crate::rng::Rng;
 use rand::RngExt;
@@ -186,6 +186,66 @@ pub fn fit_trust_region_traced(
     targets: &[f64],
     cfg: &ValueConfig,
 ) -> ValueDiagnostics {
+    fit_trust_region_recorded(vf, trace, targets, cfg, None)
+}
+
+/// One trial step of the eq.-30 back-off loop.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ValueTrial {
+    /// The scale α applied to the Gauss-Newton step.
+    pub alpha: f64,
+    /// (1/N)Σ(V_trial − V_old)²/(2σ²), the true constraint at this trial.
+    pub constraint: f64,
+    /// Mean squared error of the trial, in reward².
+    pub loss: f64,
+    /// Whether the trial was kept (constraint ≤ ε and loss < σ²).
+    pub accepted: bool,
+}
+
+/// The path one eq.-30 step took, for charts (filled by [`fit_trust_region_recorded`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrustRegionRecord {
+    /// The gradient g = ∇_φ (1/N)Σ(V − V̂)² at φ_old.
+    pub gradient: Vec<f64>,
+    /// The CG iterates x_k of (H + damping·I) x = g, one per iteration.
+    pub cg_iterates: Vec<Vec<f64>>,
+    /// The unscaled Gauss-Newton step s = −x/2.
+    pub direction: Vec<f64>,
+    /// sᵀ(H + damping·I)s, in squared reward units.
+    pub shs: f64,
+    /// Every trial of the back-off loop, in order.
+    pub trials: Vec<ValueTrial>,
+}
+
+/// (H + damping·I) v with the Gauss-Newton matrix H = (1/N) Σ j_n j_nᵀ, j_n = ∂V_φ(s_n)/∂φ at
+/// the point of `trace` (N = `trace.n`).
+pub fn gauss_newton_product(net: &Mlp, trace: &Trace, v: &[f64], damping: f64) -> Vec<f64> {
+    let mut out = net.jtwj_vp(trace, v, &[1.0 / trace.n as f64]);
+    out.iter_mut().zip(v).for_each(|(o, x)| *o += damping * x);
+    out
+}
+
+/// g = ∇_φ (1/N)Σ(V_φ(s_n) − V̂_n)² = (2/N) Σ (V − V̂) j_n at the point of `trace`.
+pub fn squared_error_gradient(net: &Mlp, trace: &Trace, targets: &[f64]) -> Vec<f64> {
+    let n = trace.n;
+    let dout: Vec<f64> = trace
+        .output()
+        .iter()
+        .zip(targets)
+        .map(|(v, t)| 2.0 * (v - t) / n as f64)
+        .collect();
+    net.backward(trace, &dout)
+}
+
+/// [`fit_trust_region_traced`] that also writes every intermediate into `record` when given
+/// one. The numbers computed are the same either way.
+pub fn fit_trust_region_recorded(
+    vf: &mut ValueFunction,
+    trace: &Trace,
+    targets: &[f64],
+    cfg: &ValueConfig,
+    mut record: Option<&mut TrustRegionRecord>,
+) -> ValueDiagnostics {
     let (obs, n) = (&trace.acts[0][..], trace.n);
     let (old, mut d) = start(trace.output().to_vec(), targets, cfg);
     let reject = |mut d: ValueDiagnostics, why: &str| {
@@ -201,22 +261,28 @@ pub fn fit_trust_region_traced(
     if sigma2 <= 1e-300 || !sigma2.is_finite() {
         return reject(d, "the value function already fits the targets");
     }
-    let resid: Vec<f64> = old.iter().zip(targets).map(|(v, t)| v - t).collect();
-    // g = ∇ (1/N)Σ(V − V̂)² = (2/N) Σ (V − V̂) j_n.
-    let dout: Vec<f64> = resid.iter().map(|r| 2.0 * r / n as f64).collect();
-    let g = vf.net.backward(trace, &dout);
-    let h_apply = |v: &[f64]| {
-        let mut out = vf.net.jtwj_vp(trace, v, &[1.0 / n as f64]);
-        out.iter_mut()
-            .zip(v)
-            .for_each(|(o, x)| *o += cfg.cg_damping * x);
-        out
-    };
-    let cg = conjugate_gradient(h_apply, &g, cfg.cg_iterations, cfg.cg_residual_tol);
+    let g = squared_error_gradient(&vf.net, trace, targets);
+    let h_apply = |v: &[f64]| gauss_newton_product(&vf.net, trace, v, cfg.cg_damping);
+    let mut iterates = Vec::new();
+    let cg =
+        conjugate_gradient_observed(h_apply, &g, cfg.cg_iterations, cfg.cg_residual_tol, |x| {
+            if record.is_some() {
+                iterates.push(x.to_vec());
+            }
+        });
     d.cg_residuals = cg.residual_norms;
     // The loss's Gauss-Newton Hessian is 2H, so the full Gauss-Newton step is −H⁻¹g / 2.
     let s: Vec<f64> = cg.x.iter().map(|x| -0.5 * x).collect();
     let shs = dot(&s, &h_apply(&s));
+    if let Some(r) = record.as_deref_mut() {
+        *r = TrustRegionRecord {
+            gradient: g.clone(),
+            cg_iterates: iterates,
+            direction: s.clone(),
+            shs,
+            trials: Vec::new(),
+        };
+    }
     if !(shs.is_finite() && shs > 0.0 && s.iter().all(|x| x.is_finite())) {
         return reject(d, "non-finite or non-positive step direction");
     }
@@ -227,7 +293,17 @@ pub fn fit_trust_region_traced(
         vf.net.params = phi_old.iter().zip(&s).map(|(p, x)| p + alpha * x).collect();
         let new = vf.predict(obs, n);
         let c = constraint_value(&new, &old, sigma2);
-        if c <= cfg.epsilon && mse(&new, targets) < sigma2 {
+        let loss = mse(&new, targets);
+        let accepted = c <= cfg.epsilon && loss < sigma2;
+        if let Some(r) = record.as_deref_mut() {
+            r.trials.push(ValueTrial {
+                alpha,
+                constraint: c,
+                loss,
+                accepted,
+            });
+        }
+        if accepted {
             d.accepted = true;
             d.backoffs = k;
             d.alpha = alpha;

@@ -9,6 +9,7 @@ pub mod lambda_sweep;
 pub mod legend_strip;
 pub mod psi_choices;
 pub mod td_vs_mc;
+pub mod trust_ball;
 pub mod value_trust_region;
 pub mod weighted_average;
 
@@ -59,6 +60,10 @@ pub const CATALOG: &[Entry] = &[
         title: "Fitting the critic: eq. 30's trust region against an unconstrained fit",
     },
     Entry {
+        name: "trust-ball",
+        title: "The trust-region ball: eq. 30's ellipse and TRPO's KL ball in parameter space",
+    },
+    Entry {
         name: "lambda-learning",
         title: "Cart-pole learning curves for different λ, trained live",
     },
@@ -75,6 +80,7 @@ pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
         "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
         "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
         "value-trust-region" => Some(Box::new(value_trust_region::ValueTrustRegion::default())),
+        "trust-ball" => Some(Box::new(trust_ball::TrustBall::default())),
         "lambda-learning" => Some(Box::new(lambda_learning::LambdaLearning::default())),
         _ => None,
     }

@@ -1,0 +1,506 @@
+//! "Trust-region ball" (chapter 7): the value function's eq. 30 ellipse and the policy's KL
+//! ball, each drawn in a plane of two parameters from a real seeded batch on the chain.
+//!
+//! One batch per "Next batch": the push policy π_θ (θ = (μ, ln σ)) collects it, GAE with the
+//! linear critic V_φ (φ = (weight, bias)) scores it, TRPO updates θ and eq. 30 then fits φ —
+//! the paper's order, through the project's own `trpo_step_recorded` and
+//! `fit_trust_region_recorded`. ε and δ redo the current batch's steps; earlier steps stay as
+//! the trail they left.
+
+mod batch;
+mod draw;
+pub mod geometry;
+mod policy_panel;
+mod value_panel;
+
+use crate::charts::Theme;
+use crate::mdp::Mdp;
+use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use batch::{ChainBatch, collect, error_to_truth, exact_values, the_chain};
+use geometry::{Grid, Pt};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use policy_panel::{PolicyStep, Surrogate, rejection_reasons, surrogate_grid};
+use std::collections::VecDeque;
+use value_panel::ValueStep;
+
+pub use batch::{EPISODES, GAMMA, LAMBDA, MAX_STEPS};
+
+const PARAMS: &[ParamSpec] = &[
+    ParamSpec::slider("epsilon", "ε (value trust region)", 0.001, 0.5, 0.001, 0.01),
+    ParamSpec::slider(
+        "delta",
+        "δ (policy KL bound, nats)",
+        0.001,
+        policy_panel::DELTA_MAX,
+        0.001,
+        0.01,
+    ),
+    ParamSpec::slider("mu", "start μ_old of the push", -1.5, 1.5, 0.05, -0.3),
+    ParamSpec::slider("logstd", "start ln σ_old of the push", -1.5, 0.5, 0.05, 0.0),
+    ParamSpec::slider("phi1", "start φ₁ (critic weight)", -10.0, 10.0, 0.5, 0.0),
+    ParamSpec::slider("phi2", "start φ₂ (critic bias)", -10.0, 10.0, 0.5, 0.0),
+    ParamSpec::integer("seed", "seed", 0.0, 9999.0, 1.0),
+];
+
+const ACTIONS: &[Action] = &[
+    Action {
+        id: "next",
+        label: "Next batch",
+    },
+    Action {
+        id: "reset",
+        label: "Back to the start",
+    },
+];
+
+/// Points of the trails kept (older ones are forgotten, so memory stays bounded).
+const TRAIL: usize = 40;
+/// Trail points the views are widened to include.
+const TRAIL_IN_VIEW: usize = 6;
+
+/// Contour lines of one function: (level, its segments).
+pub type Contours = Vec<(f64, Vec<[Pt; 2]>)>;
+
+/// What the drawing needs, recomputed only when a parameter or the batch changes.
+#[derive(Clone, Debug, Default)]
+pub struct Cache {
+    /// Value plane view ((φ₁ range), (φ₂ range)).
+    pub value_view: ((f64, f64), (f64, f64)),
+    /// Error contours of the value plane.
+    pub value_contours: Contours,
+    /// The eq. 30 ellipse.
+    pub value_ellipse: Vec<Pt>,
+    /// Policy plane view ((μ range), (ln σ range)).
+    pub policy_view: ((f64, f64), (f64, f64)),
+    /// Surrogate contours; the one through θ_old (L = L(θ_old)) is flagged by its level.
+    pub policy_contours: Contours,
+    /// L(θ_old): the surrogate's level at the start.
+    pub surrogate_old: f64,
+    /// The exact KL = δ contour.
+    pub kl_exact: Vec<Pt>,
+    /// The Fisher quadratic ½ΔθᵀFΔθ = δ.
+    pub kl_quadratic: Vec<Pt>,
+    /// Errors to V^π of the current batch's fits: (trust region, minimiser).
+    pub current_errors: (f64, f64),
+}
+
+/// The widget's model.
+pub struct TrustBall {
+    epsilon: f64,
+    delta: f64,
+    start_theta: Pt,
+    start_phi: Pt,
+    seed: u64,
+    mdp: Mdp,
+    batch: ChainBatch,
+    truth: Vec<f64>,
+    value: ValueStep,
+    policy: PolicyStep,
+    surrogate: Surrogate,
+    /// φ_old of earlier batches (the constrained path), oldest first.
+    value_trail: VecDeque<Pt>,
+    /// The unconstrained minimisers of earlier batches.
+    free_trail: VecDeque<Pt>,
+    /// θ_old of earlier batches.
+    policy_trail: VecDeque<Pt>,
+    /// Per earlier batch: (batch number, error to V^π of the trust-region fit, of the minimiser).
+    history: VecDeque<(u64, f64, f64)>,
+    cache: Cache,
+}
+
+impl Default for TrustBall {
+    fn default() -> Self {
+        let mdp = the_chain();
+        let theta = [PARAMS[2].default, PARAMS[3].default];
+        let phi = [PARAMS[4].default, PARAMS[5].default];
+        let seed = PARAMS[6].default as u64;
+        let batch = collect(&mdp, theta, phi, seed, 1);
+        let mut w = TrustBall {
+            epsilon: PARAMS[0].default,
+            delta: PARAMS[1].default,
+            start_theta: theta,
+            start_phi: phi,
+            seed,
+            truth: exact_values(&mdp, theta),
+            value: ValueStep::new(&batch, phi, PARAMS[0].default),
+            policy: PolicyStep::new(&batch, theta, PARAMS[1].default),
+            surrogate: Surrogate::new(&batch, theta),
+            mdp,
+            batch,
+            value_trail: VecDeque::new(),
+            free_trail: VecDeque::new(),
+            policy_trail: VecDeque::new(),
+            history: VecDeque::new(),
+            cache: Cache::default(),
+        };
+        w.refresh_value();
+        w.refresh_policy(true);
+        w
+    }
+}
+
+fn push_bounded<T>(q: &mut VecDeque<T>, x: T) {
+    if q.len() == TRAIL {
+        q.pop_front();
+    }
+    q.push_back(x);
+}
+
+fn recent(q: &VecDeque<Pt>) -> Vec<Pt> {
+    q.iter().rev().take(TRAIL_IN_VIEW).copied().collect()
+}
+
+impl TrustBall {
+    /// Back to batch 1 from the start parameters.
+    pub fn reset(&mut self) {
+        self.value_trail.clear();
+        self.free_trail.clear();
+        self.policy_trail.clear();
+        self.history.clear();
+        self.load_batch(1, self.start_theta, self.start_phi);
+    }
+
+    fn load_batch(&mut self, index: u64, theta: Pt, phi: Pt) {
+        self.batch = collect(&self.mdp, theta, phi, self.seed, index);
+        self.truth = exact_values(&self.mdp, theta);
+        self.surrogate = Surrogate::new(&self.batch, theta);
+        self.value = ValueStep::new(&self.batch, phi, self.epsilon);
+        self.policy = PolicyStep::new(&self.batch, theta, self.delta);
+        self.refresh_value();
+        self.refresh_policy(true);
+    }
+
+    /// Keeps this batch's steps and collects the next batch with the updated policy and critic.
+    pub fn next_batch(&mut self) {
+        push_bounded(&mut self.value_trail, self.value.phi_old);
+        push_bounded(&mut self.free_trail, self.value.minimiser);
+        push_bounded(&mut self.policy_trail, self.policy.theta_old);
+        let (tr, free) = self.cache.current_errors;
+        if self.history.len() == TRAIL {
+            self.history.pop_front();
+        }
+        self.history.push_back((self.batch.index, tr, free));
+        let (theta, phi) = (self.policy.theta_new, self.value.phi_new);
+        self.load_batch(self.batch.index + 1, theta, phi);
+    }
+
+    fn refresh_value(&mut self) {
+        let mut extra = recent(&self.value_trail);
+        extra.extend(recent(&self.free_trail));
+        let view = self.value.view(&extra);
+        let grid = self.value.error_grid(view);
+        let floor = self.value.error_at(self.value.minimiser);
+        let (_, top) = grid.range();
+        let levels: Vec<f64> = (1..=10)
+            .map(|k| floor + (top - floor) * (k as f64 / 10.0).powi(2))
+            .collect();
+        self.cache.value_view = view;
+        self.cache.value_contours = contours(&grid, &levels);
+        self.cache.value_ellipse = self.value.boundary(120);
+        self.cache.current_errors = (
+            error_to_truth(self.value.phi_new, &self.truth),
+            error_to_truth(self.value.minimiser, &self.truth),
+        );
+    }
+
+    fn refresh_policy(&mut self, new_batch: bool) {
+        if new_batch {
+            let view = self.policy.view(&recent(&self.policy_trail));
+            let grid = surrogate_grid(&self.surrogate, view);
+            let old = self.surrogate.at(self.policy.theta_old);
+            let (lo, hi) = grid.range();
+            let mut levels: Vec<f64> = (1..10).map(|k| lo + (hi - lo) * k as f64 / 10.0).collect();
+            levels.push(old);
+            self.cache.policy_view = view;
+            self.cache.policy_contours = contours(&grid, &levels);
+            self.cache.surrogate_old = old;
+        }
+        self.cache.kl_exact = self.policy.exact_boundary(120);
+        self.cache.kl_quadratic = self.policy.quadratic_boundary(120);
+    }
+
+    /// The current batch.
+    pub fn batch(&self) -> &ChainBatch {
+        &self.batch
+    }
+
+    /// The value panel's current step.
+    pub fn value_step(&self) -> &ValueStep {
+        &self.value
+    }
+
+    /// The policy panel's current step.
+    pub fn policy_step(&self) -> &PolicyStep {
+        &self.policy
+    }
+
+    /// The drawing cache.
+    pub fn cache(&self) -> &Cache {
+        &self.cache
+    }
+
+    /// Earlier batches: (number, error to V^π after the trust-region fit, of the minimiser).
+    pub fn history(&self) -> &VecDeque<(u64, f64, f64)> {
+        &self.history
+    }
+
+    fn trials_text(&self) -> String {
+        let s = &self.policy;
+        if s.record.trials.is_empty() {
+            return s.diag.rejection.clone().unwrap_or_else(|| "—".into());
+        }
+        s.record
+            .trials
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let why = rejection_reasons(s, k);
+                let verdict = if why.is_empty() {
+                    "accepted".to_string()
+                } else {
+                    format!("rejected: {}", why.join(", "))
+                };
+                format!(
+                    "{}: KL {:.4}, actual/expected {:.2} → {verdict}",
+                    fraction_label(t.fraction),
+                    t.kl,
+                    t.actual_improvement / t.expected_improvement
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
+/// "1", "½", "¼", … for the line search's step fractions.
+fn fraction_label(f: f64) -> String {
+    match f {
+        x if x == 1.0 => "full step".into(),
+        x if x == 0.5 => "½ step".into(),
+        x if x == 0.25 => "¼ step".into(),
+        x => format!("1/{:.0} step", 1.0 / x),
+    }
+}
+
+fn contours(grid: &Grid, levels: &[f64]) -> Contours {
+    levels
+        .iter()
+        .filter(|l| l.is_finite())
+        .map(|&l| (l, grid.contour(l)))
+        .collect()
+}
+
+fn residuals(r: &[f64]) -> String {
+    if r.is_empty() {
+        return "none (already solved)".into();
+    }
+    r.iter()
+        .map(|x| format!("{x:.1e}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl<DB: DrawingBackend> Widget<DB> for TrustBall {
+    fn params(&self) -> &'static [ParamSpec] {
+        PARAMS
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "epsilon" => self.epsilon,
+            "delta" => self.delta,
+            "mu" => self.start_theta[0],
+            "logstd" => self.start_theta[1],
+            "phi1" => self.start_phi[0],
+            "phi2" => self.start_phi[1],
+            "seed" => self.seed as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    fn set(&mut self, key: &str, value: f64) {
+        match key {
+            "epsilon" => {
+                self.epsilon = value;
+                self.value = ValueStep::new(&self.batch, self.value.phi_old, value);
+                self.refresh_value();
+            }
+            "delta" => {
+                self.delta = value;
+                self.policy = PolicyStep::new(&self.batch, self.policy.theta_old, value);
+                self.refresh_policy(false);
+            }
+            "mu" | "logstd" | "phi1" | "phi2" | "seed" => {
+                match key {
+                    "mu" => self.start_theta[0] = value,
+                    "logstd" => self.start_theta[1] = value,
+                    "phi1" => self.start_phi[0] = value,
+                    "phi2" => self.start_phi[1] = value,
+                    _ => self.seed = value as u64,
+                }
+                self.reset();
+            }
+            _ => {}
+        }
+    }
+
+    fn actions(&self) -> &'static [Action] {
+        ACTIONS
+    }
+
+    fn act(&mut self, id: &str) {
+        match id {
+            "next" => self.next_batch(),
+            "reset" => self.reset(),
+            _ => {}
+        }
+    }
+
+    fn readouts(&self) -> Vec<Readout> {
+        let v = &self.value;
+        let p = &self.policy;
+        let (e_tr, e_free) = self.cache.current_errors;
+        vec![
+            Readout::new(
+                "batch",
+                format!("{} ({} steps)", self.batch.index, self.batch.len()),
+            ),
+            Readout::new("value: σ² (old critic's error)", format!("{:.3}", v.sigma2)),
+            Readout::new("value: CG residuals", residuals(&v.diag.cg_residuals)),
+            Readout::new(
+                "value: α = min(1, √(2εσ²/sᵀHs))",
+                format!(
+                    "{:.3}, then {} back-off{}",
+                    v.first_alpha().unwrap_or(f64::NAN),
+                    v.diag.backoffs,
+                    if v.diag.backoffs == 1 { "" } else { "s" }
+                ),
+            ),
+            Readout::new(
+                "value: constraint reached",
+                match &v.diag.rejection {
+                    None => format!("{:.4} (ε = {})", v.diag.constraint, self.epsilon),
+                    Some(why) => format!("step rejected: {why}"),
+                },
+            ),
+            Readout::new(
+                "value: error to true V^π, trust region / minimiser",
+                format!("{e_tr:.3} / {e_free:.3}"),
+            ),
+            Readout::new("policy: CG residuals", residuals(&p.diag.cg_residuals)),
+            Readout::new("policy: β = √(2δ/sᵀFs)", format!("{:.3}", p.diag.beta)),
+            Readout::new("policy: line search", self.trials_text()),
+            Readout::new(
+                "policy: backtracks taken",
+                if p.diag.accepted {
+                    p.diag.backtracks.to_string()
+                } else {
+                    format!("{} (nothing accepted: θ kept)", p.diag.backtracks)
+                },
+            ),
+            Readout::new(
+                "policy: KL reached",
+                if p.diag.accepted {
+                    format!("{:.4} (δ = {})", p.diag.kl, self.delta)
+                } else {
+                    "0 (θ unchanged)".into()
+                },
+            ),
+        ]
+    }
+
+    fn caption(&self) -> String {
+        let t = self.policy.theta_old;
+        format!(
+            "Batch {} (seed {}): {} steps of the chain from {} episodes of the push N(μ = {:.2}, σ = {:.2}); GAE(γ = {GAMMA}, λ = {LAMBDA}) with the critic, then TRPO (δ = {}) and eq. 30 (ε = {}).",
+            self.batch.index,
+            self.seed,
+            self.batch.len(),
+            EPISODES,
+            t[0],
+            libm::exp(t[1]),
+            self.delta,
+            self.epsilon
+        )
+    }
+
+    fn aspect(&self) -> f64 {
+        0.8
+    }
+
+    fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        draw::draw(self, area, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::prelude::SVGBackend;
+
+    #[test]
+    fn next_batch_moves_both_panels_and_keeps_a_bounded_trail() {
+        let mut w = TrustBall::default();
+        let start = (w.value.phi_old, w.policy.theta_old);
+        let stepped = (w.value.phi_new, w.policy.theta_new);
+        Widget::<SVGBackend>::act(&mut w, "next");
+        assert_eq!(w.batch.index, 2);
+        assert_eq!((w.value.phi_old, w.policy.theta_old), stepped);
+        assert_ne!(w.value.phi_old, start.0, "the critic moved");
+        assert_eq!(w.value_trail[0], start.0);
+        assert_eq!(w.policy_trail[0], start.1);
+        for _ in 0..(TRAIL + 5) {
+            w.next_batch();
+        }
+        assert_eq!(w.value_trail.len(), TRAIL);
+        assert_eq!(w.history.len(), TRAIL);
+        Widget::<SVGBackend>::act(&mut w, "reset");
+        assert_eq!((w.value.phi_old, w.policy.theta_old), start);
+        assert!(w.value_trail.is_empty());
+    }
+
+    #[test]
+    fn epsilon_and_delta_redo_only_the_current_step() {
+        let mut w = TrustBall::default();
+        w.next_batch();
+        let trail = w.value_trail.clone();
+        let batch = w.batch.clone();
+        Widget::<SVGBackend>::set(&mut w, "epsilon", 0.2);
+        Widget::<SVGBackend>::set(&mut w, "delta", 0.05);
+        assert_eq!(w.batch, batch);
+        assert_eq!(w.value_trail, trail);
+        assert!(w.value.diag.constraint <= 0.2 && w.value.epsilon == 0.2);
+        assert_eq!(w.policy.delta, 0.05);
+    }
+
+    #[test]
+    fn over_batches_the_constrained_critic_is_steadier_than_the_minimiser() {
+        let mut w = TrustBall::default();
+        for _ in 0..25 {
+            w.next_batch();
+        }
+        let jumps = |q: &VecDeque<Pt>| {
+            q.iter()
+                .zip(q.iter().skip(1))
+                .map(|(a, b)| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
+                .sum::<f64>()
+        };
+        let (tr, free) = (jumps(&w.value_trail), jumps(&w.free_trail));
+        assert!(
+            tr < free,
+            "trust-region path {tr:.2} vs minimisers {free:.2}"
+        );
+    }
+
+    #[test]
+    fn renders_at_desktop_and_phone_widths() {
+        let w = TrustBall::default();
+        for width in [720, 360] {
+            let svg = crate::render::widget_svg(&w, width).expect("draws");
+            for text in ["φ₁", "ln σ", "batch"] {
+                assert!(svg.contains(text), "{width}px SVG lacks {text:?}");
+            }
+        }
+    }
+}

@@ -1,0 +1,417 @@
+//! Drawing of the trust-region ball: a shared legend, the two parameter planes side by side,
+//! and under each a small chart (the critic's error over batches; the line search's KL).
+//! Everything drawn comes from the widget's cache; nothing is recomputed here.
+
+use super::geometry::Pt;
+use super::{Contours, TrustBall};
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::widget::{DrawError, DrawResult};
+use crate::widgets::legend_strip::{Swatch, legend_strip};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+type Plane<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type View = ((f64, f64), (f64, f64));
+
+/// The colours of one rendering, taken from the theme so light and dark both work.
+#[derive(Clone, Copy)]
+struct Colours {
+    ink: RGBColor,
+    grid: RGBColor,
+    paper: RGBColor,
+    /// Trust regions and the natural-gradient step.
+    region: RGBColor,
+    /// Conjugate-gradient iterates.
+    cg: RGBColor,
+    /// The accepted step.
+    accepted: RGBColor,
+    /// Rejected trials.
+    rejected: RGBColor,
+    /// The unconstrained minimiser.
+    free: RGBColor,
+    /// The vanilla gradient.
+    gradient: RGBColor,
+    /// Earlier batches: quieter than the current step.
+    past: RGBColor,
+}
+
+impl Colours {
+    fn of(_t: &Theme) -> Self {
+        Colours {
+            ink: INK,
+            grid: GRID,
+            paper: WHITE,
+            region: PALETTE[0],
+            cg: PALETTE[3],
+            accepted: PALETTE[2],
+            rejected: PALETTE[1],
+            free: PALETTE[4],
+            gradient: PALETTE[5],
+            past: RGBColor(150, 150, 150),
+        }
+    }
+}
+
+/// What every drawing helper needs: the theme, its colours and whether the panel is narrow.
+#[derive(Clone, Copy)]
+struct Pen<'t> {
+    t: &'t Theme,
+    c: Colours,
+    narrow: bool,
+}
+
+fn inside(v: &View, p: Pt) -> bool {
+    p[0] >= v.0.0 && p[0] <= v.0.1 && p[1] >= v.1.0 && p[1] <= v.1.1
+}
+
+fn xy(p: Pt) -> (f64, f64) {
+    (p[0], p[1])
+}
+
+/// The whole widget.
+pub fn draw<DB: DrawingBackend>(
+    w: &TrustBall,
+    area: &DrawingArea<DB, Shift>,
+    t: &Theme,
+) -> DrawResult {
+    let c = Colours::of(t);
+    area.fill(&c.paper)?;
+    let entries = [
+        ("trust region", Swatch::Line(c.region)),
+        ("its quadratic model", Swatch::Dashed(c.region)),
+        ("old parameters", Swatch::Dot(c.ink)),
+        ("CG iterates", Swatch::Dot(c.cg)),
+        ("accepted step", Swatch::Dot(c.accepted)),
+        ("rejected trial", Swatch::Dot(c.rejected)),
+        ("minimiser, no constraint", Swatch::Dot(c.free)),
+        ("vanilla gradient", Swatch::Line(c.gradient)),
+        ("earlier batches", Swatch::Line(c.past)),
+    ];
+    let rest = legend_strip(area, &entries, t)?;
+    let (w_px, h_px) = rest.dim_in_pixel();
+    let (left, right) = rest.split_horizontally(w_px / 2);
+    let main_h = (f64::from(h_px) * 0.7) as u32;
+    let (value_area, value_inset) = left.split_vertically(main_h);
+    let (policy_area, policy_inset) = right.split_vertically(main_h);
+    let pen = Pen {
+        t,
+        c,
+        narrow: f64::from(w_px) / t.scale < 560.0,
+    };
+    draw_value(w, &value_area, pen)?;
+    draw_value_history(w, &value_inset, pen)?;
+    draw_policy(w, &policy_area, pen)?;
+    draw_line_search(w, &policy_inset, pen)
+}
+
+/// A chart over `x` × `y` with the explainer's mesh; `title` on top when given.
+fn chart_on<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    (x, y): View,
+    (x_desc, y_desc): (&str, &str),
+    title: Option<&str>,
+    pen: Pen,
+) -> Result<Plane<'a, DB>, DrawError> {
+    let (t, c, narrow) = (pen.t, pen.c, pen.narrow);
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin(t.px(6.0))
+        .x_label_area_size(t.px(if narrow { 30.0 } else { 36.0 }))
+        .y_label_area_size(t.px(if narrow { 38.0 } else { 46.0 }));
+    if let Some(title) = title {
+        builder.caption(
+            title,
+            t.font(if narrow { 11.0 } else { 13.0 }).color(&c.ink),
+        );
+    }
+    let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+    let ticks = if narrow { 3 } else { 5 };
+    // The planes' axes are parameters; the small charts count batches and backtracks.
+    let x_decimals = if title.is_some() { 2 } else { 0 };
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(c.grid)
+        .axis_style(c.ink)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .x_labels(ticks)
+        .y_labels(if title.is_some() { ticks } else { 3 })
+        .x_label_formatter(&|v| format!("{v:.*}", x_decimals))
+        .y_label_formatter(&|v| format!("{v:.2}"))
+        .draw()?;
+    Ok(chart)
+}
+
+fn draw_contours<DB: DrawingBackend>(
+    chart: &mut Plane<'_, DB>,
+    contours: &Contours,
+    highlight: Option<f64>,
+    pen: Pen,
+) -> DrawResult {
+    for (level, segs) in contours {
+        let style = if highlight == Some(*level) {
+            pen.c.ink.mix(0.7).stroke_width(pen.t.px(1.2))
+        } else {
+            pen.c.ink.mix(0.22).stroke_width(pen.t.px(1.0))
+        };
+        chart.draw_series(
+            segs.iter()
+                .map(|s| PathElement::new(vec![xy(s[0]), xy(s[1])], style)),
+        )?;
+    }
+    Ok(())
+}
+
+fn closed_path<DB: DrawingBackend>(
+    chart: &mut Plane<'_, DB>,
+    pts: &[Pt],
+    color: RGBColor,
+    dashed: bool,
+    pen: Pen,
+) -> DrawResult {
+    let t = pen.t;
+    let style = color.stroke_width(t.px(2.0));
+    let pts = pts.iter().map(|p| xy(*p));
+    if dashed {
+        chart.draw_series(DashedLineSeries::new(pts, t.px(5.0), t.px(4.0), style))?;
+    } else {
+        chart.draw_series(LineSeries::new(pts, style))?;
+    }
+    Ok(())
+}
+
+/// A line from `a` to `b`, if both are in view.
+fn segment<DB: DrawingBackend>(
+    chart: &mut Plane<'_, DB>,
+    view: &View,
+    (a, b): (Pt, Pt),
+    style: ShapeStyle,
+    dashed: bool,
+    pen: Pen,
+) -> DrawResult {
+    if !(inside(view, a) && inside(view, b)) {
+        return Ok(());
+    }
+    if dashed {
+        let gap = pen.t.px(3.0);
+        chart.draw_series(DashedLineSeries::new([xy(a), xy(b)], gap, gap, style))?;
+    } else {
+        chart.draw_series(std::iter::once(PathElement::new(vec![xy(a), xy(b)], style)))?;
+    }
+    Ok(())
+}
+
+/// A marker at `p` (filled or hollow) of radius `r` CSS pixels, if in view.
+fn dot<DB: DrawingBackend>(
+    chart: &mut Plane<'_, DB>,
+    view: &View,
+    p: Pt,
+    (color, r, filled): (RGBColor, f64, bool),
+    pen: Pen,
+) -> DrawResult {
+    if inside(view, p) {
+        let style = if filled {
+            color.filled()
+        } else {
+            color.stroke_width(pen.t.px(1.5))
+        };
+        chart.draw_series(std::iter::once(Circle::new(xy(p), pen.t.px(r), style)))?;
+    }
+    Ok(())
+}
+
+fn trail<DB: DrawingBackend>(
+    chart: &mut Plane<'_, DB>,
+    view: &View,
+    pts: &[Pt],
+    pen: Pen,
+) -> DrawResult {
+    let style = pen.c.past.stroke_width(pen.t.px(1.5));
+    for pair in pts.windows(2) {
+        segment(chart, view, (pair[0], pair[1]), style, false, pen)?;
+    }
+    for p in pts {
+        dot(chart, view, *p, (pen.c.past, 2.0, true), pen)?;
+    }
+    Ok(())
+}
+
+fn draw_value<DB: DrawingBackend>(
+    w: &TrustBall,
+    area: &DrawingArea<DB, Shift>,
+    pen: Pen,
+) -> DrawResult {
+    let (cache, v, c, t) = (&w.cache, &w.value, pen.c, pen.t);
+    let view = cache.value_view;
+    let title = if pen.narrow {
+        "critic: error, eq. 30"
+    } else {
+        "critic V = φ₁·s/10 + φ₂: batch error and eq. 30"
+    };
+    let axes = ("φ₁ (weight)", "φ₂ (bias)");
+    let mut chart = chart_on(area, view, axes, Some(title), pen)?;
+    draw_contours(&mut chart, &cache.value_contours, None, pen)?;
+    closed_path(&mut chart, &cache.value_ellipse, c.region, false, pen)?;
+    let mut path: Vec<Pt> = w.value_trail.iter().copied().collect();
+    path.push(v.phi_old);
+    trail(&mut chart, &view, &path, pen)?;
+    for p in &w.free_trail {
+        dot(&mut chart, &view, *p, (c.free, 3.0, false), pen)?;
+    }
+    // The CG path: φ_old → first iterate → second (the Gauss–Newton step).
+    let mut prev = v.phi_old;
+    for p in v.cg_points() {
+        let style = c.cg.stroke_width(t.px(1.5));
+        segment(&mut chart, &view, (prev, p), style, true, pen)?;
+        dot(&mut chart, &view, p, (c.cg, 3.5, true), pen)?;
+        prev = p;
+    }
+    dot(&mut chart, &view, v.minimiser, (c.free, 4.5, true), pen)?;
+    let step = c.accepted.stroke_width(t.px(2.0));
+    segment(&mut chart, &view, (v.phi_old, v.phi_new), step, false, pen)?;
+    for (p, ok) in v.trial_points() {
+        let color = if ok { c.accepted } else { c.rejected };
+        dot(&mut chart, &view, p, (color, 4.0, ok), pen)?;
+    }
+    dot(&mut chart, &view, v.phi_old, (c.ink, 4.0, true), pen)
+}
+
+fn draw_policy<DB: DrawingBackend>(
+    w: &TrustBall,
+    area: &DrawingArea<DB, Shift>,
+    pen: Pen,
+) -> DrawResult {
+    let (cache, p, c, t) = (&w.cache, &w.policy, pen.c, pen.t);
+    let view = cache.policy_view;
+    let title = if pen.narrow {
+        "policy: TRPO"
+    } else {
+        "policy N(μ, σ²): surrogate and KL ball"
+    };
+    let mut chart = chart_on(area, view, ("μ", "ln σ"), Some(title), pen)?;
+    draw_contours(
+        &mut chart,
+        &cache.policy_contours,
+        Some(cache.surrogate_old),
+        pen,
+    )?;
+    closed_path(&mut chart, &cache.kl_quadratic, c.region, true, pen)?;
+    closed_path(&mut chart, &cache.kl_exact, c.region, false, pen)?;
+    let mut path: Vec<Pt> = w.policy_trail.iter().copied().collect();
+    path.push(p.theta_old);
+    trail(&mut chart, &view, &path, pen)?;
+    if let Some((g_end, s_end)) = p.gradient_arrows() {
+        let (g, s) = (
+            c.gradient.stroke_width(t.px(2.0)),
+            c.region.stroke_width(t.px(2.0)),
+        );
+        segment(&mut chart, &view, (p.theta_old, g_end), g, false, pen)?;
+        segment(&mut chart, &view, (p.theta_old, s_end), s, false, pen)?;
+    }
+    for q in p.cg_points() {
+        dot(&mut chart, &view, q, (c.cg, 3.0, true), pen)?;
+    }
+    let n = p.record.trials.len();
+    for (k, trial) in p.record.trials.iter().enumerate() {
+        let ok = p.diag.accepted && k + 1 == n;
+        let color = if ok { c.accepted } else { c.rejected };
+        dot(
+            &mut chart,
+            &view,
+            super::policy_panel::plane(&trial.theta),
+            (color, 4.0, ok),
+            pen,
+        )?;
+    }
+    dot(&mut chart, &view, p.theta_old, (c.ink, 4.0, true), pen)
+}
+
+fn draw_value_history<DB: DrawingBackend>(
+    w: &TrustBall,
+    area: &DrawingArea<DB, Shift>,
+    pen: Pen,
+) -> DrawResult {
+    let (e_tr, e_free) = w.cache.current_errors;
+    let rows: Vec<(u64, f64, f64)> = w
+        .history
+        .iter()
+        .copied()
+        .chain(std::iter::once((w.batch.index, e_tr, e_free)))
+        .collect();
+    let first = rows[0].0 as f64;
+    let last = (w.batch.index as f64).max(first + 4.0);
+    let top = rows
+        .iter()
+        .map(|r| r.1.max(r.2))
+        .filter(|x| x.is_finite())
+        .fold(0.1f64, f64::max)
+        * 1.1;
+    let label = if pen.narrow {
+        "error to V^π"
+    } else {
+        "critic's error to V^π"
+    };
+    let view = ((first - 0.3, last + 0.3), (0.0, top));
+    let mut chart = chart_on(area, view, ("batch", label), None, pen)?;
+    for (pick, color) in [(1usize, pen.c.accepted), (2, pen.c.free)] {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.0 as f64, if pick == 1 { r.1 } else { r.2 }))
+            .collect();
+        let t = pen.t;
+        chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(t.px(2.0))))?;
+        chart.draw_series(
+            pts.into_iter()
+                .map(|q| Circle::new(q, t.px(2.5), color.filled())),
+        )?;
+    }
+    Ok(())
+}
+
+fn draw_line_search<DB: DrawingBackend>(
+    w: &TrustBall,
+    area: &DrawingArea<DB, Shift>,
+    pen: Pen,
+) -> DrawResult {
+    let (p, c, t) = (&w.policy, pen.c, pen.t);
+    let n = p.record.trials.len();
+    let top = p
+        .record
+        .trials
+        .iter()
+        .map(|tr| tr.kl / p.delta)
+        .filter(|x| x.is_finite())
+        .fold(1.5f64, f64::max)
+        * 1.1;
+    let label = if pen.narrow {
+        "KL / δ"
+    } else {
+        "trial's KL / δ"
+    };
+    let right = n.max(4) as f64 - 0.5;
+    let view = ((-0.5, right), (0.0, top));
+    let mut chart = chart_on(area, view, ("backtrack", label), None, pen)?;
+    chart.draw_series(DashedLineSeries::new(
+        [(-0.5, 1.0), (right, 1.0)],
+        t.px(4.0),
+        t.px(3.0),
+        c.region.stroke_width(t.px(1.5)),
+    ))?;
+    for (k, tr) in p.record.trials.iter().enumerate() {
+        let ok = p.diag.accepted && k + 1 == n;
+        let color = if ok { c.accepted } else { c.rejected };
+        dot(
+            &mut chart,
+            &view,
+            [k as f64, tr.kl / p.delta],
+            (color, 4.0, ok),
+            pen,
+        )?;
+    }
+    Ok(())
+}
