@@ -262,9 +262,10 @@ impl TrustBall {
                     format!("rejected: {}", why.join(", "))
                 };
                 format!(
-                    "{}: KL {:.4}, actual/expected {:.2} → {verdict}",
+                    "{}: KL {:.5} = {:.3} δ, actual/expected {:.2} → {verdict}",
                     fraction_label(t.fraction),
                     t.kl,
+                    t.kl / s.delta,
                     t.actual_improvement / t.expected_improvement
                 )
             })
@@ -426,7 +427,7 @@ impl<DB: DrawingBackend> Widget<DB> for TrustBall {
     }
 
     fn aspect(&self) -> f64 {
-        0.8
+        0.85
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
@@ -491,6 +492,79 @@ mod tests {
             tr < free,
             "trust-region path {tr:.2} vs minimisers {free:.2}"
         );
+    }
+
+    fn with(sets: &[(&str, f64)]) -> TrustBall {
+        let mut w = TrustBall::default();
+        for (k, v) in sets {
+            Widget::<SVGBackend>::set(&mut w, k, *v);
+        }
+        w
+    }
+
+    /// (KL/δ, reasons) of every line-search trial, as the readout reports them.
+    fn trials(w: &TrustBall) -> Vec<(String, Vec<&'static str>)> {
+        let p = w.policy_step();
+        (0..p.record.trials.len())
+            .map(|k| {
+                let t = &p.record.trials[k];
+                (format!("{:.2}", t.kl / p.delta), rejection_reasons(p, k))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_books_guided_steps_say_what_the_widget_shows() {
+        // Steps 1–2: defaults.
+        let w = TrustBall::default();
+        let v = w.value_step();
+        assert_eq!(format!("{:.4}", v.diag.constraint), "0.0099");
+        assert_eq!(format!("{:.3}", v.first_alpha().unwrap()), "0.255");
+        assert_eq!(v.diag.cg_residuals.len(), 2);
+        assert!(v.diag.cg_residuals[1] < 1e-12, "{:?}", v.diag.cg_residuals);
+        // Step 3: ε = 0.2 caps α at 1 inside the region; ε = 0.1 is back on the boundary.
+        let v = with(&[("epsilon", 0.2)]).value;
+        assert_eq!(v.first_alpha(), Some(1.0));
+        assert_eq!(format!("{:.4}", v.diag.constraint), "0.1512");
+        let v = with(&[("epsilon", 0.1)]).value;
+        assert_eq!(format!("{:.3}", v.first_alpha().unwrap()), "0.807");
+        // Step 4: twenty batches; the constrained critic lags in batches 9–14, leads from 15.
+        let mut w = TrustBall::default();
+        for _ in 0..20 {
+            w.next_batch();
+        }
+        let now = (
+            w.batch.index,
+            w.cache.current_errors.0,
+            w.cache.current_errors.1,
+        );
+        let rows: Vec<_> = w.history.iter().copied().chain([now]).collect();
+        assert_eq!(rows.len(), 21);
+        for (b, tr, free) in rows {
+            match b {
+                9..=14 => assert!(tr > free, "batch {b}: {tr} vs {free}"),
+                15.. => assert!(tr < free, "batch {b}: {tr} vs {free}"),
+                _ => {}
+            }
+        }
+        // Step 5: the full step leaves the exact ball; the half step is accepted.
+        let w = TrustBall::default();
+        let t = trials(&w);
+        assert_eq!(t[0], ("1.04".to_string(), vec!["KL > δ"]));
+        assert_eq!(t[1], ("0.26".to_string(), vec![]));
+        // Step 6: δ = 0.08.
+        let t = trials(&with(&[("delta", 0.08)]));
+        assert_eq!(t[0], ("1.12".to_string(), vec!["KL > δ"]));
+        assert!(t[1].1.is_empty() && t.len() == 2);
+        // Step 7: σ = e^−1.2: the gradients part ways and the full step passes.
+        let w = with(&[("logstd", -1.2)]);
+        let p = w.policy_step();
+        let (g, s) = (p.gradient(), p.full_step());
+        assert_eq!(format!("{:.1}", g[1] / g[0]), "0.6");
+        assert_eq!(format!("{:.1}", s[1] / s[0]), "3.4");
+        assert!(s[1] > 0.0, "the step raises σ");
+        assert_eq!(trials(&w), vec![("0.92".to_string(), vec![])]);
+        assert_eq!(p.diag.backtracks, 0);
     }
 
     #[test]

@@ -80,13 +80,13 @@ pub fn draw<DB: DrawingBackend>(
     area.fill(&c.paper)?;
     let entries = [
         ("trust region", Swatch::Line(c.region)),
-        ("its quadratic model", Swatch::Dashed(c.region)),
-        ("old parameters", Swatch::Dot(c.ink)),
+        ("quadratic model", Swatch::Dashed(c.region)),
+        ("old φ, θ", Swatch::Dot(c.ink)),
         ("CG iterates", Swatch::Dot(c.cg)),
-        ("accepted step", Swatch::Dot(c.accepted)),
-        ("rejected trial", Swatch::Dot(c.rejected)),
-        ("minimiser, no constraint", Swatch::Dot(c.free)),
-        ("vanilla gradient", Swatch::Line(c.gradient)),
+        ("accepted", Swatch::Dot(c.accepted)),
+        ("rejected", Swatch::Dot(c.rejected)),
+        ("unconstrained", Swatch::Dot(c.free)),
+        ("gradient g", Swatch::Line(c.gradient)),
         ("earlier batches", Swatch::Line(c.past)),
     ];
     let rest = legend_strip(area, &entries, t)?;
@@ -129,7 +129,8 @@ fn chart_on<'a, DB: DrawingBackend>(
     let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
     let ticks = if narrow { 3 } else { 5 };
     // The planes' axes are parameters; the small charts count batches and backtracks.
-    let x_decimals = if title.is_some() { 2 } else { 0 };
+    let x_decimals = if title.is_some() { decimals(x) } else { 0 };
+    let y_decimals = decimals(y);
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
@@ -142,9 +143,18 @@ fn chart_on<'a, DB: DrawingBackend>(
         .x_labels(ticks)
         .y_labels(if title.is_some() { ticks } else { 3 })
         .x_label_formatter(&|v| format!("{v:.*}", x_decimals))
-        .y_label_formatter(&|v| format!("{v:.2}"))
+        .y_label_formatter(&|v| format!("{v:.*}", y_decimals))
         .draw()?;
     Ok(chart)
+}
+
+/// Enough decimals to tell a few ticks over `range` apart, and no more.
+fn decimals((lo, hi): (f64, f64)) -> usize {
+    match hi - lo {
+        s if s >= 20.0 => 0,
+        s if s >= 2.0 => 1,
+        _ => 2,
+    }
 }
 
 fn draw_contours<DB: DrawingBackend>(
@@ -306,12 +316,13 @@ fn draw_policy<DB: DrawingBackend>(
     path.push(p.theta_old);
     trail(&mut chart, &view, &path, pen)?;
     if let Some((g_end, s_end)) = p.gradient_arrows() {
+        // The natural step first and wider, so a vanilla gradient along it stays visible.
         let (g, s) = (
-            c.gradient.stroke_width(t.px(2.0)),
-            c.region.stroke_width(t.px(2.0)),
+            c.gradient.stroke_width(t.px(1.5)),
+            c.region.stroke_width(t.px(3.0)),
         );
-        segment(&mut chart, &view, (p.theta_old, g_end), g, false, pen)?;
         segment(&mut chart, &view, (p.theta_old, s_end), s, false, pen)?;
+        segment(&mut chart, &view, (p.theta_old, g_end), g, false, pen)?;
     }
     for q in p.cg_points() {
         dot(&mut chart, &view, q, (c.cg, 3.0, true), pen)?;
