@@ -164,22 +164,23 @@ impl Grid {
         for j in 0..n - 1 {
             for i in 0..n - 1 {
                 let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-                let f: Vec<f64> = corners.iter().map(|&(a, b)| v(a, b)).collect();
-                if f.iter().any(|x| !x.is_finite()) {
-                    continue;
+                let f = corners.map(|(a, b)| v(a, b));
+                let below = f.map(|x| x < level);
+                if below.iter().all(|&b| b == below[0]) || f.iter().any(|x| !x.is_finite()) {
+                    continue; // no crossing in this cell (the common case: no allocation)
                 }
-                let pts: Vec<Pt> = (0..4)
-                    .filter_map(|e| {
-                        let (a, b) = (e, (e + 1) % 4);
-                        let (fa, fb) = (f[a], f[b]);
-                        ((fa < level) != (fb < level)).then(|| {
-                            let (ca, cb) = (corners[a], corners[b]);
-                            cross(p(ca.0, ca.1), fa, p(cb.0, cb.1), fb)
-                        })
-                    })
-                    .collect();
+                let mut pts = [[0.0; 2]; 4];
+                let mut m = 0;
+                for e in 0..4 {
+                    let (a, b) = (e, (e + 1) % 4);
+                    if below[a] != below[b] {
+                        let (ca, cb) = (corners[a], corners[b]);
+                        pts[m] = cross(p(ca.0, ca.1), f[a], p(cb.0, cb.1), f[b]);
+                        m += 1;
+                    }
+                }
                 // Two crossings: one segment; four (a saddle): pair them around the cell.
-                for pair in pts.chunks_exact(2) {
+                for pair in pts[..m].chunks_exact(2) {
                     segs.push([pair[0], pair[1]]);
                 }
             }

@@ -234,9 +234,41 @@ pub fn rejection_reasons(step: &PolicyStep, k: usize) -> Vec<&'static str> {
     why
 }
 
-/// The surrogate on the view's grid: the expensive part, computed once per batch.
+/// The surrogate on the view's grid (rows: ln σ, columns: μ), computed once per batch.
+///
+/// Along a row σ is fixed, and the Gaussian factor of sample i at column k,
+/// exp(−h(dᵢ − kΔ)²) with h = 1/(2σ²) and dᵢ = aᵢ − μ₀, changes from one column to the next
+/// by the factor rₖ = exp(2hdᵢΔ − (2k+1)hΔ²), and rₖ₊₁ = rₖ·exp(−2hΔ²). So each sample
+/// costs two exponentials per row instead of one per grid point.
 pub fn surrogate_grid(s: &Surrogate, view: ((f64, f64), (f64, f64))) -> Grid {
-    Grid::sample(view.0, view.1, GRID_N, |p| s.at(p))
+    let ((x0, x1), (y0, y1)) = view;
+    let n = GRID_N;
+    let dx = (x1 - x0) / (n - 1) as f64;
+    let half_ln_tau = 0.5 * libm::log(std::f64::consts::TAU);
+    let mut values = vec![0.0; n * n];
+    for (j, row) in values.chunks_exact_mut(n).enumerate() {
+        let ln_sd = y0 + (y1 - y0) * j as f64 / (n - 1) as f64;
+        let h = 0.5 * libm::exp(-2.0 * ln_sd);
+        let shrink = libm::exp(-2.0 * h * dx * dx);
+        for ((a, adv), lp) in s.pushes.iter().zip(&s.advantages).zip(&s.old_log_probs) {
+            let d = a - x0;
+            let mut term = libm::exp(-h * d * d - ln_sd - half_ln_tau - lp) * adv;
+            let mut r = libm::exp(2.0 * h * d * dx - h * dx * dx);
+            for cell in row.iter_mut() {
+                *cell += term;
+                term *= r;
+                r *= shrink;
+            }
+        }
+        let count = s.pushes.len().max(1) as f64;
+        row.iter_mut().for_each(|v| *v /= count);
+    }
+    Grid {
+        x: (x0, x1),
+        y: (y0, y1),
+        n,
+        values,
+    }
 }
 
 #[cfg(test)]
@@ -309,6 +341,21 @@ mod tests {
         for p in [[0.3, -0.2], [0.5, 0.0], [0.0, -0.5]] {
             let (want, _) = surrogate_and_grad(&push_policy(p), &pb, &sur.old_log_probs);
             assert!((sur.at(p) - want).abs() < 1e-12, "{} vs {want}", sur.at(p));
+        }
+    }
+
+    #[test]
+    fn the_surrogate_grid_recurrence_matches_direct_evaluation() {
+        for (theta, seed) in [([0.0, 0.0], 5), ([-0.8, -1.4], 6), ([1.2, 0.5], 7)] {
+            let (b, s) = step(theta, 0.01, seed);
+            let sur = Surrogate::new(&b, theta);
+            let view = s.view(&[]);
+            let fast = surrogate_grid(&sur, view);
+            let slow = Grid::sample(view.0, view.1, GRID_N, |p| sur.at(p));
+            let scale = slow.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in fast.values.iter().zip(&slow.values) {
+                assert!((a - b).abs() < 1e-10 * scale, "{a} vs {b}");
+            }
         }
     }
 
