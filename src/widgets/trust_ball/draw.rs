@@ -235,18 +235,19 @@ fn dot<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Earlier batches' points joined in order; out-of-view points break the line rather than
+/// being drawn over the axes. One series per unbroken run keeps the canvas calls few.
 fn trail<DB: DrawingBackend>(
     chart: &mut Plane<'_, DB>,
     view: &View,
     pts: &[Pt],
     pen: Pen,
 ) -> DrawResult {
-    let style = pen.c.past.stroke_width(pen.t.px(1.5));
-    for pair in pts.windows(2) {
-        segment(chart, view, (pair[0], pair[1]), style, false, pen)?;
-    }
-    for p in pts {
-        dot(chart, view, *p, (pen.c.past, 2.0, true), pen)?;
+    let (t, color) = (pen.t, pen.c.past);
+    for run in pts.split(|p| !inside(view, *p)).filter(|r| !r.is_empty()) {
+        let line = run.iter().map(|p| xy(*p));
+        chart.draw_series(LineSeries::new(line, color.stroke_width(t.px(1.5))))?;
+        chart.draw_series(run.iter().map(|p| Circle::new(xy(*p), t.px(2.0), color.filled())))?;
     }
     Ok(())
 }
@@ -270,9 +271,13 @@ fn draw_value<DB: DrawingBackend>(
     let mut path: Vec<Pt> = w.value_trail.iter().copied().collect();
     path.push(v.phi_old);
     trail(&mut chart, &view, &path, pen)?;
-    for p in &w.free_trail {
-        dot(&mut chart, &view, *p, (c.free, 3.0, false), pen)?;
-    }
+    let ring = c.free.stroke_width(t.px(1.5));
+    chart.draw_series(
+        w.free_trail
+            .iter()
+            .filter(|p| inside(&view, **p))
+            .map(|p| Circle::new(xy(*p), t.px(3.0), ring)),
+    )?;
     // The CG path: φ_old → first iterate → second (the Gauss–Newton step).
     let mut prev = v.phi_old;
     for p in v.cg_points() {
