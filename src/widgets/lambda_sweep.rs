@@ -1,12 +1,12 @@
 //! "Bias–variance across λ" (ch. 5): measured bias², variance and MSE of GAE(γ, λ) over λ.
 
-use super::bench_params::{ERROR, KIND, SEED, critic_error, describe_error, pm, start_pair};
-use super::k_step::{NOISE, log_range};
-use super::legend_strip::{Swatch, legend_strip};
+use super::bench_params::{CriticControls, ERROR, KIND, SEED, pm};
+use super::k_step::log_range;
+use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::widget::{DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -26,31 +26,25 @@ const PARAMS: &[ParamSpec] = &[
 #[derive(Clone, Debug)]
 pub struct LambdaSweep {
     bench: Bench,
-    error: f64,
-    kind: usize,
-    seed: u64,
+    critic: CriticControls,
     summaries: Vec<Summary>,
     exact_bias: Vec<f64>,
 }
 
 impl Default for LambdaSweep {
     fn default() -> Self {
-        let (error, kind, seed) = (ERROR.default, KIND.default as usize, SEED.default as u64);
-        let config = BenchConfig {
+        let critic = CriticControls::default();
+        let config = critic.config(BenchConfig {
             gamma: PARAMS[2].default,
-            critic: critic_error(error, kind, seed),
             estimators: EstimatorSet {
                 max_k: 1,
                 lambdas: EstimatorSet::lambda_grid(POINTS),
             },
-            seed,
             ..BenchConfig::default()
-        };
+        });
         let mut w = LambdaSweep {
             bench: Bench::chain(config),
-            error,
-            kind,
-            seed,
+            critic,
             summaries: Vec::new(),
             exact_bias: Vec::new(),
         };
@@ -87,12 +81,6 @@ impl LambdaSweep {
             .map(|j| self.bench.exact_bias(Estimator::Gae(j)))
             .collect();
     }
-
-    fn update_critic(&mut self) {
-        self.bench
-            .set_critic(critic_error(self.error, self.kind, self.seed));
-        self.refresh();
-    }
 }
 
 impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
@@ -102,34 +90,18 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
 
     fn get(&self, key: &str) -> f64 {
         match key {
-            "error" => self.error,
-            "kind" => self.kind as f64,
             "gamma" => self.bench.config().gamma,
-            "seed" => self.seed as f64,
-            _ => f64::NAN,
+            _ => self.critic.get(key).unwrap_or(f64::NAN),
         }
     }
 
     fn set(&mut self, key: &str, value: f64) {
-        match key {
-            "error" => self.error = value,
-            "kind" => self.kind = value as usize,
-            "gamma" => {
-                self.bench.set_gamma(value); // re-solves and re-scores, no new paths
-                self.refresh();
-                return;
-            }
-            "seed" => {
-                self.seed = value as u64;
-                self.bench.set_seed(self.seed);
-                self.update_critic();
-                self.bench.sample(SAMPLES);
-                self.refresh();
-                return;
-            }
-            _ => return,
+        if key == "gamma" {
+            self.bench.set_gamma(value); // re-solves and re-scores, no new paths
+            self.refresh();
+        } else if self.critic.apply(key, value, &mut self.bench, SAMPLES) {
+            self.refresh();
         }
-        self.update_critic();
     }
 
     fn readouts(&self) -> Vec<Readout> {
@@ -154,12 +126,10 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
 
     fn caption(&self) -> String {
         format!(
-            "GAE(γ, λ) at {}, γ = {}, {}: bias², variance and MSE at {POINTS} values of λ, measured on the same {} sampled continuations, seed {}.",
-            start_pair(&self.bench),
-            self.bench.config().gamma,
-            describe_error(self.error, self.kind),
+            "GAE(γ, λ) at {}: bias², variance and MSE at {POINTS} values of λ, measured on the same {} sampled continuations, seed {}.",
+            self.critic.setting(&self.bench),
             self.bench.samples(),
-            self.seed
+            self.critic.seed
         )
     }
 
@@ -168,14 +138,14 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
-        area.fill(&WHITE)?;
-        let (bias_c, var_c, mse_c, best_c) = (PALETTE[1], PALETTE[0], INK, PALETTE[2]);
+        area.fill(&t.paper)?;
+        let (bias_c, var_c, mse_c, best_c) = (t.palette[1], t.palette[0], t.ink, t.palette[2]);
         let plot = legend_strip(
             area,
             &[
                 ("bias²", Swatch::Line(bias_c)),
                 ("exact bias²", Swatch::Dashed(bias_c)),
-                ("noise level s²/n", Swatch::Line(NOISE)),
+                ("noise level s²/n", Swatch::Line(t.muted)),
                 ("variance", Swatch::Line(var_c)),
                 ("MSE", Swatch::Line(mse_c)),
                 ("best λ", Swatch::Dashed(best_c)),
@@ -199,15 +169,9 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             .x_label_area_size(t.px(38.0))
             .y_label_area_size(t.px(52.0))
             .build_cartesian_2d(-0.02f64..1.02f64, (floor..top).log_scale())?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(GRID)
-            .axis_style(INK)
+        t.mesh(&mut chart)
             .x_desc("λ")
             .y_desc("bias², variance, MSE")
-            .label_style(t.tick())
-            .axis_desc_style(t.label())
             .x_labels(6)
             .y_labels(6)
             .x_label_formatter(&|x| format!("{x:.1}"))
@@ -222,7 +186,10 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaSweep {
             chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(w)))?;
             chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?;
         }
-        chart.draw_series(LineSeries::new(clip(&noise), NOISE.stroke_width(t.px(1.5))))?;
+        chart.draw_series(LineSeries::new(
+            clip(&noise),
+            t.muted.stroke_width(t.px(1.5)),
+        ))?;
         chart.draw_series(DashedLineSeries::new(
             clip(&exact_sq),
             t.px(5.0),
