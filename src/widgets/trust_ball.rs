@@ -13,9 +13,10 @@ pub mod geometry;
 mod policy_panel;
 mod value_panel;
 
+use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::mdp::Mdp;
-use crate::widget::{Action, DrawResult, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Readout, Widget};
 use batch::{ChainBatch, collect, error_to_truth, exact_values, the_chain};
 use geometry::{Grid, Pt};
 use plotters::coord::Shift;

@@ -4,10 +4,7 @@
 
 use super::geometry::Pt;
 use super::{Contours, TrustBall};
-use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
-use crate::widget::{DrawError, DrawResult};
-use crate::widgets::legend_strip::{Swatch, legend_strip};
+use crate::charts::{DrawError, DrawResult, Swatch, Theme, legend_strip};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -19,7 +16,6 @@ type View = ((f64, f64), (f64, f64));
 #[derive(Clone, Copy)]
 struct Colours {
     ink: RGBColor,
-    grid: RGBColor,
     paper: RGBColor,
     /// Trust regions and the natural-gradient step.
     region: RGBColor,
@@ -38,18 +34,17 @@ struct Colours {
 }
 
 impl Colours {
-    fn of(_t: &Theme) -> Self {
+    fn of(t: &Theme) -> Self {
         Colours {
-            ink: INK,
-            grid: GRID,
-            paper: WHITE,
-            region: PALETTE[0],
-            cg: PALETTE[3],
-            accepted: PALETTE[2],
-            rejected: PALETTE[1],
-            free: PALETTE[4],
-            gradient: PALETTE[5],
-            past: RGBColor(150, 150, 150),
+            ink: t.ink,
+            paper: t.paper,
+            region: t.palette[0],
+            cg: t.palette[3],
+            accepted: t.palette[2],
+            rejected: t.palette[1],
+            free: t.palette[4],
+            gradient: t.palette[5],
+            past: t.muted,
         }
     }
 }
@@ -131,15 +126,9 @@ fn chart_on<'a, DB: DrawingBackend>(
     // The planes' axes are parameters; the small charts count batches and backtracks.
     let x_decimals = if title.is_some() { decimals(x) } else { 0 };
     let y_decimals = decimals(y);
-    chart
-        .configure_mesh()
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(c.grid)
-        .axis_style(c.ink)
+    t.mesh(&mut chart)
         .x_desc(x_desc)
         .y_desc(y_desc)
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .x_labels(ticks)
         .y_labels(if title.is_some() { ticks } else { 3 })
         .x_label_formatter(&|v| format!("{v:.*}", x_decimals))
@@ -247,7 +236,10 @@ fn trail<DB: DrawingBackend>(
     for run in pts.split(|p| !inside(view, *p)).filter(|r| !r.is_empty()) {
         let line = run.iter().map(|p| xy(*p));
         chart.draw_series(LineSeries::new(line, color.stroke_width(t.px(1.5))))?;
-        chart.draw_series(run.iter().map(|p| Circle::new(xy(*p), t.px(2.0), color.filled())))?;
+        chart.draw_series(
+            run.iter()
+                .map(|p| Circle::new(xy(*p), t.px(2.0), color.filled())),
+        )?;
     }
     Ok(())
 }
