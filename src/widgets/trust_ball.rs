@@ -246,10 +246,12 @@ impl TrustBall {
         &self.history
     }
 
-    fn trials_text(&self) -> String {
+    /// One readout per line-search trial: its KL, its improvement ratio and its verdict.
+    fn trial_readouts(&self) -> Vec<Readout> {
         let s = &self.policy;
         if s.record.trials.is_empty() {
-            return s.diag.rejection.clone().unwrap_or_else(|| "—".into());
+            let why = s.diag.rejection.clone().unwrap_or_else(|| "—".into());
+            return vec![Readout::new("policy: line search", why)];
         }
         s.record
             .trials
@@ -262,25 +264,26 @@ impl TrustBall {
                 } else {
                     format!("rejected: {}", why.join(", "))
                 };
-                format!(
-                    "{}: KL {:.5} = {:.3} δ, actual/expected {:.2} → {verdict}",
-                    fraction_label(t.fraction),
-                    t.kl,
-                    t.kl / s.delta,
-                    t.actual_improvement / t.expected_improvement
+                Readout::new(
+                    format!("policy: line search, {}", fraction_label(t.fraction)),
+                    format!(
+                        "KL {:.5} = {:.3} δ, actual/expected {:.2} → {verdict}",
+                        t.kl,
+                        t.kl / s.delta,
+                        t.actual_improvement / t.expected_improvement
+                    ),
                 )
             })
-            .collect::<Vec<_>>()
-            .join("; ")
+            .collect()
     }
 }
 
 /// "1", "½", "¼", … for the line search's step fractions.
 fn fraction_label(f: f64) -> String {
     match f {
-        x if x == 1.0 => "full step".into(),
-        x if x == 0.5 => "½ step".into(),
-        x if x == 0.25 => "¼ step".into(),
+        1.0 => "full step".into(),
+        0.5 => "½ step".into(),
+        0.25 => "¼ step".into(),
         x => format!("1/{:.0} step", 1.0 / x),
     }
 }
@@ -363,7 +366,7 @@ impl<DB: DrawingBackend> Widget<DB> for TrustBall {
         let v = &self.value;
         let p = &self.policy;
         let (e_tr, e_free) = self.cache.current_errors;
-        vec![
+        let mut out = vec![
             Readout::new(
                 "batch",
                 format!("{} ({} steps)", self.batch.index, self.batch.len()),
@@ -392,7 +395,9 @@ impl<DB: DrawingBackend> Widget<DB> for TrustBall {
             ),
             Readout::new("policy: CG residuals", residuals(&p.diag.cg_residuals)),
             Readout::new("policy: β = √(2δ/sᵀFs)", format!("{:.3}", p.diag.beta)),
-            Readout::new("policy: line search", self.trials_text()),
+        ];
+        out.extend(self.trial_readouts());
+        out.extend([
             Readout::new(
                 "policy: backtracks taken",
                 if p.diag.accepted {
@@ -409,7 +414,8 @@ impl<DB: DrawingBackend> Widget<DB> for TrustBall {
                     "0 (θ unchanged)".into()
                 },
             ),
-        ]
+        ]);
+        out
     }
 
     fn caption(&self) -> String {

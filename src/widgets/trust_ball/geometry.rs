@@ -48,7 +48,7 @@ pub fn ellipse(m: &Mat2, level: f64, center: Pt, points: usize) -> Vec<Pt> {
 /// The axis-aligned half-extents of the ellipse ½ ΔᵀMΔ = level: √(2·level·(M⁻¹)ᵢᵢ).
 pub fn ellipse_extent(m: &Mat2, level: f64) -> Pt {
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    if !(det > 0.0) || level <= 0.0 {
+    if det.is_nan() || det <= 0.0 || level <= 0.0 {
         return [0.0, 0.0];
     }
     [

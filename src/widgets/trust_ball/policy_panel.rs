@@ -156,7 +156,7 @@ impl PolicyStep {
     }
 
     /// θ_old + s for a plane direction s.
-    fn from_old(&self, s: Pt) -> Pt {
+    fn offset(&self, s: Pt) -> Pt {
         [self.theta_old[0] + s[0], self.theta_old[1] + s[1]]
     }
 
@@ -172,7 +172,7 @@ impl PolicyStep {
 
     /// The end of the full step θ_old + β s (on the quadratic boundary).
     pub fn full_step_point(&self) -> Pt {
-        self.from_old(self.full_step())
+        self.offset(self.full_step())
     }
 
     /// The vanilla gradient g and the natural gradient s = F⁻¹g, both scaled to the quadratic
@@ -185,7 +185,7 @@ impl PolicyStep {
         let q = super::geometry::half_quadratic(&self.fisher, g);
         (q > 0.0).then(|| {
             let k = (self.delta / q).sqrt();
-            (self.from_old([k * g[0], k * g[1]]), self.full_step_point())
+            (self.offset([k * g[0], k * g[1]]), self.full_step_point())
         })
     }
 
@@ -197,7 +197,7 @@ impl PolicyStep {
             .iter()
             .map(|x| {
                 let x = plane(x);
-                self.from_old([beta * x[0], beta * x[1]])
+                self.offset([beta * x[0], beta * x[1]])
             })
             .collect()
     }
@@ -379,10 +379,10 @@ mod tests {
                         exact_kl > delta,
                         "KL {exact_kl}"
                     );
-                    assert_eq!(reasons.contains(&"surrogate fell"), !(actual > 0.0));
+                    assert_eq!(reasons.contains(&"surrogate fell"), actual.is_nan() || actual <= 0.0);
                     assert_eq!(
                         reasons.contains(&"actual/expected ≤ 0.1"),
-                        !(actual / expected > 0.1)
+                        (actual / expected).is_nan() || actual / expected <= 0.1
                     );
                     assert_eq!(
                         reasons.is_empty(),

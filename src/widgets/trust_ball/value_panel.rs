@@ -211,6 +211,7 @@ pub fn padded_box(pts: &[Pt], pad: f64) -> ((f64, f64), (f64, f64)) {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::super::batch::{collect, the_chain};
     use super::*;
