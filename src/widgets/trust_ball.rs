@@ -60,8 +60,8 @@ const TRAIL: usize = 40;
 /// Trail points the views are widened to include.
 const TRAIL_IN_VIEW: usize = 6;
 
-/// Contour lines of one function: (level, its segments).
-pub type Contours = Vec<(f64, Vec<[Pt; 2]>)>;
+/// Contour lines of one function: (level, its polylines).
+pub type Contours = Vec<(f64, Vec<Vec<Pt>>)>;
 
 /// What the drawing needs, recomputed only when a parameter or the batch changes.
 #[derive(Clone, Debug, Default)]
@@ -289,10 +289,11 @@ fn fraction_label(f: f64) -> String {
 }
 
 fn contours(grid: &Grid, levels: &[f64]) -> Contours {
+    let tol = 1e-9 * ((grid.x.1 - grid.x.0).abs() + (grid.y.1 - grid.y.0).abs());
     levels
         .iter()
         .filter(|l| l.is_finite())
-        .map(|&l| (l, grid.contour(l)))
+        .map(|&l| (l, geometry::chain(&grid.contour(l), tol)))
         .collect()
 }
 

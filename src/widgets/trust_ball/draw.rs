@@ -158,10 +158,9 @@ fn draw_contours<DB: DrawingBackend>(
         } else {
             pen.c.ink.mix(0.22).stroke_width(pen.t.px(1.0))
         };
-        chart.draw_series(
-            segs.iter()
-                .map(|s| PathElement::new(vec![xy(s[0]), xy(s[1])], style)),
-        )?;
+        chart.draw_series(segs.iter().map(|line| {
+            PathElement::new(line.iter().map(|p| xy(*p)).collect::<Vec<_>>(), style)
+        }))?;
     }
     Ok(())
 }

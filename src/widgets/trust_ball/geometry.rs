@@ -180,13 +180,51 @@ impl Grid {
                     }
                 }
                 // Two crossings: one segment; four (a saddle): pair them around the cell.
-                for pair in pts[..m].chunks_exact(2) {
+                // A level through a node gives zero-length pieces there: drop them.
+                for pair in pts[..m].chunks_exact(2).filter(|p| p[0] != p[1]) {
                     segs.push([pair[0], pair[1]]);
                 }
             }
         }
         segs
     }
+}
+
+/// Joins segments that share end points (up to `tol`) into polylines, so a contour is drawn as
+/// a few paths rather than hundreds of two-point ones.
+pub fn chain(segs: &[[Pt; 2]], tol: f64) -> Vec<Vec<Pt>> {
+    use std::collections::HashMap;
+    let key = |p: Pt| ((p[0] / tol).round() as i64, (p[1] / tol).round() as i64);
+    let mut at: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (i, s) in segs.iter().enumerate() {
+        at.entry(key(s[0])).or_default().push(i);
+        at.entry(key(s[1])).or_default().push(i);
+    }
+    let mut used = vec![false; segs.len()];
+    let mut lines = Vec::new();
+    for start in 0..segs.len() {
+        if used[start] {
+            continue;
+        }
+        used[start] = true;
+        let mut line = vec![segs[start][0], segs[start][1]];
+        // Grow forwards from the last point, then backwards from the first.
+        for _ in 0..2 {
+            loop {
+                let end = *line.last().expect("a line has points");
+                let next = at
+                    .get(&key(end))
+                    .and_then(|c| c.iter().find(|&&i| !used[i]));
+                let Some(&i) = next else { break };
+                used[i] = true;
+                let s = segs[i];
+                line.push(if key(s[0]) == key(end) { s[1] } else { s[0] });
+            }
+            line.reverse();
+        }
+        lines.push(line);
+    }
+    lines
 }
 
 #[cfg(test)]
@@ -213,6 +251,20 @@ mod tests {
         for p in level_along_rays(f, [0.0, 0.0], 0.5, [1.0, 1.0], 36) {
             assert!((f(p) - 0.5).abs() < 1e-12, "{}", f(p));
         }
+    }
+
+    #[test]
+    fn chained_contours_keep_every_segment() {
+        let g = Grid::sample((-1.0, 1.0), (-1.0, 1.0), 41, |p| p[0] * p[0] + p[1] * p[1]);
+        // 0.26 passes through no grid node: the circle comes out as one closed line.
+        let segs = g.contour(0.26);
+        let lines = chain(&segs, 1e-9);
+        assert_eq!(lines.len(), 1, "one closed circle");
+        assert_eq!(lines[0].len(), segs.len() + 1);
+        // 0.25 passes through nodes such as (0.3, 0.4); lines may break there, none is lost.
+        let segs = g.contour(0.25);
+        let lines = chain(&segs, 1e-9);
+        assert_eq!(lines.iter().map(|l| l.len() - 1).sum::<usize>(), segs.len());
     }
 
     #[test]

@@ -379,7 +379,10 @@ mod tests {
                         exact_kl > delta,
                         "KL {exact_kl}"
                     );
-                    assert_eq!(reasons.contains(&"surrogate fell"), actual.is_nan() || actual <= 0.0);
+                    assert_eq!(
+                        reasons.contains(&"surrogate fell"),
+                        actual.is_nan() || actual <= 0.0
+                    );
                     assert_eq!(
                         reasons.contains(&"actual/expected ≤ 0.1"),
                         (actual / expected).is_nan() || actual / expected <= 0.1
