@@ -576,6 +576,50 @@ mod tests {
     }
 
     #[test]
+    fn bad_url_values_are_clamped_with_a_note_and_still_draw() {
+        let mut w = TrustBall::default();
+        let raw = |k: &str| match k {
+            "epsilon" => Some("1e9".to_string()),
+            "delta" => Some("NaN".to_string()),
+            "mu" => Some("-40".to_string()),
+            "seed" => Some("<b>".to_string()),
+            _ => None,
+        };
+        let notes = crate::widget::apply_raw::<SVGBackend>(&mut w, raw);
+        assert_eq!(notes.len(), 4, "{notes:?}");
+        assert_eq!((w.epsilon, w.delta, w.start_theta[0]), (0.5, 0.01, -1.5));
+        assert!(w.value.diag.constraint <= 0.5 && w.policy.diag.kl.is_finite());
+        assert!(crate::render::widget_svg(&w, 360).is_ok());
+    }
+
+    #[test]
+    fn every_corner_of_the_sliders_computes_and_draws() {
+        for corner in 0..16u32 {
+            let pick = |bit: u32, spec: &ParamSpec| {
+                if corner & (1 << bit) == 0 {
+                    spec.min
+                } else {
+                    spec.max
+                }
+            };
+            let mut w = TrustBall::default();
+            let keys = [(0, 2), (1, 3), (2, 4), (3, 5), (0, 0), (1, 1)];
+            for (bit, i) in keys {
+                Widget::<SVGBackend>::set(&mut w, PARAMS[i].key, pick(bit, &PARAMS[i]));
+            }
+            w.next_batch();
+            let c = &w.cache;
+            assert!(
+                c.value_ellipse.len() > 100 && c.kl_exact.len() > 100,
+                "corner {corner}"
+            );
+            assert!(w.value.diag.constraint <= w.epsilon || !w.value.diag.accepted);
+            assert!(!w.policy.diag.accepted || w.policy.diag.kl <= w.delta);
+            crate::render::widget_svg(&w, 360).unwrap_or_else(|e| panic!("corner {corner}: {e}"));
+        }
+    }
+
+    #[test]
     fn renders_at_desktop_and_phone_widths() {
         let w = TrustBall::default();
         for width in [720, 360] {
