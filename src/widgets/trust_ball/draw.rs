@@ -173,12 +173,11 @@ fn closed_path<DB: DrawingBackend>(
     pen: Pen,
 ) -> DrawResult {
     let t = pen.t;
-    let style = color.stroke_width(t.px(2.0));
     let pts = pts.iter().map(|p| xy(*p));
     if dashed {
-        chart.draw_series(DashedLineSeries::new(pts, t.px(5.0), t.px(4.0), style))?;
+        chart.draw_series(t.dashed(pts, color, 2.0))?;
     } else {
-        chart.draw_series(LineSeries::new(pts, style))?;
+        chart.draw_series(LineSeries::new(pts, color.stroke_width(t.px(2.0))))?;
     }
     Ok(())
 }
@@ -188,7 +187,7 @@ fn segment<DB: DrawingBackend>(
     chart: &mut Plane<'_, DB>,
     view: &View,
     (a, b): (Pt, Pt),
-    style: ShapeStyle,
+    (colour, width): (RGBColor, f64),
     dashed: bool,
     pen: Pen,
 ) -> DrawResult {
@@ -196,9 +195,9 @@ fn segment<DB: DrawingBackend>(
         return Ok(());
     }
     if dashed {
-        let gap = pen.t.px(3.0);
-        chart.draw_series(DashedLineSeries::new([xy(a), xy(b)], gap, gap, style))?;
+        chart.draw_series(pen.t.dashed([xy(a), xy(b)], colour, width))?;
     } else {
+        let style = colour.stroke_width(pen.t.px(width));
         chart.draw_series(std::iter::once(PathElement::new(vec![xy(a), xy(b)], style)))?;
     }
     Ok(())
@@ -272,13 +271,12 @@ fn draw_value<DB: DrawingBackend>(
     // The CG path: φ_old → first iterate → second (the Gauss–Newton step).
     let mut prev = v.phi_old;
     for p in v.cg_points() {
-        let style = c.cg.stroke_width(t.px(1.5));
-        segment(&mut chart, &view, (prev, p), style, true, pen)?;
+        segment(&mut chart, &view, (prev, p), (c.cg, 1.5), true, pen)?;
         dot(&mut chart, &view, p, (c.cg, 3.5, true), pen)?;
         prev = p;
     }
     dot(&mut chart, &view, v.minimiser, (c.free, 4.5, true), pen)?;
-    let step = c.accepted.stroke_width(t.px(2.0));
+    let step = (c.accepted, 2.0);
     segment(&mut chart, &view, (v.phi_old, v.phi_new), step, false, pen)?;
     for (p, ok) in v.trial_points() {
         let color = if ok { c.accepted } else { c.rejected };
@@ -292,7 +290,7 @@ fn draw_policy<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     pen: Pen,
 ) -> DrawResult {
-    let (cache, p, c, t) = (&w.cache, &w.policy, pen.c, pen.t);
+    let (cache, p, c) = (&w.cache, &w.policy, pen.c);
     let view = cache.policy_view;
     let title = if pen.narrow {
         "policy: TRPO"
@@ -313,10 +311,7 @@ fn draw_policy<DB: DrawingBackend>(
     trail(&mut chart, &view, &path, pen)?;
     if let Some((g_end, s_end)) = p.gradient_arrows() {
         // The natural step first and wider, so a vanilla gradient along it stays visible.
-        let (g, s) = (
-            c.gradient.stroke_width(t.px(1.5)),
-            c.region.stroke_width(t.px(3.0)),
-        );
+        let (g, s) = ((c.gradient, 1.5), (c.region, 3.0));
         segment(&mut chart, &view, (p.theta_old, s_end), s, false, pen)?;
         segment(&mut chart, &view, (p.theta_old, g_end), g, false, pen)?;
     }
@@ -403,12 +398,7 @@ fn draw_line_search<DB: DrawingBackend>(
     let right = n.max(4) as f64 - 0.5;
     let view = ((-0.5, right), (0.0, top));
     let mut chart = chart_on(area, view, ("backtrack", label), None, pen)?;
-    chart.draw_series(DashedLineSeries::new(
-        [(-0.5, 1.0), (right, 1.0)],
-        t.px(4.0),
-        t.px(3.0),
-        c.region.stroke_width(t.px(1.5)),
-    ))?;
+    chart.draw_series(t.dashed([(-0.5, 1.0), (right, 1.0)], c.region, 1.5))?;
     for (k, tr) in p.record.trials.iter().enumerate() {
         let ok = p.diag.accepted && k + 1 == n;
         let color = if ok { c.accepted } else { c.rejected };
