@@ -8,7 +8,7 @@ use gae_explained::env::Env;
 use gae_explained::rng;
 use gae_explained::walker::body::{JOINTS, PARTS, total_mass};
 use gae_explained::walker::env::action_to_target;
-use gae_explained::walker::{ACT_DIM, Frame, OBS_DIM, WalkerConfig, WalkerEnv, draw_frame};
+use gae_explained::walker::{ACT_DIM, Frame, OBS_DIM, Task, WalkerConfig, WalkerEnv, draw_frame};
 use rand::RngExt;
 
 fn random_actions(seed: u64, n: usize) -> Vec<[f64; ACT_DIM]> {
@@ -59,7 +59,17 @@ fn zero_action_falls_and_terminates() {
 
 #[test]
 fn joint_limits_hold_under_random_actions() {
-    let mut env = WalkerEnv::new(WalkerConfig::default());
+    // Random full-scale torques make the body flail and crash onto its 1.5 kg feet, whose stops
+    // then carry a 46 kg torso's impact: with 12 solver iterations the ankle limit gives up to
+    // about 0.26 rad there (measured), far more than under the servos, which hold the body up
+    // and never push past a target inside the range.
+    for (task, tolerance) in [(Task::PdTarget, 0.06), (Task::Torque, 0.3)] {
+        limits_hold(task, tolerance);
+    }
+}
+
+fn limits_hold(task: Task, tolerance: f64) {
+    let mut env = WalkerEnv::new(WalkerConfig::for_task(task));
     env.reset(5);
     let mut worst: f64 = 0.0;
     for (t, a) in random_actions(9, 300).iter().enumerate() {
@@ -70,14 +80,14 @@ fn joint_limits_hold_under_random_actions() {
             let over = (spec.limits[0] - q).max(q - spec.limits[1]);
             worst = worst.max(over);
             assert!(
-                over < 0.06,
-                "step {t}: {} at {q:.3} rad outside {:?}",
+                over < tolerance,
+                "{task:?} step {t}: {} at {q:.3} rad outside {:?}",
                 spec.name,
                 spec.limits
             );
         }
     }
-    println!("worst limit violation {worst:.4} rad");
+    println!("{task:?}: worst limit violation {worst:.4} rad");
 }
 
 #[test]
@@ -115,7 +125,7 @@ fn different_seeds_start_differently() {
 fn time_limit_truncates_without_terminating() {
     let config = WalkerConfig {
         time_limit: 0.2,
-        ..WalkerConfig::default()
+        ..WalkerConfig::for_task(Task::PdTarget)
     };
     let steps = config.max_steps();
     assert_eq!(steps, 6, "0.2 s at 30 Hz");
@@ -148,19 +158,63 @@ fn actions_map_onto_the_joint_ranges() {
 }
 
 #[test]
-fn reward_is_forward_speed_minus_effort_plus_alive() {
-    let config = WalkerConfig::default();
-    let mut env = WalkerEnv::new(config.clone());
-    env.reset(4);
-    let a = [0.5; ACT_DIM];
-    let x0 = env.distance();
-    let s = env.step(&a);
-    let v = (env.distance() - x0) / config.control_dt();
-    let want = v - config.ctrl_cost * 6.0 * 0.25 + config.alive_bonus;
+fn reward_is_forward_speed_minus_effort_plus_alive_minus_tilt() {
+    for task in [Task::Torque, Task::PdTarget] {
+        let config = WalkerConfig::for_task(task);
+        let mut env = WalkerEnv::new(config.clone());
+        env.reset(4);
+        // 7.0 is clamped to 1: the cost is on the applied (clamped) action.
+        let a = [0.5, 0.5, 0.5, 0.5, 0.5, 7.0];
+        let x0 = env.distance();
+        let s = env.step(&a);
+        let v = (env.distance() - x0) / config.control_dt();
+        let tilt = env.body().torso_state()[2];
+        let want = v - config.ctrl_cost * (5.0 * 0.25 + 1.0) + config.alive_bonus
+            - config.upright_cost * tilt * tilt;
+        assert!(
+            (s.reward - want).abs() < 1e-12,
+            "{task:?}: reward {} vs {want}",
+            s.reward
+        );
+    }
+}
+
+#[test]
+fn a_torque_turns_the_joint_it_is_applied_to() {
+    // Lying still is not needed: compare a knee torque of either sign over a short time.
+    let run = |sign: f64| {
+        let mut env = WalkerEnv::new(WalkerConfig::default());
+        env.reset(0);
+        let mut a = [0.0; ACT_DIM];
+        a[1] = sign; // left knee
+        for _ in 0..4 {
+            env.step(&a);
+        }
+        env.body().joint_angles()[1]
+    };
+    let (bend, straighten) = (run(-1.0), run(1.0));
     assert!(
-        (s.reward - want).abs() < 1e-12,
-        "reward {} vs {want}",
-        s.reward
+        bend < straighten - 0.05,
+        "knee after −τ {bend:.3} rad, after +τ {straighten:.3} rad"
+    );
+}
+
+#[test]
+fn the_pd_task_holds_a_pose_the_torque_task_does_not() {
+    // The same action: a target angle for the servos, a torque for the torque task.
+    let stand: [f64; ACT_DIM] = std::array::from_fn(|j| {
+        let [lo, hi] = JOINTS[j].limits;
+        2.0 * (0.0 - lo) / (hi - lo) - 1.0
+    });
+    let fell_within = |task: Task| {
+        let mut env = WalkerEnv::new(WalkerConfig::for_task(task));
+        env.reset(0);
+        (1..=60).find(|_| env.step(&stand).terminated)
+    };
+    assert_eq!(fell_within(Task::PdTarget), None, "the servos hold the pose");
+    assert!(
+        fell_within(Task::Torque).is_some(),
+        "constant torques do not balance the body"
     );
 }
 
@@ -191,16 +245,22 @@ fn a_frame_renders_ground_marks_and_every_part() {
         env.step(&a);
     }
     let frame = Frame::of(&env);
+    let ghost = frame.clone();
     let svg = gae_explained::render::svg_with(600, 300, |area| {
-        draw_frame(area, &frame, &gae_explained::charts::Theme::default())
+        draw_frame(area, &frame, None, &gae_explained::charts::Theme::default())
     })
     .expect("the frame draws");
-    let polygons = svg.matches("<polygon").count();
-    assert!(
-        polygons >= PARTS.len(),
-        "{polygons} polygons for {} parts",
-        PARTS.len()
-    );
+    // Every limb is a shaded bar (rim and body), plus the trunk and neck: 2 × (4 leg + 2 foot
+    // + 4 arm segments + 2) bars, and a head.
+    let bars = svg.matches("<polyline").count();
+    assert!(bars >= 2 * 12, "{bars} limb strokes");
+    assert!(svg.matches("<circle").count() >= 10, "joints and head");
+    let with_ghost = gae_explained::render::svg_with(600, 300, |area| {
+        draw_frame(area, &frame, Some(&ghost), &gae_explained::charts::Theme::default())
+    })
+    .expect("the frame draws with a ghost");
+    assert!(with_ghost.matches("<polyline").count() > bars, "the ghost is drawn");
+    assert!(with_ghost.contains("older policy"), "the ghost is labelled");
     assert!(
         svg.contains("0 m") && svg.contains("1 m"),
         "metre marks missing"

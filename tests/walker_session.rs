@@ -25,6 +25,7 @@ fn out_of_range_settings_are_clamped_with_a_note() {
         max_kl: 0.0,
         batch: 10,
         seed: 4,
+        task: Settings::default().task,
     }
     .clamped();
     let d = Settings::default();

@@ -1,50 +1,93 @@
 // The walker's trainer in a module Web Worker: one iteration at a time, posting the statistics
 // and a policy snapshot after each, so the page stays responsive and can pause between them.
-import init, { WalkerTrainer } from "./pkg/gae_explained.js";
-
-const ready = init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
+//
+// The page compiles the wasm once and sends the compiled module ({type: "init", module, pkg});
+// every start-up failure is reported as {type: "error", fatal: true}. A generation counter
+// makes sure that pressing Pause then Train (or Reset then Train) quickly never leaves two
+// training loops running: each loop carries the generation it was started in and stops as
+// soon as that is no longer the current one.
+let glue = null;
 let wasm = null;
-ready.then((w) => { wasm = w; });
 let trainer = null;
+let generation = 0;
 let running = false;
+let ready = null;
 
-async function loop() {
-  while (running && trainer) {
+function fail(e, fatal) {
+  postMessage({ type: "error", fatal, message: String((e && e.message) || e) });
+}
+
+async function start(m) {
+  glue = await import(m.pkg);
+  wasm = await glue.default({ module_or_path: m.module });
+  postMessage({ type: "ready" });
+}
+
+function fresh(m) {
+  trainer = new glue.WalkerTrainer(m.task, m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
+  // The constructor clamps silently; setting the same values again returns the notes to show.
+  const notes = trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
+  postMessage({ type: "settings", settings: JSON.parse(trainer.settings()), notes });
+}
+
+async function loop(mine) {
+  while (running && mine === generation && trainer) {
     const t0 = performance.now();
-    let stats;
+    let stats, policy;
     try {
       stats = JSON.parse(trainer.iterate());
+      policy = trainer.policy_json();
     } catch (e) {
       running = false;
-      postMessage({ type: "error", message: String(e && e.message || e) });
+      fail(e, false);
       return;
     }
     const ms = performance.now() - t0;
     // The worker's wasm memory travels with each report so the page (and its benchmark) can
     // show that long training does not grow it.
-    postMessage({ type: "iteration", stats, ms, memory: wasm ? wasm.memory.buffer.byteLength : 0, policy: trainer.policy_json() });
+    postMessage({ type: "iteration", generation: mine, stats, ms, memory: wasm.memory.buffer.byteLength, policy });
     await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
   }
 }
 
 onmessage = async (e) => {
-  await ready;
   const m = e.data;
-  if (m.type === "reset") {
+  if (m.type === "init") {
+    ready = start(m).catch((err) => { fail(err, true); throw err; });
+    return;
+  }
+  if (!ready) { fail("the worker was used before it was given the wasm module", true); return; }
+  try {
+    await ready;
+  } catch (_) {
+    return; // already reported
+  }
+  try {
+    if (m.type === "reset") {
+      generation++;
+      running = false;
+      fresh(m);
+    } else if (m.type === "train") {
+      if (!trainer) fresh(m);
+      if (!running) {
+        running = true;
+        generation++;
+        loop(generation);
+      }
+    } else if (m.type === "pause") {
+      generation++;
+      running = false;
+    } else if (m.type === "settings" && trainer) {
+      const notes = trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
+      postMessage({ type: "settings", settings: JSON.parse(trainer.settings()), notes });
+    } else if (m.type === "fault" && trainer) {
+      trainer.inject_fault();
+    } else if (m.type === "throw") {
+      // Fault injection for the page test: an exception inside the worker's message handler.
+      throw new Error("injected worker fault");
+    }
+  } catch (err) {
     running = false;
-    trainer = new WalkerTrainer(m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
-    // The constructor clamps silently; setting the same values again returns the notes to show.
-    const notes = trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
-    postMessage({ type: "settings", settings: JSON.parse(trainer.settings()), notes });
-  } else if (m.type === "train") {
-    if (!trainer) trainer = new WalkerTrainer(m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
-    if (!running) { running = true; loop(); }
-  } else if (m.type === "pause") {
-    running = false;
-  } else if (m.type === "settings" && trainer) {
-    const notes = trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
-    postMessage({ type: "settings", settings: JSON.parse(trainer.settings()), notes });
-  } else if (m.type === "fault" && trainer) {
-    trainer.inject_fault();
+    fail(err, false);
   }
 };

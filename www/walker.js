@@ -1,10 +1,30 @@
-// The walker page's main thread: replays the latest policy at 60 fps, draws the curves when new
-// statistics arrive, and talks to the training worker.
-import init, { WalkerPlayer, walker_draw_curves } from "./pkg/gae_explained.js";
+// The walker page's main thread: replays the latest policy at 60 fps (with a ghost of an older
+// one), draws the curves when new statistics arrive, talks to the training worker, runs the
+// λ race in two more workers, and turns clicks on the walker into pushes.
 
 const $ = (id) => document.getElementById(id);
-const STORE = "gae-walker-policy";
-const note = (text) => { $("note").textContent = text || ""; $("note").hidden = !text; };
+const num = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toFixed(digits) : "–");
+const sci = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toExponential(digits) : "–");
+const GHOST_LAG = 10; // iterations between the ghost's policy and the live one
+
+// The wasm module: fetched and compiled once here, then shared with every worker
+// (a WebAssembly.Module can be posted). The one place that names the package's files.
+async function loadWasm() {
+  const pkg = new URL("./pkg/gae_explained.js", import.meta.url).href;
+  const wasmUrl = new URL("./pkg/gae_explained_bg.wasm", import.meta.url);
+  const glue = await import(pkg);
+  let module;
+  try {
+    module = await WebAssembly.compileStreaming(fetch(wasmUrl));
+  } catch (_) {
+    // A server that does not send application/wasm: compile from the bytes instead.
+    const r = await fetch(wasmUrl);
+    if (!r.ok) throw new Error("HTTP " + r.status + " for " + wasmUrl.pathname);
+    module = await WebAssembly.compile(await r.arrayBuffer());
+  }
+  const wasm = await glue.default({ module_or_path: module });
+  return { glue, wasm, module, pkg };
+}
 
 function fit(canvas) {
   const dpr = window.devicePixelRatio || 1;
@@ -13,25 +33,147 @@ function fit(canvas) {
   return dpr;
 }
 
+function say(el, text) { el.textContent = text || ""; el.hidden = !text; }
+
+const TASK_ABOUT = {
+  torque: "Each action is a torque at a hip, knee or ankle (a fraction of that joint's peak torque: 225, 225, 120 N·m), as in the paper. Nothing holds the body up but what the policy learns: at first it collapses within half a second, and it must discover balance and gravity compensation before it can discover walking. Reward per step: forward speed of the torso − 0.01‖u‖² (u: the torques as fractions of their peaks) + 1 for staying up − 0.5 tilt² (torso tilt in rad: a term we added so the gait stays upright; the paper has no such term).",
+  "pd-target": "Each action is a target angle for a stiff PD servo in each joint (1500 N·m/rad, capped at the same peak torques). The servos hold any posture the policy asks for, so the body stands from the first iteration and even a random policy moves through sensible postures: no balance or gravity compensation has to be learned, which makes this task much easier (about 40 iterations to walk, against hundreds with torques). Reward per step: forward speed − 0.01‖a‖² + 0.3.",
+};
+
+/// One trainer in its own worker, with a player replaying its policy and its history.
+function makeLane(ctx, opts) {
+  const lane = {
+    worker: null, player: null, history: [], snapshots: new Map(), lastPolicy: null,
+    training: false, ready: false, started: 0, walkedAt: null, onIteration: opts.onIteration, onSettings: opts.onSettings,
+  };
+  lane.newPlayer = (task) => {
+    if (lane.player) lane.player.free();
+    lane.player = new ctx.glue.WalkerPlayer(task);
+    lane.snapshots.clear();
+  };
+  lane.newPlayer(opts.task);
+  const w = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
+  lane.worker = w;
+  const broken = (msg) => { lane.ready = false; lane.training = false; opts.onError(msg, true); };
+  w.onerror = (e) => { e.preventDefault(); broken("the training worker failed to load or crashed (" + (e.message || "no details") + ")"); };
+  w.onmessageerror = () => broken("a message from the training worker could not be read");
+  w.onmessage = (e) => {
+    const m = e.data;
+    if (m.type === "ready") { lane.ready = true; opts.onReady(); }
+    else if (m.type === "error") { if (m.fatal) broken("the training worker could not start: " + m.message); else { lane.training = false; opts.onError("training stopped: " + m.message, false); } }
+    else if (m.type === "settings") { if (lane.onSettings) lane.onSettings(m); }
+    else if (m.type === "iteration") lane.receive(m);
+  };
+  w.postMessage({ type: "init", module: ctx.module, pkg: ctx.pkg });
+
+  lane.receive = (m) => {
+    // The curves need a few numbers per iteration; keeping only those, and thinning the older
+    // half when the run gets long, holds the page's memory flat over hours.
+    const { iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell, walked } = m.stats;
+    lane.history.push({ iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell, walked });
+    if (lane.history.length > 1500) {
+      const keep = lane.history.filter((_, i) => i >= 750 || i % 2 === 0);
+      lane.history.length = 0;
+      lane.history.push(...keep);
+    }
+    if (walked && lane.walkedAt === null) lane.walkedAt = { iteration, secs: (performance.now() - lane.started) / 1000 };
+    lane.lastPolicy = m.policy;
+    // A throw while updating the player must not stop the saving and redrawing below.
+    try {
+      lane.player.update(m.policy);
+      lane.snapshots.set(iteration, m.policy);
+      lane.snapshots.delete(iteration - GHOST_LAG - 1);
+      const old = lane.snapshots.get(iteration - GHOST_LAG);
+      if (old && opts.ghost) lane.player.set_ghost(old);
+    } catch (err) {
+      opts.onError("the latest policy could not be shown (" + (err.message || err) + "); training goes on", false);
+    }
+    try { lane.onIteration(m); } finally { lane.drawCurves(); }
+  };
+  lane.drawCurves = () => {
+    try { ctx.glue.walker_draw_curves(opts.curves, JSON.stringify(lane.history), fit(opts.curves), !!opts.race); }
+    catch (err) { opts.onError(String(err.message || err), false); }
+  };
+  lane.post = (type, settings) => w.postMessage({ type, ...settings });
+  lane.train = (settings) => {
+    if (!lane.ready) return;
+    if (!lane.history.length) lane.started = performance.now();
+    lane.post("train", settings); lane.training = true;
+  };
+  lane.pause = () => { lane.post("pause"); lane.training = false; };
+  lane.reset = (settings) => {
+    lane.post("reset", settings); lane.training = false;
+    lane.history.length = 0; lane.snapshots.clear(); lane.walkedAt = null; lane.started = performance.now();
+    lane.newPlayer(settings.task);
+    lane.drawCurves();
+  };
+  lane.advance = (seconds) => {
+    lane.owed = Math.min(0.25, (lane.owed || 0) + seconds);
+    const dt = lane.player.control_dt();
+    while (lane.owed >= dt) { lane.player.step(); lane.owed -= dt; }
+  };
+  lane.draw = (canvas) => lane.player.draw(canvas, fit(canvas));
+  return lane;
+}
+
 async function main() {
-  const wasm = await init({ module_or_path: new URL("./pkg/gae_explained_bg.wasm", import.meta.url) });
-  const player = new WalkerPlayer();
-  const history = [];
+  const ctx = await loadWasm();
+  const schema = JSON.parse(ctx.glue.walker_settings_schema());
+  const note = (t) => say($("note"), t);
+  let task = schema.default_task;
+  const store = () => "gae-walker-policy-" + task;
+
+  // The form's ranges and defaults come from the Rust settings, not from this page.
+  const applyDefaults = () => {
+    const d = schema.tasks[task];
+    for (const r of schema.ranges) Object.assign($(r.key), { min: r.min, max: r.max, step: r.step, value: d[r.key] });
+    const l = schema.ranges.find((r) => r.key === "lambda");
+    for (const id of ["race-lambda-a", "race-lambda-b"]) Object.assign($(id), { min: l.min, max: l.max, step: l.step });
+    $("race-lambda-a").value = 0.96; $("race-lambda-b").value = 0;
+    $("task-about").textContent = TASK_ABOUT[task];
+  };
+  $("task").value = task;
+  applyDefaults();
+  const settings = () => ({
+    task, seed: Number($("seed").value), gamma: Number($("gamma").value), lambda: Number($("lambda").value),
+    kl: Number($("max_kl").value), batch: Number($("batch").value),
+  });
+
+  const buttons = (on) => {
+    $("train").disabled = !on || main_.training; $("pause").disabled = !on || !main_.training; $("reset").disabled = !on;
+  };
+  const main_ = makeLane(ctx, {
+    task, curves: $("curves"), ghost: true,
+    onReady: () => { buttons(true); $("race-start").disabled = false; },
+    onError: (msg, fatal) => { note(fatal ? "The walker cannot train: " + msg + "." : msg); buttons(!fatal); },
+    onSettings: (m) => {
+      const s = m.settings;
+      $("gamma").value = s.gamma; $("lambda").value = s.lambda; $("max_kl").value = s.max_kl; $("batch").value = s.batch;
+      note(m.notes || "");
+    },
+    onIteration: (m) => {
+      try { localStorage.setItem(store(), m.policy); } catch (_) { /* storage full or disabled */ }
+      $("how").textContent = "Training in this browser: iteration " + m.stats.iteration + ", " + m.stats.total_steps.toLocaleString() + " steps" +
+        (main_.walkedAt ? `; walked at iteration ${main_.walkedAt.iteration}, after ${main_.walkedAt.secs.toFixed(0)} s` : "");
+      describe(m.stats, m.ms);
+      probe.workerMemory.push(m.memory);
+      workerMemory = m.memory;
+    },
+  });
   // For the page test and benchmark: native and browser runs must agree, and frame times and
   // memory are read from here.
-  window.walkerHistory = history;
-  const probe = (window.walkerProbe = { frameP95: [], workerMemory: [], pageWasmMemory: () => wasm.memory.buffer.byteLength, policy: () => lastPolicy });
-  let lastPolicy = null;
-  let training = false;
-  const frameTimes = [];
+  window.walkerHistory = main_.history;
+  const probe = (window.walkerProbe = {
+    frameP95: [], workerMemory: [], pageWasmMemory: () => ctx.wasm.memory.buffer.byteLength,
+    policy: () => main_.lastPolicy, race: () => race.map((l) => ({ history: l.history, walkedAt: l.walkedAt })),
+    throwInWorker: () => main_.worker.postMessage({ type: "throw" }),
+  });
   let workerMemory = 0;
-  const num = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toFixed(digits) : "–");
-  const sci = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toExponential(digits) : "–");
 
   function show(json, source) {
     try {
-      const how = player.load(json);
-      lastPolicy = json;
+      const how = main_.player.load(json);
+      main_.lastPolicy = json;
       $("how").textContent = source + ": " + how;
       return true;
     } catch (e) {
@@ -39,96 +181,58 @@ async function main() {
       return false;
     }
   }
-
   async function shipped() {
+    const file = task === "torque" ? "assets/walker-policy.json" : "assets/walker-policy-pd.json";
     try {
-      const r = await fetch("assets/walker-policy.json");
+      const r = await fetch(file);
       if (!r.ok) throw new Error("HTTP " + r.status);
       show(await r.text(), "Shipped policy");
     } catch (e) {
       $("how").textContent = "No shipped policy could be loaded (" + e.message + "): press Train.";
     }
   }
-  const saved = localStorage.getItem(STORE);
-  if (!(saved && show(saved, "Last policy (kept in this browser)"))) await shipped();
-
-  const worker = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
-  const settings = () => ({
-    seed: Number($("seed").value), gamma: Number($("gamma").value), lambda: Number($("lambda").value),
-    kl: Number($("kl").value), batch: Number($("batch").value),
-  });
-  worker.onmessage = (e) => {
-    const m = e.data;
-    if (m.type === "iteration") {
-      // The curves need five numbers per iteration; keeping only those, and thinning the
-      // older half when the run gets long, holds the page's memory flat over hours.
-      const { iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell } = m.stats;
-      history.push({ iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell });
-      if (history.length > 1500) {
-        const keep = history.filter((_, i) => i >= 750 || i % 2 === 0);
-        history.length = 0;
-        history.push(...keep);
-      }
-      player.update(m.policy);
-      lastPolicy = m.policy;
-      try { localStorage.setItem(STORE, m.policy); } catch (_) { /* storage full or disabled */ }
-      $("how").textContent = "Training in this browser: iteration " + m.stats.iteration + ", " + m.stats.total_steps.toLocaleString() + " steps";
-      drawCurves();
-      describe(m.stats, m.ms);
-      workerMemory = m.memory;
-      probe.workerMemory.push(m.memory);
-    } else if (m.type === "settings") {
-      const s = m.settings;
-      $("gamma").value = s.gamma; $("lambda").value = s.lambda; $("kl").value = s.max_kl; $("batch").value = s.batch;
-      note(m.notes || "");
-    } else if (m.type === "error") {
-      note("Training stopped: " + m.message);
-    }
-  };
+  async function startTask() {
+    const saved = localStorage.getItem(store());
+    if (!(saved && show(saved, "Last policy (kept in this browser)"))) await shipped();
+  }
+  await startTask();
 
   function describe(s, ms) {
     const cg = (s.cg_residuals || []).map((r) => sci(r, 1)).join(" ");
     const ev = s.vf_explained_variance || [], vc = s.vf_constraint || [];
     $("update").textContent =
       `iteration ${s.iteration}: ${s.accepted ? "step kept" : "step rejected (" + (s.rejection || "") + ")"}\n` +
-      `mean KL ${num(s.kl, 4)} nats (bound ${$("kl").value}), line-search backtracks ${s.backtracks}, full-step scale β ${sci(s.beta, 2)}\n` +
+      `mean KL ${num(s.kl, 4)} nats (bound ${$("max_kl").value}), line-search backtracks ${s.backtracks}, full-step scale β ${sci(s.beta, 2)}\n` +
       `surrogate improvement: expected ${sci(s.expected_improvement, 2)}, actual ${sci(s.actual_improvement, 2)}\n` +
       `CG residuals: ${cg}\n` +
       `value fit: explained variance ${num(ev[0], 2)} → ${num(ev[1], 2)}, eq. 30 constraint ${sci(vc[0], 2)} ≤ ε ${num(vc[1], 3)}\n` +
-      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${num(s.eval_distance, 1)} m${s.eval_fell ? " (fell)" : ""}\n` +
+      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${num(s.eval_distance, 1)} m${s.eval_fell ? " (fell)" : ""}${s.walked ? "; walks (5 × 20 s ≥ 10 m, no fall)" : ""}\n` +
       `batches discarded for NaN/inf: ${s.discarded}; iteration took ${num(ms / 1000, 2)} s in the worker ` +
       `(${Math.round(s.total_steps / s.iteration / (ms / 1000)).toLocaleString()} steps/s including the update)`;
   }
 
-  function drawCurves() {
-    const c = $("curves");
-    try { walker_draw_curves(c, JSON.stringify(history), fit(c)); } catch (e) { note(String(e.message || e)); }
-  }
-
-  $("train").onclick = () => {
-    worker.postMessage({ type: "train", ...settings() });
-    training = true; $("train").disabled = true; $("pause").disabled = false;
-  };
-  $("pause").onclick = () => {
-    worker.postMessage({ type: "pause" });
-    training = false; $("train").disabled = false; $("pause").disabled = true;
-  };
+  const syncButtons = () => buttons(main_.ready);
+  $("train").onclick = () => { main_.train(settings()); syncButtons(); };
+  $("pause").onclick = () => { main_.pause(); syncButtons(); };
   $("reset").onclick = () => {
-    worker.postMessage({ type: "reset", ...settings() });
-    history.length = 0; drawCurves();
-    training = false; $("train").disabled = false; $("pause").disabled = true;
-    $("update").textContent = "New run (seed " + $("seed").value + "): press Train.";
+    main_.reset(settings()); syncButtons();
+    $("update").textContent = "New run (" + task + " task, seed " + $("seed").value + "): press Train.";
   };
-  for (const id of ["gamma", "lambda", "kl", "batch"]) {
-    $(id).onchange = () => worker.postMessage({ type: "settings", ...settings() });
-  }
-  $("fault").onclick = () => worker.postMessage({ type: "fault" });
+  for (const id of ["gamma", "lambda", "max_kl", "batch"]) $(id).onchange = () => main_.post("settings", settings());
+  $("task").onchange = async () => {
+    task = $("task").value;
+    applyDefaults();
+    main_.reset(settings()); syncButtons();
+    $("update").textContent = "New run (" + task + " task): press Train.";
+    await startTask();
+  };
+  $("fault").onclick = () => main_.post("fault");
   $("shipped").onclick = shipped;
   $("save").onclick = () => {
-    if (!lastPolicy) { note("No policy to save yet."); return; }
+    if (!main_.lastPolicy) { note("No policy to save yet."); return; }
     const a = document.createElement("a");
-    a.href = URL.createObjectURL(new Blob([lastPolicy], { type: "application/json" }));
-    a.download = "walker-policy.json";
+    a.href = URL.createObjectURL(new Blob([main_.lastPolicy], { type: "application/json" }));
+    a.download = "walker-policy-" + task + ".json";
     a.click();
     URL.revokeObjectURL(a.href);
   };
@@ -139,25 +243,92 @@ async function main() {
     e.target.value = "";
   };
 
-  let last = performance.now(), owed = 0, prevFrame = performance.now();
-  const frameGaps = [];
+  // Push: a drag's direction and length set the impulse (a click pushes away from where it
+  // landed, as a poke would).
+  let press = null;
+  const stage = $("stage");
+  const world = (ev) => {
+    const r = stage.getBoundingClientRect();
+    const dpr = window.devicePixelRatio || 1;
+    const [cx, gy, scale] = main_.player.view(stage.width, stage.height);
+    return { x: ((ev.clientX - r.left) * dpr - cx) / scale, y: (gy - (ev.clientY - r.top) * dpr) / scale, t: performance.now() };
+  };
+  stage.onpointerdown = (ev) => { press = world(ev); stage.setPointerCapture(ev.pointerId); };
+  stage.onpointerup = (ev) => {
+    if (!press) return;
+    const end = world(ev);
+    let dx = end.x - press.x, dy = end.y - press.y;
+    if (Math.hypot(dx, dy) < 0.05) { dx = press.x < 0 ? 0.4 : -0.4; dy = 0; } // a click: away from the pointer
+    const k = 120; // N·s per metre dragged, capped: a firm shove, not a launch
+    const ix = Math.max(-90, Math.min(90, k * dx)), iy = Math.max(-90, Math.min(90, k * dy));
+    main_.player.push(ix, iy);
+    pushed = { ix, iy, until: performance.now() + 600 };
+    press = null;
+  };
+  let pushed = null;
+
+  // The λ race: two more lanes, each in its own worker.
+  const race = ["a", "b"].map((k) => makeLane(ctx, {
+    task, curves: $("race-curves-" + k), race: true, ghost: false,
+    onReady: () => {}, onError: (msg) => say($("race-note"), msg),
+    onIteration: () => raceStatus(),
+  }));
+  const raceStatus = () => {
+    for (const [i, k] of ["a", "b"].entries()) {
+      const l = race[i], h = l.history.at(-1);
+      const lam = l.lambda === undefined ? "" : ` (λ = ${l.lambda})`;
+      $("race-status-" + k).textContent = (i === 0 ? "left" : "right") + lam + ": " +
+        (h ? `iteration ${h.iteration}, ${(h.total_steps).toLocaleString()} steps; ` : "starting; ") +
+        (l.walkedAt ? `walked at iteration ${l.walkedAt.iteration}, after ${l.walkedAt.secs.toFixed(0)} s` : "not walking yet");
+    }
+  };
+  $("race-start").onclick = () => {
+    if (race.some((l) => !l.ready)) { say($("race-note"), "The race workers are still starting; try again in a moment."); return; }
+    main_.pause(); syncButtons();
+    say($("race-note"), "");
+    for (const [i, k] of ["a", "b"].entries()) {
+      const s = { ...settings(), seed: Number($("race-seed").value), lambda: Number($("race-lambda-" + k).value) };
+      race[i].lambda = s.lambda;
+      race[i].reset(s);
+      race[i].train(s);
+    }
+    $("race-start").disabled = true; $("race-stop").disabled = false;
+    raceStatus();
+  };
+  $("race-stop").onclick = () => {
+    for (const l of race) l.pause();
+    $("race-start").disabled = false; $("race-stop").disabled = true;
+  };
+
+  // The animation loop: every lane's player advances by the frame's time; each draw is
+  // guarded so one failure cannot stop the others.
+  let last = performance.now(), prevFrame = performance.now();
+  const frameTimes = [], frameGaps = [];
   function frame(now) {
     const t0 = performance.now();
-    owed += Math.min(0.1, (now - last) / 1000) * Number($("speed").value);
+    const dt = Math.min(0.1, (now - last) / 1000);
     last = now;
-    const dt = player.control_dt();
-    while (owed >= dt) { player.step(); owed -= dt; }
-    const c = $("stage");
-    try { player.draw(c, fit(c)); } catch (e) { note(String(e.message || e)); }
+    main_.advance(dt * Number($("speed").value));
+    try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
+    const g = JSON.parse(main_.player.gait());
+    $("gait").textContent = `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
+      `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? Math.round(100 * g.alternation) + " % alternating (left, right, left…)" : "no steps yet"}; ` +
+      `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : "");
+    for (const [i, k] of ["a", "b"].entries()) {
+      if (!race[i].history.length) continue;
+      race[i].advance(dt);
+      try { race[i].draw($("race-stage-" + k)); } catch (e) { say($("race-note"), String(e.message || e)); }
+    }
     frameTimes.push(performance.now() - t0);
     frameGaps.push(now - prevFrame);
     prevFrame = now;
     if (frameTimes.length >= 600) {
       const p95 = (xs) => xs.slice().sort((a, b) => a - b)[Math.floor(0.95 * xs.length)];
       const work = p95(frameTimes), gap = p95(frameGaps.slice(1));
-      probe.frameP95.push({ work, gap, training });
+      const racing = race.some((l) => l.training);
+      probe.frameP95.push({ work, gap, training: main_.training, racing });
       $("measured").textContent = `Measured here: main-thread work per frame p95 ${work.toFixed(2)} ms, frame-to-frame p95 ${gap.toFixed(1)} ms over the last ${frameTimes.length} frames` +
-        (training ? " (while training)" : "") +
+        (main_.training ? " (while training)" : racing ? " (during a race)" : "") +
         (workerMemory ? `; worker wasm memory ${(workerMemory / 1048576).toFixed(1)} MiB` : "") + ".";
       frameTimes.length = 0;
       frameGaps.length = 0;
@@ -165,7 +336,8 @@ async function main() {
     requestAnimationFrame(frame);
   }
   requestAnimationFrame(frame);
-  drawCurves();
+  main_.drawCurves();
+  for (const l of race) l.drawCurves();
 }
 
 main().catch((e) => {

@@ -1,14 +1,6 @@
 //! The walker, headless: train it with the crate's trainer (same code and seeds as the page),
-//! evaluate a saved policy, or measure where the time goes.
-//!
-//! ```text
-//! walker train [--seed N] [--cpu-secs S] [--secs S] [--iters N] [--batch STEPS] [--hidden 64,64]
-//!              [--kl D] [--gamma G] [--lambda L] [--log-std S] [--eval-every K]
-//!              [--out policy.json] [--csv stats.csv]
-//! walker eval POLICY.json [--episodes 5]
-//! walker bench [--steps N]
-//! walker render [POLICY.json] [--out PREFIX] [--every K] [--steps N]
-//! ```
+//! evaluate a saved policy, measure where the time goes, render frames, or run the λ study.
+//! `walker --help` and `walker SUBCOMMAND --help` list every flag.
 
 #[cfg(not(target_arch = "wasm32"))]
 use gae_explained::charts::Theme;
@@ -18,133 +10,322 @@ use gae_explained::rl::rollout::{self, BatchSize};
 use gae_explained::rl::{trpo, value};
 #[cfg(not(target_arch = "wasm32"))]
 use gae_explained::walker::draw_frame;
+use gae_explained::walker::study;
 use gae_explained::walker::training::{
     self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
 };
-use gae_explained::walker::{ACT_DIM, Frame, WalkerConfig, WalkerEnv};
+use gae_explained::walker::{ACT_DIM, Frame, Task, WalkerConfig, WalkerEnv};
 use std::io::Write;
+use std::path::PathBuf;
 use std::time::Instant;
 
-/// Command-line flags as `--name value` pairs plus positional arguments.
-struct Args {
-    flags: Vec<(String, String)>,
-    positional: Vec<String>,
+use clap::{Args, Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "walker",
+    about = "Train, evaluate, benchmark and study the 2D ragdoll walker (GAE + TRPO)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
 }
 
-impl Args {
-    fn parse(raw: &[String]) -> Args {
-        let (mut flags, mut positional) = (Vec::new(), Vec::new());
-        let mut it = raw.iter();
-        while let Some(a) = it.next() {
-            if let Some(name) = a.strip_prefix("--") {
-                let v = it.next().cloned().unwrap_or_default();
-                flags.push((name.to_string(), v));
-            } else {
-                positional.push(a.clone());
-            }
-        }
-        Args { flags, positional }
-    }
-
-    fn get<T: std::str::FromStr>(&self, name: &str, default: T) -> T {
-        match self.flags.iter().rev().find(|(n, _)| n == name) {
-            Some((_, v)) => v.parse().unwrap_or_else(|_| {
-                eprintln!("--{name}: cannot read {v:?}");
-                std::process::exit(2)
-            }),
-            None => default,
-        }
-    }
-
-    fn text(&self, name: &str) -> Option<String> {
-        self.flags
-            .iter()
-            .rev()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.clone())
-    }
+#[derive(Subcommand)]
+enum Command {
+    /// Train from scratch, stopping when the 5-episode evaluation walks (or at a budget).
+    Train(TrainArgs),
+    /// Evaluate a saved policy file on the fixed 20 s evaluation episodes.
+    Eval(EvalArgs),
+    /// Throughput of the environment and of one iteration's phases.
+    Bench(BenchArgs),
+    /// Render frames of a policy (or of zero actions) to PNG files.
+    Render(RenderArgs),
+    /// λ ∈ {0, 0.9, 0.96, 0.99, 1} × seeds at a fixed iteration budget: CSV, SVG, Markdown.
+    LambdaStudy(StudyArgs),
 }
 
-fn hidden(text: &str) -> Vec<usize> {
+/// Comma-separated layer widths, e.g. `64,64`.
+#[derive(Clone, Debug)]
+struct Widths(Vec<usize>);
+
+fn widths(text: &str) -> Result<Widths, String> {
     text.split(',')
-        .filter(|s| !s.is_empty())
-        .map(|s| s.trim().parse().expect("--hidden takes widths like 64,64"))
-        .collect()
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| {
+            s.trim()
+                .parse()
+                .map_err(|_| format!("{s:?} is not a width (use widths like 64,64)"))
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(Widths)
 }
 
-fn train_config(args: &Args) -> TrainConfig {
-    let mut c = training::default_train_config();
-    if let Some(h) = args.text("hidden") {
-        c.policy_hidden = hidden(&h);
-        c.value_hidden = hidden(&h);
-    }
-    if let Some(h) = args.text("vf-hidden") {
-        c.value_hidden = hidden(&h);
-    }
-    c.trpo.cg_iterations = args.get("cg", c.trpo.cg_iterations);
-    c.value.cg_iterations = args.get("vf-cg", c.value.cg_iterations);
-    c.trpo.cg_damping = args.get("cg-damping", c.trpo.cg_damping);
-    if let BatchSize::Steps(n) = c.batch {
-        c.batch = BatchSize::Steps(args.get("batch", n));
-    }
-    c.trpo.max_kl = args.get("kl", c.trpo.max_kl);
-    c.gamma = args.get("gamma", c.gamma);
-    c.lambda = args.get("lambda", c.lambda);
-    c.init_log_std = args.get("log-std", c.init_log_std);
-    c.trpo.fvp_fraction = args.get("fvp", c.trpo.fvp_fraction);
-    c.value.epsilon = args.get("vf-eps", c.value.epsilon);
-    c
+fn task(text: &str) -> Result<Task, String> {
+    Task::parse(text)
 }
 
-fn env_config(args: &Args) -> WalkerConfig {
-    let mut e = WalkerConfig::default();
-    e.alive_bonus = args.get("alive", e.alive_bonus);
-    e.ctrl_cost = args.get("ctrl", e.ctrl_cost);
-    e.physics_hz = args.get("hz", e.physics_hz);
-    e.action_repeat = args.get("repeat", e.action_repeat);
-    e.solver_iterations = args.get("solver", e.solver_iterations);
-    e.fall_height = args.get("fall-h", e.fall_height);
-    e.fall_tilt = args.get("fall-tilt", e.fall_tilt);
-    e.init_noise = args.get("noise", e.init_noise);
-    e.gains.stiffness = args.get("stiff", e.gains.stiffness);
-    e.gains.damping = args.get("damp", e.gains.damping);
-    e.gains.torque_scale = args.get("torque", e.gains.torque_scale);
-    e
+/// The task and every tunable of the environment and the trainer; unset flags keep the task's
+/// defaults (the page's).
+#[derive(Args, Clone, Debug)]
+struct Tuning {
+    /// The task: `torque` (actions are joint torques) or `pd-target` (PD servo targets).
+    #[arg(long, default_value = "torque", value_parser = task)]
+    task: Task,
+    /// Hidden widths of both networks.
+    #[arg(long, value_parser = widths)]
+    hidden: Option<Widths>,
+    /// Hidden widths of the value network only.
+    #[arg(long, value_parser = widths)]
+    vf_hidden: Option<Widths>,
+    /// CG iterations of the policy step.
+    #[arg(long)]
+    cg: Option<usize>,
+    /// CG iterations of the value fit.
+    #[arg(long)]
+    vf_cg: Option<usize>,
+    /// CG damping of the policy step.
+    #[arg(long)]
+    cg_damping: Option<f64>,
+    /// Steps per batch.
+    #[arg(long)]
+    batch: Option<usize>,
+    /// TRPO's δ_KL, nats.
+    #[arg(long)]
+    kl: Option<f64>,
+    /// Discount γ.
+    #[arg(long)]
+    gamma: Option<f64>,
+    /// GAE λ.
+    #[arg(long)]
+    lambda: Option<f64>,
+    /// Initial ln σ of the policy.
+    #[arg(long)]
+    log_std: Option<f64>,
+    /// Fraction of the batch used for Fisher-vector products.
+    #[arg(long)]
+    fvp: Option<f64>,
+    /// The value fit's trust-region ε.
+    #[arg(long)]
+    vf_eps: Option<f64>,
+    /// Alive bonus per control step.
+    #[arg(long)]
+    alive: Option<f64>,
+    /// Weight of ‖u‖² in the reward.
+    #[arg(long)]
+    ctrl: Option<f64>,
+    /// Weight of the squared torso tilt in the reward.
+    #[arg(long)]
+    upright: Option<f64>,
+    /// Passive joint damping of the torque task, N·m·s/rad.
+    #[arg(long)]
+    joint_damping: Option<f64>,
+    /// Physics rate, Hz.
+    #[arg(long)]
+    hz: Option<f64>,
+    /// Physics steps per action.
+    #[arg(long)]
+    repeat: Option<usize>,
+    /// Constraint-solver iterations per physics step.
+    #[arg(long)]
+    solver: Option<usize>,
+    /// Torso height below which the walker has fallen, m.
+    #[arg(long)]
+    fall_h: Option<f64>,
+    /// Torso tilt beyond which the walker has fallen, rad.
+    #[arg(long)]
+    fall_tilt: Option<f64>,
+    /// Half-width of the initial joint-angle noise, rad.
+    #[arg(long)]
+    noise: Option<f64>,
+    /// PD stiffness, N·m/rad.
+    #[arg(long)]
+    stiff: Option<f64>,
+    /// PD damping, N·m·s/rad.
+    #[arg(long)]
+    damp: Option<f64>,
+    /// Multiplies every joint's peak torque.
+    #[arg(long)]
+    torque: Option<f64>,
 }
 
-fn train(args: &Args) {
-    let seed: u64 = args.get("seed", 1);
-    let secs: f64 = args.get("secs", f64::INFINITY);
-    let cpu_secs: f64 = args.get("cpu-secs", 120.0);
-    let max_iters: usize = args.get("iters", usize::MAX);
-    let eval_every: usize = args.get("eval-every", 5);
-    let target: f64 = args.get("target", 10.0);
-    let (env_cfg, cfg) = (env_config(args), train_config(args));
-    let out = args.text("out");
-    let mut csv = args
-        .text("csv")
-        .map(|p| std::fs::File::create(p).expect("can write the CSV file"));
+fn set<T: Copy>(slot: &mut T, v: Option<T>) {
+    if let Some(v) = v {
+        *slot = v;
+    }
+}
+
+impl Tuning {
+    fn train_config(&self) -> TrainConfig {
+        let mut c = training::train_config_for(self.task);
+        if let Some(h) = &self.hidden {
+            c.policy_hidden = h.0.clone();
+            c.value_hidden = h.0.clone();
+        }
+        if let Some(h) = &self.vf_hidden {
+            c.value_hidden = h.0.clone();
+        }
+        set(&mut c.trpo.cg_iterations, self.cg);
+        set(&mut c.value.cg_iterations, self.vf_cg);
+        set(&mut c.trpo.cg_damping, self.cg_damping);
+        if let Some(n) = self.batch {
+            c.batch = BatchSize::Steps(n);
+        }
+        set(&mut c.trpo.max_kl, self.kl);
+        set(&mut c.gamma, self.gamma);
+        set(&mut c.lambda, self.lambda);
+        set(&mut c.init_log_std, self.log_std);
+        set(&mut c.trpo.fvp_fraction, self.fvp);
+        set(&mut c.value.epsilon, self.vf_eps);
+        c
+    }
+
+    fn env_config(&self) -> WalkerConfig {
+        let mut e = WalkerConfig::for_task(self.task);
+        set(&mut e.alive_bonus, self.alive);
+        set(&mut e.ctrl_cost, self.ctrl);
+        set(&mut e.upright_cost, self.upright);
+        set(&mut e.joint_damping, self.joint_damping);
+        set(&mut e.physics_hz, self.hz);
+        set(&mut e.action_repeat, self.repeat);
+        set(&mut e.solver_iterations, self.solver);
+        set(&mut e.fall_height, self.fall_h);
+        set(&mut e.fall_tilt, self.fall_tilt);
+        set(&mut e.init_noise, self.noise);
+        set(&mut e.gains.stiffness, self.stiff);
+        set(&mut e.gains.damping, self.damp);
+        set(&mut e.gains.torque_scale, self.torque);
+        e
+    }
+}
+
+#[derive(Args)]
+struct TrainArgs {
+    #[command(flatten)]
+    tuning: Tuning,
+    /// Trainer seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Stop after this many CPU seconds.
+    #[arg(long, default_value_t = 120.0)]
+    cpu_secs: f64,
+    /// Stop after this many wall-clock seconds.
+    #[arg(long, default_value_t = f64::INFINITY)]
+    secs: f64,
+    /// Stop after this many iterations.
+    #[arg(long, default_value_t = usize::MAX)]
+    iters: usize,
+    /// Run the 5-episode evaluation every K iterations (0: never).
+    #[arg(long, default_value_t = 5)]
+    eval_every: usize,
+    /// Walking target: mean evaluation distance, m (and no falls).
+    #[arg(long, default_value_t = 10.0)]
+    target: f64,
+    /// Keep training after the target is met.
+    #[arg(long)]
+    no_stop: bool,
+    /// Write the final policy file here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write one CSV row per iteration here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct EvalArgs {
+    /// The policy file.
+    policy: PathBuf,
+    /// Evaluation episodes.
+    #[arg(long, default_value_t = 5)]
+    episodes: usize,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    #[command(flatten)]
+    tuning: Tuning,
+    /// Control steps per throughput run.
+    #[arg(long, default_value_t = 30_000)]
+    steps: usize,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    tuning: Tuning,
+    /// A policy file (zero actions without one).
+    policy: Option<PathBuf>,
+    /// File name prefix of the frames.
+    #[arg(long, default_value = "walker-frame")]
+    out: String,
+    /// Render every K control steps.
+    #[arg(long, default_value_t = 15)]
+    every: usize,
+    /// Control steps to run.
+    #[arg(long, default_value_t = 300)]
+    steps: usize,
+    /// Episode seed.
+    #[arg(long, default_value_t = 1_000_000)]
+    seed: u64,
+}
+
+#[derive(Args)]
+struct StudyArgs {
+    #[command(flatten)]
+    tuning: Tuning,
+    /// Seeds per λ.
+    #[arg(long, default_value_t = 5)]
+    seeds: usize,
+    /// Iterations per run (the fixed budget).
+    #[arg(long)]
+    iters: Option<usize>,
+    /// Evaluate every K iterations.
+    #[arg(long, default_value_t = 5)]
+    eval_every: usize,
+    /// λ values, comma-separated.
+    #[arg(long, default_value = "0,0.9,0.96,0.99,1")]
+    lambdas: String,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Folder for the CSV and SVG files.
+    #[arg(long, default_value = "book/src/figures")]
+    out: PathBuf,
+    /// Folder for the Markdown summary.
+    #[arg(long, default_value = "book/src/generated")]
+    md: PathBuf,
+}
+
+fn train(a: &TrainArgs) -> Result<(), String> {
+    let (env_cfg, cfg) = (a.tuning.env_config(), a.tuning.train_config());
+    let mut csv = match &a.csv {
+        Some(p) => Some(std::fs::File::create(p).map_err(|e| format!("--csv {p:?}: {e}"))?),
+        None => None,
+    };
     if let Some(f) = csv.as_mut() {
-        writeln!(f, "iteration,wall_s,cpu_s,total_steps,mean_return,mean_length,episodes,kl,backtracks,accepted,entropy,vf_ev,eval_distance,eval_falls").unwrap();
+        writeln!(f, "iteration,wall_s,cpu_s,total_steps,mean_return,mean_length,episodes,kl,backtracks,accepted,entropy,vf_ev,eval_distance,eval_falls").map_err(|e| e.to_string())?;
     }
+    let seed = a.seed;
     let mut trainer = Trainer::new(WalkerEnv::new(env_cfg.clone()), cfg.clone(), seed);
     let start = Instant::now();
     let cpu0 = cpu_seconds();
     let mut evaluation = None;
     let mut total_steps = 0;
-    while trainer.iteration() < max_iters
-        && start.elapsed().as_secs_f64() < secs
-        && cpu_seconds() - cpu0 < cpu_secs
+    while trainer.iteration() < a.iters
+        && start.elapsed().as_secs_f64() < a.secs
+        && cpu_seconds() - cpu0 < a.cpu_secs
     {
         let r = trainer.iterate();
         total_steps = r.total_steps;
         let mut eval_cols = (f64::NAN, -1i64);
-        if eval_every > 0 && r.iteration % eval_every == 0 {
+        let mut met = false;
+        if a.eval_every > 0 && r.iteration % a.eval_every == 0 {
             let ev = training::evaluate(trainer.agent(), &env_cfg, 5);
             eval_cols = (ev.mean_distance, ev.falls as i64);
-            let done = ev.walks(target);
+            met = ev.walks(a.target);
             evaluation = Some(ev);
-            if done {
+            if met {
                 println!("target met at iteration {}", r.iteration);
             }
         }
@@ -184,12 +365,13 @@ fn train(args: &Args) {
                 eval_cols.0,
                 eval_cols.1
             )
-            .unwrap();
+            .map_err(|e| e.to_string())?;
         }
-        if evaluation.as_ref().is_some_and(|e| e.walks(target)) {
+        if met && !a.no_stop {
             break;
         }
     }
+    let _ = evaluation;
     let wall = start.elapsed().as_secs_f64();
     let cpu = cpu_seconds() - cpu0;
     let final_eval = training::evaluate(trainer.agent(), &env_cfg, 5);
@@ -198,7 +380,7 @@ fn train(args: &Args) {
         "seed {seed}: {} iterations, {total_steps} steps, {wall:.1} s wall, {cpu:.1} s CPU",
         trainer.iteration()
     );
-    if let Some(path) = out {
+    if let Some(path) = &a.out {
         let file = PolicyFile {
             kind: POLICY_FILE_KIND.into(),
             format: POLICY_FILE_FORMAT,
@@ -210,15 +392,17 @@ fn train(args: &Args) {
                 total_steps,
                 wall_seconds: wall,
                 how: format!(
-                    "native `walker train` (release build, one thread), default settings, seed {seed}: {wall:.0} s wall-clock, {cpu:.0} s CPU"
+                    "native `walker train` (release build, one thread), {} task, default settings, seed {seed}: {wall:.0} s wall-clock, {cpu:.0} s CPU",
+                    a.tuning.task.name()
                 ),
                 evaluation: Some(final_eval),
             },
             agent: trainer.agent().clone(),
         };
-        std::fs::write(&path, file.to_json()).expect("can write the policy file");
-        println!("saved {path}");
+        std::fs::write(path, file.to_json()).map_err(|e| format!("--out {path:?}: {e}"))?;
+        println!("saved {}", path.display());
     }
+    Ok(())
 }
 
 /// CPU seconds this process has used (user + system), from /proc on Linux; NaN elsewhere.
@@ -255,38 +439,37 @@ fn report(ev: &training::Evaluation) {
     );
 }
 
-fn eval(args: &Args) {
-    let Some(path) = args.positional.first() else {
-        eprintln!("usage: walker eval POLICY.json");
-        std::process::exit(2)
-    };
-    let text = std::fs::read_to_string(path).expect("can read the policy file");
-    let file = PolicyFile::from_json(&text).unwrap_or_else(|e| {
-        eprintln!("{path}: {e}");
-        std::process::exit(1)
-    });
-    println!("{path}: {}", file.training.how);
-    report(&training::evaluate(
-        &file.agent,
-        &file.env,
-        args.get("episodes", 5),
-    ));
+fn read_policy(path: &PathBuf) -> Result<PolicyFile, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    PolicyFile::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-fn bench(args: &Args) {
-    let steps: usize = args.get("steps", 30_000);
-    let cfg = env_config(args);
-    let start = Instant::now();
-    let tp = training::throughput(&cfg, &train_config(args), steps, || {
-        start.elapsed().as_secs_f64()
-    });
+fn eval(a: &EvalArgs) -> Result<(), String> {
+    let file = read_policy(&a.policy)?;
     println!(
-        "env alone: {:.0} control steps/s ({:.0} physics steps/s); with the policy and value function: {:.0} control steps/s",
-        tp.env_steps_per_s, tp.physics_steps_per_s, tp.policy_steps_per_s
+        "{}: {} task; {}",
+        a.policy.display(),
+        file.env.task.name(),
+        file.training.how
+    );
+    report(&training::evaluate(&file.agent, &file.env, a.episodes));
+    Ok(())
+}
+
+fn bench(a: &BenchArgs) -> Result<(), String> {
+    let cfg = a.tuning.env_config();
+    let tc = a.tuning.train_config();
+    let start = Instant::now();
+    let tp = training::throughput(&cfg, &tc, a.steps, || start.elapsed().as_secs_f64());
+    println!(
+        "{} task: env alone {:.0} control steps/s ({:.0} physics steps/s); with the policy and value function: {:.0} control steps/s",
+        cfg.task.name(),
+        tp.env_steps_per_s,
+        tp.physics_steps_per_s,
+        tp.policy_steps_per_s
     );
     let mut rng = gae_explained::rng::seeded(1);
-    // One iteration's phases with the default trainer settings.
-    let tc = train_config(args);
+    // One iteration's phases with the given trainer settings.
     let trainer = Trainer::new(WalkerEnv::new(cfg.clone()), tc.clone(), 1);
     let mut agent = trainer.agent().clone();
     let mut env = WalkerEnv::new(cfg);
@@ -301,7 +484,11 @@ fn bench(args: &Args) {
     );
     let t_collect = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let values = agent.value.as_ref().unwrap().predict(&batch.obs, batch.n);
+    let values = agent
+        .value
+        .as_ref()
+        .ok_or("the walker trains with a value function")?
+        .predict(&batch.obs, batch.n);
     let adv = rollout::standardize(&rollout::gae_advantages(
         &batch, &values, tc.gamma, tc.lambda,
     ));
@@ -317,78 +504,132 @@ fn bench(args: &Args) {
     let t_trpo = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let targets = rollout::value_targets(&batch, tc.gamma);
-    value::fit(
-        agent.value.as_mut().unwrap(),
-        &batch.obs,
-        &targets,
-        batch.n,
-        &tc.value,
-        &mut rng,
-    );
+    if let Some(vf) = agent.value.as_mut() {
+        value::fit(vf, &batch.obs, &targets, batch.n, &tc.value, &mut rng);
+    }
     let t_vf = t.elapsed().as_secs_f64();
     println!(
         "one iteration of {} steps: collect {t_collect:.3} s ({:.0} steps/s with the policy), GAE {t_gae:.3} s, TRPO {t_trpo:.3} s, value fit {t_vf:.3} s",
         batch.n,
         batch.n as f64 / t_collect
     );
+    Ok(())
 }
 
-fn render(args: &Args) {
-    let file = args.positional.first().map(|path| {
-        let text = std::fs::read_to_string(path).expect("can read the policy file");
-        PolicyFile::from_json(&text).unwrap_or_else(|e| {
-            eprintln!("{path}: {e}");
-            std::process::exit(1)
-        })
-    });
+fn render(a: &RenderArgs) -> Result<(), String> {
+    let file = a.policy.as_ref().map(read_policy).transpose()?;
     let cfg = file
         .as_ref()
-        .map_or_else(|| env_config(args), |f| f.env.clone());
-    let prefix = args.text("out").unwrap_or_else(|| "walker-frame".into());
-    let every: usize = args.get("every", 15);
-    let steps: usize = args.get("steps", 300);
+        .map_or_else(|| a.tuning.env_config(), |f| f.env.clone());
     let mut env = WalkerEnv::new(cfg);
-    let mut obs = env.reset(args.get("seed", 1_000_000));
-    for t in 0..=steps {
-        if t % every == 0 {
+    let mut obs = env.reset(a.seed);
+    for t in 0..=a.steps {
+        if t % a.every.max(1) == 0 {
             let frame = Frame::of(&env);
-            let path = format!("{prefix}-{t:04}.png");
+            let path = format!("{}-{t:04}.png", a.out);
             // `wasm-pack test` builds every target for wasm32, where there is no PNG backend.
             #[cfg(not(target_arch = "wasm32"))]
             gae_explained::render::png_with(std::path::Path::new(&path), 600, 300, |area| {
-                draw_frame(area, &frame, &Theme::default())
+                draw_frame(area, &frame, None, &Theme::default())
             })
-            .expect("the frame renders");
+            .map_err(|e| format!("{path}: {}", e.0))?;
             #[cfg(target_arch = "wasm32")]
             let _ = (frame, path);
         }
-        let a = file
+        let act = file
             .as_ref()
             .map_or_else(|| vec![0.0; ACT_DIM], |f| f.agent.act(&obs));
-        let s = env.step(&a);
+        let s = env.step(&act);
         if s.terminated || s.truncated {
             println!("episode ended at step {t}: fell {}", s.terminated);
             break;
         }
         obs = s.observation;
     }
+    Ok(())
+}
+
+fn lambda_study(a: &StudyArgs) -> Result<(), String> {
+    let lambdas = a
+        .lambdas
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|l| (0.0..=1.0).contains(l))
+                .ok_or_else(|| format!("--lambdas: {s:?} is not a λ in [0, 1]"))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let env = a.tuning.env_config();
+    let train = a.tuning.train_config();
+    let iters = a.iters.unwrap_or(study::default_budget(env.task));
+    let plan = study::Plan {
+        env,
+        train,
+        lambdas,
+        seeds: a.seeds.max(1),
+        iterations: iters,
+        eval_every: a.eval_every.max(1),
+    };
+    let start = Instant::now();
+    let jobs = plan.jobs();
+    let threads = a.threads.max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                loop {
+                    let j = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&(lambda, seed)) = jobs.get(j) else {
+                        break;
+                    };
+                    let run = study::run(&plan, lambda, seed);
+                    println!(
+                        "λ {lambda}: seed {seed} done, walked at {} ({:.0} s elapsed)",
+                        run.walked_at
+                            .map_or("never".to_string(), |i| format!("iteration {i}")),
+                        start.elapsed().as_secs_f64()
+                    );
+                    results.lock().expect("no thread panicked").push(run);
+                }
+            });
+        }
+    });
+    let mut runs = results.into_inner().map_err(|e| e.to_string())?;
+    runs.sort_by(|x, y| (x.lambda, x.seed).partial_cmp(&(y.lambda, y.seed)).expect("finite"));
+    let wall = start.elapsed().as_secs_f64();
+    let name = format!("walker-lambda-{}", plan.env.task.name());
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("--out {:?}: {e}", a.out))?;
+    std::fs::create_dir_all(&a.md).map_err(|e| format!("--md {:?}: {e}", a.md))?;
+    std::fs::write(a.out.join(format!("{name}.csv")), study::csv(&runs))
+        .map_err(|e| e.to_string())?;
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let svg = gae_explained::render::svg_with(900, 620, |area| {
+            study::draw(area, &plan, &runs, &Theme::default())
+        })
+        .map_err(|e| e.0)?;
+        std::fs::write(a.out.join(format!("{name}.svg")), svg).map_err(|e| e.to_string())?;
+    }
+    let md = study::markdown(&plan, &runs, wall, threads);
+    std::fs::write(a.md.join(format!("{name}.md")), &md).map_err(|e| e.to_string())?;
+    println!("{md}");
+    Ok(())
 }
 
 fn main() {
-    let raw: Vec<String> = std::env::args().skip(1).collect();
-    let Some((cmd, rest)) = raw.split_first() else {
-        eprintln!("usage: walker train|eval|bench [flags]");
-        std::process::exit(2)
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Train(a) => train(a),
+        Command::Eval(a) => eval(a),
+        Command::Bench(a) => bench(a),
+        Command::Render(a) => render(a),
+        Command::LambdaStudy(a) => lambda_study(a),
     };
-    let args = Args::parse(rest);
-    match cmd.as_str() {
-        "train" => train(&args),
-        "eval" => eval(&args),
-        "bench" => bench(&args),
-        "render" => render(&args),
-        other => {
-            eprintln!("unknown command {other:?}: use train, eval or bench");
-            std::process::exit(2)
-        }
+    if let Err(e) = result {
+        eprintln!("walker: {e}");
+        std::process::exit(1);
     }
 }

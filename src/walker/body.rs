@@ -1,4 +1,5 @@
-//! The planar ragdoll: a torso and two three-segment legs on rapier2d, with PD joint motors.
+//! The planar ragdoll: a torso and two three-segment legs on rapier2d, its joints driven either
+//! by PD motors or by torques the caller applies.
 //!
 //! Built the way rapier's ragdoll example builds one: a table of parts, a table of joints, and
 //! two small helpers ([`insert_part`], [`insert_hinge`]) that turn a row into a rigid body or a
@@ -160,6 +161,19 @@ impl Default for MotorGains {
     }
 }
 
+/// How the joints are driven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Actuation {
+    /// PD motors tracking target angles ([`Ragdoll::set_targets`]).
+    Servo(MotorGains),
+    /// Torques set by [`Ragdoll::set_torques`]; the joints only have their limits and a
+    /// passive damping, N·m·s/rad.
+    Torque {
+        /// Passive joint damping, N·m·s/rad.
+        damping: f64,
+    },
+}
+
 /// A part's pose and size, for drawing and for tests.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PartPose {
@@ -192,7 +206,8 @@ pub struct Ragdoll {
     colliders: Vec<ColliderHandle>,
     joints: Vec<ImpulseJointHandle>,
     ground: ColliderHandle,
-    gains: MotorGains,
+    actuation: Actuation,
+    torques: [f64; 6],
 }
 
 /// Collision groups: the torso meets both legs and the ground; a leg meets the torso and the
@@ -232,12 +247,13 @@ pub fn insert_part(
     world.insert(body, collider)
 }
 
-/// Inserts one joint of [`JOINTS`] as a limited, motorised revolute joint holding `target` rad.
+/// Inserts one joint of [`JOINTS`] as a limited revolute joint: with a servo holding `target`
+/// rad, or for torque control with only a passive damper (a velocity motor aiming at rest).
 pub fn insert_hinge(
     world: &mut PhysicsWorld,
     parts: &[RigidBodyHandle],
     spec: &JointSpec,
-    gains: &MotorGains,
+    actuation: &Actuation,
     target: f64,
 ) -> ImpulseJointHandle {
     let joint = RevoluteJointBuilder::new()
@@ -245,9 +261,16 @@ pub fn insert_hinge(
         .local_anchor2(v2(spec.anchor_child))
         .limits([spec.limits[0] as f32, spec.limits[1] as f32])
         .contacts_enabled(false)
-        .motor_model(MotorModel::ForceBased)
-        .motor_position(target as f32, gains.stiffness as f32, gains.damping as f32)
-        .motor_max_force((spec.max_torque * gains.torque_scale) as f32);
+        .motor_model(MotorModel::ForceBased);
+    let joint = match actuation {
+        Actuation::Servo(gains) => joint
+            .motor_position(target as f32, gains.stiffness as f32, gains.damping as f32)
+            .motor_max_force((spec.max_torque * gains.torque_scale) as f32),
+        Actuation::Torque { damping } if *damping > 0.0 => joint
+            .motor_velocity(0.0, *damping as f32)
+            .motor_max_force(spec.max_torque as f32),
+        Actuation::Torque { .. } => joint,
+    };
     world.insert_impulse_joint(parts[spec.parent], parts[spec.child], joint)
 }
 
@@ -291,7 +314,7 @@ fn forward_kinematics(torso: (f64, f64, f64), angles: &[f64; 6]) -> Vec<PartPose
 impl Ragdoll {
     /// A ragdoll with torso tilt `tilt` rad and joint angles `angles` (clamped to the limits),
     /// lowered until its lowest corner is 5 mm above the ground, moving at `velocity` m/s.
-    pub fn new(tilt: f64, angles: &[f64; 6], velocity: [f64; 2], gains: MotorGains) -> Self {
+    pub fn new(tilt: f64, angles: &[f64; 6], velocity: [f64; 2], actuation: Actuation) -> Self {
         let mut q = *angles;
         for (qi, spec) in q.iter_mut().zip(&JOINTS) {
             *qi = qi.clamp(spec.limits[0], spec.limits[1]);
@@ -326,7 +349,7 @@ impl Ragdoll {
         let joints = JOINTS
             .iter()
             .zip(&q)
-            .map(|(spec, &target)| insert_hinge(&mut world, &parts, spec, &gains, target))
+            .map(|(spec, &target)| insert_hinge(&mut world, &parts, spec, &actuation, target))
             .collect();
         Ragdoll {
             world,
@@ -334,7 +357,8 @@ impl Ragdoll {
             colliders,
             joints,
             ground,
-            gains,
+            actuation,
+            torques: [0.0; 6],
         }
     }
 
@@ -349,17 +373,56 @@ impl Ragdoll {
     }
 
     /// Points every motor at a target angle, rad (clamped to that joint's limits).
+    /// Does nothing under torque control.
     pub fn set_targets(&mut self, targets: &[f64]) {
+        let Actuation::Servo(gains) = self.actuation else {
+            return;
+        };
         for ((&h, spec), &t) in self.joints.iter().zip(&JOINTS).zip(targets) {
             let t = t.clamp(spec.limits[0], spec.limits[1]);
             if let Some(j) = self.world.impulse_joints.get_mut(h, true) {
                 j.data.set_motor_position(
                     JointAxis::AngX,
                     t as f32,
-                    self.gains.stiffness as f32,
-                    self.gains.damping as f32,
+                    gains.stiffness as f32,
+                    gains.damping as f32,
                 );
             }
+        }
+    }
+
+    /// Sets the torque in every joint, N·m (positive turns the child counter-clockwise
+    /// relative to its parent), applied equal and opposite to the two parts and held until the
+    /// next call. Non-finite torques count as zero. Like an actuator with end stops, a joint at
+    /// a limit gets no torque pushing it further in (checked before every physics step):
+    /// otherwise full torque slams the light feet through their stops.
+    pub fn set_torques(&mut self, torques: &[f64]) {
+        for (slot, &t) in self.torques.iter_mut().zip(torques) {
+            *slot = if t.is_finite() { t } else { 0.0 };
+        }
+    }
+
+    fn apply_torques(&mut self) {
+        let q = self.joint_angles();
+        let mut per_part = [0.0f64; PARTS.len()];
+        for ((spec, &t), &qj) in JOINTS.iter().zip(&self.torques).zip(&q) {
+            let into_stop = (qj <= spec.limits[0] && t < 0.0) || (qj >= spec.limits[1] && t > 0.0);
+            let t = if into_stop { 0.0 } else { t };
+            per_part[spec.child] += t;
+            per_part[spec.parent] -= t;
+        }
+        for (&h, &t) in self.parts.iter().zip(&per_part) {
+            if let Some(b) = self.world.bodies.get_mut(h) {
+                b.reset_torques(false);
+                b.add_torque(t as f32, true);
+            }
+        }
+    }
+
+    /// Adds an instantaneous push to the torso: `impulse` (N·s) applied at its centre.
+    pub fn push(&mut self, impulse: [f64; 2]) {
+        if let Some(b) = self.world.bodies.get_mut(self.parts[TORSO]) {
+            b.apply_impulse(v2(impulse), true);
         }
     }
 
@@ -374,6 +437,9 @@ impl Ragdoll {
     /// Advances the physics by one time step; false if rapier had to quarantine a body whose
     /// state went non-finite (its report is cleared by the next step, so check every step).
     pub fn step(&mut self) -> bool {
+        if let Actuation::Torque { .. } = self.actuation {
+            self.apply_torques();
+        }
         self.world.step();
         self.world.quarantine().is_empty()
     }

@@ -1,5 +1,6 @@
 //! The live training curves: mean return, episode length and evaluation distance per
-//! iteration, as three panels side by side.
+//! iteration, as three panels side by side (or, for a racer, two stacked), with a mark at the
+//! first iteration whose policy walked.
 
 use super::session::IterationStats;
 use crate::charts::Theme;
@@ -90,6 +91,21 @@ fn panel<DB: DrawingBackend>(
         .filter(|(_, y)| y.is_finite())
         .map(|(s, &y)| (s.iteration as f64, y));
     chart.draw_series(LineSeries::new(pts, p.colour.stroke_width(theme.px(2.0))))?;
+    if let Some(w) = history.iter().find(|s| s.walked) {
+        let x = w.iteration as f64;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x, lo), (x, hi)],
+            INK.mix(0.55).stroke_width(theme.px(1.0)),
+        )))?;
+        chart.draw_series(std::iter::once(Text::new(
+            "walks",
+            (x, hi),
+            theme.tick().pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Right,
+                plotters::style::text_anchor::VPos::Top,
+            )),
+        )))?;
+    }
     Ok(())
 }
 
@@ -102,6 +118,20 @@ pub fn draw_curves<DB: DrawingBackend>(
     area.fill(&PAPER)?;
     let cells = area.split_evenly((1, PANELS.len()));
     for (cell, p) in cells.iter().zip(&PANELS) {
+        panel(cell, history, p, theme)?;
+    }
+    Ok(())
+}
+
+/// Draws a racer's mean return and evaluation distance, one above the other, filling `area`.
+pub fn draw_race_curves<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    history: &[IterationStats],
+    theme: &Theme,
+) -> DrawResult {
+    area.fill(&PAPER)?;
+    let cells = area.split_evenly((2, 1));
+    for (cell, p) in cells.iter().zip([&PANELS[0], &PANELS[2]]) {
         panel(cell, history, p, theme)?;
     }
     Ok(())

@@ -1,18 +1,21 @@
-//! The walker task: the ragdoll as an [`Env`] with position-target actions and a
-//! walk-forward reward of the paper's form.
+//! The walker tasks: the ragdoll as an [`Env`] with a walk-forward reward of the paper's form,
+//! driven either by joint torques (the paper's action space, the default) or by PD target
+//! angles (an easier variant).
 //!
-//! # Actuation, and why
-//! An action is six numbers in [−1, 1], one per joint; each is mapped linearly onto that joint's
-//! range of motion and becomes the target angle of a PD motor (rapier's acceleration-based
-//! position motor, capped at the joint's peak torque). Position targets rather than raw torques
-//! because a random policy then moves the limbs through sensible postures instead of
-//! flailing, the motors hold the body up without the policy having to learn gravity
-//! compensation, and the same action means the same posture whatever the body's speed — all of
-//! which make the first useful gradients come much sooner. The policy acts at a lower rate
-//! than the physics (default: physics 60 Hz with 12 solver iterations so the joint limits stay
-//! within a few hundredths of a radian, each action held for 2 steps, control at 30 Hz):
-//! fewer decisions per second means shorter credit-assignment horizons for GAE and half the
-//! network evaluations per simulated second, with no loss of gait quality at walking speed.
+//! # Actuation
+//! An action is six numbers in [−1, 1], one per joint.
+//! - [`Task::Torque`]: each number times the joint's peak torque is the torque applied between
+//!   the two parts it joins (equal and opposite), held for the control step. Nothing holds the
+//!   body up but what the policy learns; the joints have only their limits and a small passive
+//!   damping (`joint_damping`, like a real joint's friction).
+//! - [`Task::PdTarget`]: each number is mapped linearly onto the joint's range of motion and
+//!   becomes the target angle of a stiff PD motor (capped at the peak torque). The motors hold
+//!   the body up from the first iteration and a random policy moves through sensible postures,
+//!   so the task is much easier: it needs no learned balance or gravity compensation.
+//!
+//! The policy acts at a lower rate than the physics (default: physics 60 Hz, each action held
+//! for 2 steps, control at 30 Hz): fewer decisions per simulated second means shorter
+//! credit-assignment horizons for GAE and half the network evaluations.
 //!
 //! # Observation (19 numbers)
 //! torso height (m), torso angle (rad), torso velocity x, y (m/s), torso angular velocity
@@ -20,17 +23,19 @@
 //! (0 or 1). Speeds are scaled so every entry is of order one for the network.
 //!
 //! # Reward and episode end
-//! Per control step: `v_fwd − ctrl_cost·‖a‖² + alive_bonus`, with `v_fwd` the torso's forward
-//! displacement over the step divided by its duration (m/s). The episode terminates when the
-//! torso's centre drops below `fall_height` or tilts beyond `fall_tilt`; it is truncated at
-//! `time_limit` seconds (bootstrapped, not a failure).
+//! Per control step: `v_fwd − ctrl_cost·‖u‖² + alive_bonus − upright_cost·tilt²`, with `v_fwd`
+//! the torso's forward displacement over the step divided by its duration (m/s), `u` the action
+//! clamped to [−1, 1] (the torques as fractions of their peaks, or the target-angle codes), and
+//! `tilt` the torso's angle from upright (rad). The episode terminates when the torso's centre
+//! drops below `fall_height` or tilts beyond `fall_tilt`; it is truncated at `time_limit`
+//! seconds (bootstrapped, not a failure).
 //!
 //! # Bad numbers
 //! If a step produces a non-finite value, the step reports `terminated` with a non-finite
 //! observation (so a trainer that checks observations sees it) and the event is counted in
 //! [`WalkerEnv::nonfinite_events`].
 
-use super::body::{JOINTS, MotorGains, PartPose, Ragdoll};
+use super::body::{Actuation, JOINTS, MotorGains, PartPose, Ragdoll};
 use crate::env::{Env, Step};
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -40,9 +45,48 @@ pub const OBS_DIM: usize = 19;
 /// Length of the action vector (one per joint).
 pub const ACT_DIM: usize = 6;
 
+/// What an action means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Task {
+    /// Each action is a joint torque, a fraction of the joint's peak torque (the paper's).
+    Torque,
+    /// Each action is a PD motor's target angle within the joint's range (easier).
+    PdTarget,
+}
+
+impl Task {
+    /// Policy files written before tasks existed were all PD-target policies.
+    fn legacy() -> Task {
+        Task::PdTarget
+    }
+
+    /// The task's name as the page and the CLI spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Task::Torque => "torque",
+            Task::PdTarget => "pd-target",
+        }
+    }
+
+    /// The task named `name` ("torque" or "pd-target", also "pd").
+    pub fn parse(name: &str) -> Result<Task, String> {
+        match name {
+            "torque" => Ok(Task::Torque),
+            "pd" | "pd-target" => Ok(Task::PdTarget),
+            other => Err(format!(
+                "unknown task {other:?}: use \"torque\" or \"pd-target\""
+            )),
+        }
+    }
+}
+
 /// Everything that defines the walker task; stored with a trained policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WalkerConfig {
+    /// What an action means.
+    #[serde(default = "Task::legacy")]
+    pub task: Task,
     /// Physics steps per second, Hz.
     pub physics_hz: f64,
     /// Physics steps per action (control rate = physics_hz / action_repeat).
@@ -61,13 +105,41 @@ pub struct WalkerConfig {
     pub init_noise: f64,
     /// Constraint-solver iterations per physics step (more keeps the joint limits stiffer).
     pub solver_iterations: usize,
-    /// Motor gains.
+    /// Motor gains (the PD task's servos; `torque_scale` scales the torque task's peaks too).
     pub gains: MotorGains,
+    /// Passive damping in every joint for the torque task, N·m·s/rad.
+    #[serde(default)]
+    pub joint_damping: f64,
+    /// Weight of the squared torso tilt (rad²) in the reward.
+    #[serde(default)]
+    pub upright_cost: f64,
 }
 
 impl Default for WalkerConfig {
     fn default() -> Self {
+        WalkerConfig::for_task(Task::Torque)
+    }
+}
+
+impl WalkerConfig {
+    /// The default settings of `task`.
+    pub fn for_task(task: Task) -> Self {
+        match task {
+            Task::PdTarget => WalkerConfig::pd_target(),
+            Task::Torque => WalkerConfig {
+                task,
+                ctrl_cost: 0.01,
+                alive_bonus: 1.0,
+                joint_damping: 5.0,
+                upright_cost: 0.5,
+                ..WalkerConfig::pd_target()
+            },
+        }
+    }
+
+    fn pd_target() -> Self {
         WalkerConfig {
+            task: Task::PdTarget,
             physics_hz: 60.0,
             action_repeat: 2,
             time_limit: 20.0,
@@ -78,14 +150,24 @@ impl Default for WalkerConfig {
             init_noise: 0.05,
             solver_iterations: 12,
             gains: MotorGains::default(),
+            joint_damping: 0.0,
+            upright_cost: 0.0,
         }
     }
-}
 
-impl WalkerConfig {
     /// Duration of one control step, s.
     pub fn control_dt(&self) -> f64 {
         self.action_repeat as f64 / self.physics_hz
+    }
+
+    /// How the ragdoll's joints are driven in this task.
+    pub fn actuation(&self) -> Actuation {
+        match self.task {
+            Task::PdTarget => Actuation::Servo(self.gains),
+            Task::Torque => Actuation::Torque {
+                damping: self.joint_damping,
+            },
+        }
     }
 
     /// Control steps in a full episode.
@@ -94,14 +176,18 @@ impl WalkerConfig {
     }
 }
 
+/// An action value brought into [−1, 1]; missing or non-finite values count as 0.
+fn clamp_action(a: Option<f64>) -> f64 {
+    match a {
+        Some(a) if a.is_finite() => a.clamp(-1.0, 1.0),
+        _ => 0.0,
+    }
+}
+
 /// The target angle, rad, that action value `a` ∈ [−1, 1] asks of joint `j`.
 pub fn action_to_target(j: usize, a: f64) -> f64 {
     let [lo, hi] = JOINTS[j].limits;
-    let a = if a.is_finite() {
-        a.clamp(-1.0, 1.0)
-    } else {
-        0.0
-    };
+    let a = clamp_action(Some(a));
     lo + (a + 1.0) / 2.0 * (hi - lo)
 }
 
@@ -118,7 +204,7 @@ pub struct WalkerEnv {
 impl WalkerEnv {
     /// A walker with `config`, reset from seed 0.
     pub fn new(config: WalkerConfig) -> Self {
-        let body = Ragdoll::new(0.0, &[0.0; 6], [0.0; 2], config.gains);
+        let body = Ragdoll::new(0.0, &[0.0; 6], [0.0; 2], config.actuation());
         let mut env = WalkerEnv {
             config,
             body,
@@ -166,6 +252,13 @@ impl WalkerEnv {
         self.fault_pending = true;
     }
 
+    /// Pushes the torso with an impulse, N·s (the page's click-and-drag).
+    pub fn push(&mut self, impulse: [f64; 2]) {
+        if impulse.iter().all(|v| v.is_finite()) {
+            self.body.push(impulse);
+        }
+    }
+
     /// The current observation (see the module docs for the layout).
     pub fn observe(&self) -> Vec<f64> {
         let [_, y, angle, vx, vy, w] = self.body.torso_state();
@@ -206,7 +299,7 @@ impl Env for WalkerEnv {
         let angles: [f64; 6] = std::array::from_fn(|_| jitter(n));
         let tilt = jitter(n);
         let velocity = [jitter(2.0 * n), 0.0];
-        self.body = Ragdoll::new(tilt, &angles, velocity, self.config.gains);
+        self.body = Ragdoll::new(tilt, &angles, velocity, self.config.actuation());
         self.body.set_dt(1.0 / self.config.physics_hz);
         self.body
             .set_solver_iterations(self.config.solver_iterations);
@@ -215,10 +308,22 @@ impl Env for WalkerEnv {
     }
 
     fn step(&mut self, action: &[f64]) -> Step {
-        let targets: Vec<f64> = (0..ACT_DIM)
-            .map(|j| action_to_target(j, action.get(j).copied().unwrap_or(0.0)))
-            .collect();
-        self.body.set_targets(&targets);
+        let u: [f64; ACT_DIM] = std::array::from_fn(|j| clamp_action(action.get(j).copied()));
+        match self.config.task {
+            Task::PdTarget => {
+                self.body
+                    .set_targets(&std::array::from_fn::<f64, ACT_DIM, _>(|j| {
+                        action_to_target(j, u[j])
+                    }))
+            }
+            Task::Torque => {
+                let scale = self.config.gains.torque_scale;
+                self.body
+                    .set_torques(&std::array::from_fn::<f64, ACT_DIM, _>(|j| {
+                        u[j] * JOINTS[j].max_torque * scale
+                    }))
+            }
+        }
         if std::mem::take(&mut self.fault_pending) {
             self.body.poison();
         }
@@ -242,18 +347,10 @@ impl Env for WalkerEnv {
             };
         }
         let v_fwd = (self.distance() - x0) / self.config.control_dt();
-        let effort: f64 = action
-            .iter()
-            .map(|a| {
-                let a = if a.is_finite() {
-                    a.clamp(-1.0, 1.0)
-                } else {
-                    0.0
-                };
-                a * a
-            })
-            .sum();
-        let reward = v_fwd - self.config.ctrl_cost * effort + self.config.alive_bonus;
+        let effort: f64 = u.iter().map(|a| a * a).sum();
+        let tilt = self.body.torso_state()[2];
+        let reward = v_fwd - self.config.ctrl_cost * effort + self.config.alive_bonus
+            - self.config.upright_cost * tilt * tilt;
         let terminated = self.has_fallen();
         let truncated = !terminated && self.steps >= self.config.max_steps();
         Step {

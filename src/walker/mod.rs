@@ -3,10 +3,14 @@
 pub mod body;
 pub mod curves;
 pub mod env;
+pub mod gait;
+pub mod player;
 pub mod scene;
 pub mod session;
+pub mod study;
 pub mod training;
 
-pub use body::{MotorGains, PartPose, Ragdoll};
-pub use env::{ACT_DIM, OBS_DIM, WalkerConfig, WalkerEnv};
+pub use body::{Actuation, MotorGains, PartPose, Ragdoll};
+pub use env::{ACT_DIM, OBS_DIM, Task, WalkerConfig, WalkerEnv};
+pub use player::{Player, StepOutcome};
 pub use scene::{Frame, draw_frame};

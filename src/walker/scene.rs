@@ -1,7 +1,12 @@
 //! One frame of the walker drawn with plotters: ground with a mark every metre, a camera that
-//! follows the torso, and each part as a filled polygon.
+//! follows the torso, and the ragdoll drawn as a figure (head, trunk, arms, shaded limbs,
+//! joints), optionally with a faint ghost of another policy beside it.
+//!
+//! The physics torso is one box (trunk, head and arms lumped, see [`super::body`]); the figure
+//! draws that box as a trunk with a neck, a head and two arms hanging from the shoulders. The
+//! arms are decoration: they swing opposite to the thighs, as people's do, and are not simulated.
 
-use super::body::{FEET, PartPose, TORSO};
+use super::body::{FEET, JOINTS, PARTS, PartPose, TORSO};
 use crate::charts::Theme;
 use crate::charts::theme::{GRID, INK, PALETTE, PAPER};
 use crate::widget::DrawResult;
@@ -13,23 +18,31 @@ use plotters::prelude::*;
 pub struct Frame {
     /// Every part's pose, in [`super::body::PARTS`] order.
     pub parts: Vec<PartPose>,
+    /// Every joint's angle, rad, in [`super::body::JOINTS`] order.
+    pub joint_angles: [f64; 6],
     /// Whether each foot touches the ground (left, right).
     pub contacts: [bool; 2],
     /// Simulated time, s.
     pub time: f64,
+    /// Where the camera looks, m (the torso's x unless a smoothed camera is given).
+    pub camera_x: f64,
 }
 
 impl Frame {
-    /// The current frame of a walker environment.
+    /// The current frame of a walker environment, the camera on its torso.
     pub fn of(env: &super::WalkerEnv) -> Self {
+        let parts = env.part_poses();
+        let camera_x = parts.get(TORSO).map_or(0.0, |p| p.x);
         Frame {
-            parts: env.part_poses(),
+            parts,
+            joint_angles: env.body().joint_angles(),
             contacts: env.body().foot_contacts(),
             time: env.time(),
+            camera_x,
         }
     }
 
-    /// The torso's x, m (where the camera looks).
+    /// The torso's x, m.
     pub fn torso_x(&self) -> f64 {
         self.parts.get(TORSO).map_or(0.0, |p| p.x)
     }
@@ -40,24 +53,206 @@ const VIEW_HEIGHT: f64 = 2.4;
 /// Height of the ground line above the frame's bottom edge, m.
 const GROUND_MARGIN: f64 = 0.35;
 
-/// Draws `frame` filling `area`, the camera centred on the torso.
+/// The mapping from world metres to the pixels of a `width × height` frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// Pixel column of the camera's x.
+    pub centre_px: f64,
+    /// Pixel row of the ground (y = 0).
+    pub ground_px: f64,
+    /// Pixels per metre.
+    pub scale: f64,
+    /// World x at the frame's centre, m.
+    pub camera_x: f64,
+}
+
+impl View {
+    /// The view of a `width × height` pixel frame looking at world x = `camera_x`.
+    pub fn new(width: f64, height: f64, camera_x: f64) -> Self {
+        let scale = height / VIEW_HEIGHT;
+        View {
+            centre_px: width / 2.0,
+            ground_px: height - GROUND_MARGIN * scale,
+            scale,
+            camera_x: if camera_x.is_finite() { camera_x } else { 0.0 },
+        }
+    }
+
+    /// The pixel of world point (x, y), m.
+    pub fn px(&self, x: f64, y: f64) -> (i32, i32) {
+        (
+            (self.centre_px + (x - self.camera_x) * self.scale).round() as i32,
+            (self.ground_px - y * self.scale).round() as i32,
+        )
+    }
+}
+
+/// Colours of one figure: the far side, the near side and the trunk, each as (fill, shade).
+struct Palette {
+    far: (RGBColor, RGBColor),
+    near: (RGBColor, RGBColor),
+    trunk: (RGBColor, RGBColor),
+    skin: RGBColor,
+    alpha: f64,
+}
+
+const SOLID: Palette = Palette {
+    far: (RGBColor(120, 160, 196), RGBColor(78, 112, 146)),
+    near: (RGBColor(40, 110, 170), RGBColor(22, 72, 118)),
+    trunk: (RGBColor(214, 100, 46), RGBColor(150, 62, 24)),
+    skin: RGBColor(236, 196, 160),
+    alpha: 1.0,
+};
+
+const GHOST: Palette = Palette {
+    far: (RGBColor(150, 150, 150), RGBColor(150, 150, 150)),
+    near: (RGBColor(120, 120, 120), RGBColor(120, 120, 120)),
+    trunk: (RGBColor(130, 130, 130), RGBColor(130, 130, 130)),
+    skin: RGBColor(160, 160, 160),
+    alpha: 0.22,
+};
+
+/// A point `v` (in a part's local frame, m) in world metres.
+fn local(p: &PartPose, v: (f64, f64)) -> (f64, f64) {
+    let (s, c) = (libm::sin(p.angle), libm::cos(p.angle));
+    (p.x + c * v.0 - s * v.1, p.y + s * v.0 + c * v.1)
+}
+
+/// Draws a limb from `a` to `b` (world m) as a rounded bar `width` m thick, shaded: a darker
+/// rim, a lighter body and a highlight along its upper edge.
+fn limb<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    view: &View,
+    a: (f64, f64),
+    b: (f64, f64),
+    width: f64,
+    colours: (RGBColor, RGBColor),
+    alpha: f64,
+) -> DrawResult {
+    let (pa, pb) = (view.px(a.0, a.1), view.px(b.0, b.1));
+    let w = (width * view.scale).max(2.0);
+    let rim = ShapeStyle::from(&colours.1.mix(alpha)).stroke_width(w.round() as u32);
+    area.draw(&PathElement::new(vec![pa, pb], rim))?;
+    for p in [pa, pb] {
+        area.draw(&Circle::new(p, (w / 2.0) as i32, colours.1.mix(alpha).filled()))?;
+    }
+    let body = ShapeStyle::from(&colours.0.mix(alpha)).stroke_width((w * 0.62).round() as u32);
+    area.draw(&PathElement::new(vec![pa, pb], body))?;
+    if alpha >= 1.0 {
+        let off = (w * 0.16).round() as i32;
+        let hl = ShapeStyle::from(&WHITE.mix(0.35)).stroke_width((w * 0.14).max(1.0) as u32);
+        area.draw(&PathElement::new(
+            vec![(pa.0 - off, pa.1 - off), (pb.0 - off, pb.1 - off)],
+            hl,
+        ))?;
+    }
+    Ok(())
+}
+
+/// The hinge point of joint `j` in world metres.
+fn joint_point(parts: &[PartPose], j: usize) -> (f64, f64) {
+    let s = &JOINTS[j];
+    local(&parts[s.parent], (s.anchor_parent[0], s.anchor_parent[1]))
+}
+
+/// Draws one figure.
+fn figure<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    view: &View,
+    frame: &Frame,
+    pal: &Palette,
+) -> DrawResult {
+    let parts = &frame.parts;
+    if parts.len() != PARTS.len() {
+        return Ok(());
+    }
+    let torso = &parts[TORSO];
+    let half = PARTS[TORSO].height / 2.0;
+    let hip = local(torso, (0.0, -half));
+    let shoulder = local(torso, (0.0, half - 0.30));
+    let neck = local(torso, (0.0, half - 0.20));
+    let head = local(torso, (0.02, half - 0.09));
+    // One leg: hip → knee → ankle, then the foot from heel to toe.
+    let leg = |first: usize, pal_side: (RGBColor, RGBColor)| -> DrawResult {
+        let ji = (first - 1) / 3 * 3; // JOINTS index of this leg's hip
+        let knee = joint_point(parts, ji + 1);
+        let ankle = joint_point(parts, ji + 2);
+        limb(area, view, hip, knee, 0.13, pal_side, pal.alpha)?;
+        limb(area, view, knee, ankle, 0.10, pal_side, pal.alpha)?;
+        let foot = &parts[first + 2];
+        let fw = PARTS[first + 2].width / 2.0;
+        let heel = local(foot, (-fw + 0.03, 0.0));
+        let toe = local(foot, (fw - 0.02, 0.0));
+        limb(area, view, heel, toe, 0.06, pal_side, pal.alpha)?;
+        for p in [knee, ankle] {
+            let q = view.px(p.0, p.1);
+            let r = (0.03 * view.scale).max(2.0) as i32;
+            area.draw(&Circle::new(q, r, pal_side.1.mix(pal.alpha).filled()))?;
+        }
+        Ok(())
+    };
+    // An arm hangs from the shoulder and swings opposite to the thigh on its side.
+    let arm = |hip_joint: usize, side: (RGBColor, RGBColor)| -> DrawResult {
+        let swing = -0.6 * frame.joint_angles[hip_joint];
+        let down = torso.angle + swing;
+        let dir = |a: f64, len: f64, from: (f64, f64)| {
+            (from.0 + len * libm::sin(a), from.1 - len * libm::cos(a))
+        };
+        let elbow = dir(down, 0.28, shoulder);
+        let hand = dir(down - 0.35 * swing.abs() - 0.15, 0.26, elbow);
+        limb(area, view, shoulder, elbow, 0.085, side, pal.alpha)?;
+        limb(area, view, elbow, hand, 0.07, side, pal.alpha)?;
+        let q = view.px(hand.0, hand.1);
+        area.draw(&Circle::new(
+            q,
+            (0.045 * view.scale) as i32,
+            pal.skin.mix(pal.alpha).filled(),
+        ))?;
+        Ok(())
+    };
+    // Far arm and leg, trunk and head, near leg and arm: the near side is drawn on top.
+    arm(3, pal.far)?;
+    leg(4, pal.far)?;
+    limb(area, view, hip, shoulder, 0.30, pal.trunk, pal.alpha)?;
+    limb(area, view, shoulder, neck, 0.09, (pal.skin, pal.trunk.1), pal.alpha)?;
+    let hc = view.px(head.0, head.1);
+    let hr = (0.115 * view.scale) as i32;
+    area.draw(&Circle::new(hc, hr, pal.trunk.1.mix(pal.alpha).filled()))?;
+    area.draw(&Circle::new(
+        hc,
+        (hr as f64 * 0.86) as i32,
+        pal.skin.mix(pal.alpha).filled(),
+    ))?;
+    if pal.alpha >= 1.0 {
+        // An eye shows which way the figure faces.
+        let eye = local(torso, (0.07, half - 0.07));
+        let e = view.px(eye.0, eye.1);
+        area.draw(&Circle::new(e, (0.012 * view.scale).max(1.5) as i32, INK.filled()))?;
+    }
+    leg(1, pal.near)?;
+    let hp = view.px(hip.0, hip.1);
+    area.draw(&Circle::new(
+        hp,
+        (0.035 * view.scale).max(2.0) as i32,
+        pal.near.1.mix(pal.alpha).filled(),
+    ))?;
+    arm(0, pal.near)?;
+    Ok(())
+}
+
+/// Draws `frame` filling `area` with the camera at `frame.camera_x`, and `ghost` (another
+/// policy's walker) faintly behind it.
 pub fn draw_frame<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     frame: &Frame,
+    ghost: Option<&Frame>,
     theme: &Theme,
 ) -> DrawResult {
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as f64, h as f64);
-    let scale = h / VIEW_HEIGHT;
-    let cx = frame.torso_x();
-    let to_px = |x: f64, y: f64| -> (i32, i32) {
-        (
-            (w / 2.0 + (x - cx) * scale).round() as i32,
-            (h - (y + GROUND_MARGIN) * scale).round() as i32,
-        )
-    };
+    let view = View::new(w, h, frame.camera_x);
     area.fill(&PAPER)?;
-    let ground_y = to_px(0.0, 0.0).1;
+    let ground_y = view.ground_px.round() as i32;
     area.draw(&Rectangle::new(
         [(0, ground_y), (w as i32, h as i32)],
         GRID.filled(),
@@ -66,55 +261,51 @@ pub fn draw_frame<DB: DrawingBackend>(
         vec![(0, ground_y), (w as i32, ground_y)],
         INK.stroke_width(theme.px(1.5)),
     ))?;
-    let half_span = w / 2.0 / scale;
-    let first = (cx - half_span).floor() as i64;
-    let last = (cx + half_span).ceil() as i64;
+    let half_span = w / 2.0 / view.scale;
+    let first = (view.camera_x - half_span).floor() as i64;
+    let last = (view.camera_x + half_span).ceil() as i64;
     for m in first..=last {
-        let (x, _) = to_px(m as f64, 0.0);
+        let (x, _) = view.px(m as f64, 0.0);
         let tick = theme.ipx(8.0);
         area.draw(&PathElement::new(
             vec![(x, ground_y), (x, ground_y + tick)],
             INK.stroke_width(theme.px(1.0)),
         ))?;
-        area.draw(&Text::new(
-            format!("{m} m"),
-            (x + theme.ipx(3.0), ground_y + tick),
-            theme.tick(),
-        ))?;
+        // A label that would start left of the frame is skipped (plotters would pull it in
+        // and overlap its neighbour).
+        if x >= 0 {
+            area.draw(&Text::new(
+                format!("{m} m"),
+                (x + theme.ipx(3.0), ground_y + tick),
+                theme.tick(),
+            ))?;
+        }
     }
-    // Far leg first, then the torso, then the near leg, so the near leg is on top.
-    let far: RGBColor = PALETTE[5];
-    let near: RGBColor = PALETTE[0];
-    let torso: RGBColor = RGBColor(90, 90, 90);
-    let order: [(usize, RGBColor); 7] = [
-        (4, far),
-        (5, far),
-        (6, far),
-        (TORSO, torso),
-        (1, near),
-        (2, near),
-        (3, near),
-    ];
-    for (i, colour) in order {
-        let Some(part) = frame.parts.get(i) else {
-            continue;
-        };
-        let pts: Vec<(i32, i32)> = part.corners().iter().map(|&(x, y)| to_px(x, y)).collect();
-        area.draw(&Polygon::new(pts.clone(), colour.filled()))?;
-        let mut outline = pts;
-        outline.push(outline[0]);
-        area.draw(&PathElement::new(outline, INK.stroke_width(theme.px(1.0))))?;
+    if let Some(g) = ghost {
+        figure(area, &view, g, &GHOST)?;
     }
+    figure(area, &view, frame, &SOLID)?;
     for (k, &foot) in FEET.iter().enumerate() {
         if let (true, Some(p)) = (frame.contacts[k], frame.parts.get(foot)) {
-            let (x, y) = to_px(p.x, 0.0);
+            let (x, y) = view.px(p.x, 0.0);
             area.draw(&Circle::new((x, y), theme.px(3.0), PALETTE[1].filled()))?;
         }
     }
     area.draw(&Text::new(
-        format!("t = {:.1} s    distance = {:.2} m", frame.time, cx),
+        format!(
+            "t = {:.1} s    distance = {:.2} m",
+            frame.time,
+            frame.torso_x()
+        ),
         (theme.ipx(10.0), theme.ipx(10.0)),
         theme.font(15.0).color(&INK),
     ))?;
+    if ghost.is_some() {
+        area.draw(&Text::new(
+            "grey: an older policy",
+            (theme.ipx(10.0), theme.ipx(30.0)),
+            theme.font(12.0).color(&RGBColor(120, 120, 120)),
+        ))?;
+    }
     Ok(())
 }

@@ -2,17 +2,61 @@
 //! (keeping the weights), discarding of batches with non-finite numbers, one evaluation
 //! episode per iteration for the distance curve, and compact JSON messages.
 
-use super::env::{WalkerConfig, WalkerEnv};
+use super::env::{Task, WalkerConfig, WalkerEnv};
 use super::training::{self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord};
 use crate::rl::agent::{IterationReport, TrainConfig, Trainer};
 use crate::rl::rollout::BatchSize;
 use serde::{Deserialize, Serialize};
 
-/// The settings a reader can change, with their allowed ranges.
+/// One number a reader can set, with its range: the page builds its form from these.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Range {
+    /// The form field's id and the JSON key.
+    pub key: &'static str,
+    /// Lowest allowed value.
+    pub min: f64,
+    /// Highest allowed value.
+    pub max: f64,
+    /// The form's step.
+    pub step: f64,
+}
+
+/// The ranges of γ, λ, δ_KL and the batch size, in that order.
+pub const RANGES: [Range; 4] = [
+    Range {
+        key: "gamma",
+        min: 0.9,
+        max: 0.999,
+        step: 0.001,
+    },
+    Range {
+        key: "lambda",
+        min: 0.0,
+        max: 1.0,
+        step: 0.01,
+    },
+    Range {
+        key: "max_kl",
+        min: 0.001,
+        max: 0.1,
+        step: 0.001,
+    },
+    Range {
+        key: "batch",
+        min: 1000.0,
+        max: 50_000.0,
+        step: 1000.0,
+    },
+];
+
+/// The settings a reader can change, with their allowed ranges ([`RANGES`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
     /// Trainer seed (weights, episode starts, action noise).
     pub seed: u64,
+    /// The task trained on.
+    #[serde(default = "default_task")]
+    pub task: Task,
     /// Discount γ, in [0.9, 0.999].
     pub gamma: f64,
     /// GAE λ, in [0, 1].
@@ -23,48 +67,61 @@ pub struct Settings {
     pub batch: usize,
 }
 
+fn default_task() -> Task {
+    Task::Torque
+}
+
 impl Default for Settings {
     fn default() -> Self {
-        let c = training::default_train_config();
+        Settings::for_task(default_task())
+    }
+}
+
+impl Settings {
+    /// The default settings for training on `task` (seed 1).
+    pub fn for_task(task: Task) -> Self {
+        let c = training::train_config_for(task);
         let batch = match c.batch {
             BatchSize::Steps(n) => n,
             BatchSize::Trajectories(_) => 5_000,
         };
         Settings {
             seed: 1,
+            task,
             gamma: c.gamma,
             lambda: c.lambda,
             max_kl: c.trpo.max_kl,
             batch,
         }
     }
-}
 
-impl Settings {
     /// The settings with every value brought into its range (non-finite values take the
-    /// default), and a note for each value that had to change.
+    /// task's default), and a note for each value that had to change.
     pub fn clamped(self) -> (Settings, Vec<String>) {
-        let d = Settings::default();
+        let d = Settings::for_task(self.task);
         let mut notes = Vec::new();
-        let mut fix = |name: &str, v: f64, lo: f64, hi: f64, def: f64| -> f64 {
-            let c = if v.is_finite() { v.clamp(lo, hi) } else { def };
+        let mut fix = |i: usize, name: &str, v: f64, def: f64| -> f64 {
+            let Range { min, max, .. } = RANGES[i];
+            let c = if v.is_finite() { v.clamp(min, max) } else { def };
             if c != v {
-                notes.push(format!("{name} {v} is outside [{lo}, {hi}]; using {c}"));
+                notes.push(format!("{name} {v} is outside [{min}, {max}]; using {c}"));
             }
             c
         };
         let s = Settings {
             seed: self.seed,
-            gamma: fix("γ", self.gamma, 0.9, 0.999, d.gamma),
-            lambda: fix("λ", self.lambda, 0.0, 1.0, d.lambda),
-            max_kl: fix("δ_KL", self.max_kl, 0.001, 0.1, d.max_kl),
-            batch: fix("batch", self.batch as f64, 1000.0, 50_000.0, d.batch as f64) as usize,
+            task: self.task,
+            gamma: fix(0, "γ", self.gamma, d.gamma),
+            lambda: fix(1, "λ", self.lambda, d.lambda),
+            max_kl: fix(2, "δ_KL", self.max_kl, d.max_kl),
+            batch: fix(3, "batch", self.batch as f64, d.batch as f64) as usize,
         };
         (s, notes)
     }
 
-    fn train_config(&self) -> TrainConfig {
-        let mut c = training::default_train_config();
+    /// The trainer settings these amount to.
+    pub fn train_config(&self) -> TrainConfig {
+        let mut c = training::train_config_for(self.task);
         c.gamma = self.gamma;
         c.lambda = self.lambda;
         c.trpo.max_kl = self.max_kl;
@@ -90,6 +147,9 @@ pub struct IterationStats {
     pub eval_distance: f64,
     /// Whether that episode fell.
     pub eval_fell: bool,
+    /// Whether the policy walks by the target's protocol (checked with the full evaluation
+    /// only when the one episode above covers the distance without falling).
+    pub walked: bool,
     /// Whether the policy step was kept.
     pub accepted: bool,
     /// Why not, if it was not.
@@ -136,7 +196,7 @@ impl Session {
     /// A fresh session (new weights from `settings.seed`).
     pub fn new(settings: Settings) -> Self {
         let (settings, _) = settings.clamped();
-        let env = WalkerConfig::default();
+        let env = WalkerConfig::for_task(settings.task);
         let trainer = Trainer::new(
             WalkerEnv::new(env.clone()),
             settings.train_config(),
@@ -164,9 +224,14 @@ impl Session {
     }
 
     /// Changes γ, λ, δ_KL and the batch size, keeping the weights; returns notes about
-    /// clamped values. The seed cannot change mid-run (it names the run); start a new one.
+    /// clamped values. The seed and the task cannot change mid-run (they name the run); start
+    /// a new one.
     pub fn set_settings(&mut self, settings: Settings) -> Vec<String> {
-        let (mut s, notes) = settings.clamped();
+        let (mut s, notes) = Settings {
+            task: self.settings.task,
+            ..settings
+        }
+        .clamped();
         s.seed = self.settings.seed;
         if s != self.settings {
             self.settings = s;
@@ -217,6 +282,10 @@ impl Session {
         }
         let eval =
             training::run_episode(self.trainer.agent(), &self.env, training::eval_seeds(1)[0]);
+        let walked = !eval.fell
+            && eval.distance >= super::study::TARGET_M
+            && training::evaluate(self.trainer.agent(), &self.env, super::study::EVAL_EPISODES)
+                .walks(super::study::TARGET_M);
         let dt = self.env.control_dt();
         let (ev, cons) = r
             .value
@@ -234,6 +303,7 @@ impl Session {
             mean_length_s: r.mean_length * dt,
             eval_distance: eval.distance,
             eval_fell: eval.fell,
+            walked,
             accepted: r.trpo.accepted && !poisoned,
             rejection: if poisoned {
                 Some("batch discarded: non-finite numbers; parameters restored".into())

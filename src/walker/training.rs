@@ -1,7 +1,7 @@
 //! Training and evaluating the walker with the crate's trainer: the default settings, the
 //! evaluation protocol, and the versioned policy file that carries how a policy was made.
 
-use super::env::{WalkerConfig, WalkerEnv};
+use super::env::{Task, WalkerConfig, WalkerEnv};
 use crate::env::Env;
 use crate::rl::agent::{Agent, TrainConfig};
 use crate::rl::rollout::BatchSize;
@@ -12,8 +12,28 @@ pub const POLICY_FILE_FORMAT: u32 = 1;
 /// The `kind` string every walker policy file carries.
 pub const POLICY_FILE_KIND: &str = "gae-explained/walker-policy";
 
-/// The trainer settings the walker is trained with by default.
+/// The trainer settings the walker is trained with by default (the torque task's).
 pub fn default_train_config() -> TrainConfig {
+    train_config_for(Task::Torque)
+}
+
+/// The trainer settings the walker is trained with on `task`.
+pub fn train_config_for(task: Task) -> TrainConfig {
+    match task {
+        Task::PdTarget => pd_train_config(),
+        Task::Torque => {
+            let mut c = TrainConfig {
+                gamma: 0.99,
+                lambda: 0.96,
+                ..pd_train_config()
+            };
+            c.trpo.max_kl = 0.02;
+            c
+        }
+    }
+}
+
+fn pd_train_config() -> TrainConfig {
     let mut c = TrainConfig {
         policy_hidden: vec![32, 32],
         value_hidden: vec![32, 32],
@@ -142,6 +162,25 @@ impl PolicyFile {
     /// The file as JSON text.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a policy file is plain data")
+    }
+
+    /// `Ok` if the policy was trained on `task`; otherwise why it cannot drive that task.
+    pub fn check_task(&self, task: Task) -> Result<(), String> {
+        if self.env.task == task {
+            return Ok(());
+        }
+        let means = |t: Task| match t {
+            Task::Torque => "joint torques",
+            Task::PdTarget => "target angles for PD servos",
+        };
+        Err(format!(
+            "this policy was trained on the {} task, where its outputs are {}; the {} task reads \
+             actions as {}, so the policy would not know what its outputs do",
+            self.env.task.name(),
+            means(self.env.task),
+            task.name(),
+            means(task)
+        ))
     }
 
     /// Reads and checks a policy file: kind, version, and that the networks fit the walker.

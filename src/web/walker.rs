@@ -2,25 +2,48 @@
 //! drawing for the main thread.
 
 use crate::charts::Theme;
-use crate::env::Env;
-use crate::rl::agent::Agent;
-use crate::walker::curves::draw_curves;
-use crate::walker::session::{IterationStats, Session, Settings};
+use crate::walker::curves::{draw_curves, draw_race_curves};
+use crate::walker::scene::View;
+use crate::walker::session::{IterationStats, RANGES, Session, Settings};
 use crate::walker::training::PolicyFile;
-use crate::walker::{Frame, WalkerConfig, WalkerEnv, draw_frame};
+use crate::walker::{Frame, Player, StepOutcome, Task, WalkerConfig, draw_frame};
 use plotters::prelude::IntoDrawingArea;
 use plotters_canvas::CanvasBackend;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-fn settings(seed: u32, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> Settings {
+fn task(name: &str) -> Result<Task, JsError> {
+    Task::parse(name).map_err(|e| JsError::new(&e))
+}
+
+fn settings(task: Task, seed: u32, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> Settings {
     Settings {
         seed: u64::from(seed),
+        task,
         gamma,
         lambda,
         max_kl,
         batch: batch as usize,
     }
+}
+
+/// What the page's form is built from, as JSON: `{ranges: [{key, min, max, step}],
+/// default_task, tasks: {torque: Settings, "pd-target": Settings}}`.
+#[wasm_bindgen]
+pub fn walker_settings_schema() -> String {
+    let tasks: serde_json::Map<String, serde_json::Value> = [Task::Torque, Task::PdTarget]
+        .into_iter()
+        .map(|t| {
+            let v = serde_json::to_value(Settings::for_task(t)).unwrap_or_default();
+            (t.name().to_string(), v)
+        })
+        .collect();
+    serde_json::json!({
+        "ranges": RANGES,
+        "default_task": Settings::default().task.name(),
+        "tasks": tasks,
+    })
+    .to_string()
 }
 
 /// Runs in the Web Worker: one training iteration per call.
@@ -31,17 +54,21 @@ pub struct WalkerTrainer {
 
 #[wasm_bindgen]
 impl WalkerTrainer {
-    /// A fresh run (new weights from `seed`); out-of-range settings are clamped.
+    /// A fresh run on `task` ("torque" or "pd-target") with new weights from `seed`;
+    /// out-of-range settings are clamped (see [`WalkerTrainer::set_settings`] for the notes).
     #[wasm_bindgen(constructor)]
-    pub fn new(seed: u32, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> WalkerTrainer {
-        WalkerTrainer {
-            session: Session::new(settings(seed, gamma, lambda, max_kl, batch)),
-        }
-    }
-
-    /// The defaults as JSON `{seed, gamma, lambda, max_kl, batch}`.
-    pub fn defaults() -> String {
-        serde_json::to_string(&Settings::default()).unwrap_or_default()
+    pub fn new(
+        task_name: &str,
+        seed: u32,
+        gamma: f64,
+        lambda: f64,
+        max_kl: f64,
+        batch: u32,
+    ) -> Result<WalkerTrainer, JsError> {
+        let t = task(task_name)?;
+        Ok(WalkerTrainer {
+            session: Session::new(settings(t, seed, gamma, lambda, max_kl, batch)),
+        })
     }
 
     /// The settings in use as JSON (after clamping).
@@ -51,7 +78,7 @@ impl WalkerTrainer {
 
     /// Changes γ, λ, δ_KL and batch size keeping the weights; returns notes on clamped values.
     pub fn set_settings(&mut self, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> String {
-        let s = settings(0, gamma, lambda, max_kl, batch);
+        let s = settings(self.session.settings().task, 0, gamma, lambda, max_kl, batch);
         self.session.set_settings(s).join(" ")
     }
 
@@ -73,115 +100,131 @@ impl WalkerTrainer {
     }
 }
 
-/// Runs on the main thread: replays the latest policy and draws it.
+/// Runs on the main thread: replays a policy and draws it ([`Player`] plus drawing).
 #[wasm_bindgen]
 pub struct WalkerPlayer {
-    env: WalkerEnv,
-    agent: Option<Agent>,
-    obs: Vec<f64>,
-    episodes: u32,
-    falls: u32,
-    how: String,
+    player: Player,
+    ghost: Option<Player>,
+}
+
+fn parse_file(json: &str) -> Result<PolicyFile, JsError> {
+    PolicyFile::from_json(json).map_err(|e| JsError::new(&e))
 }
 
 #[wasm_bindgen]
 impl WalkerPlayer {
-    /// A player with no policy (all actions zero: the ragdoll crouches and falls).
+    /// A player for `task` with no policy (all actions zero: the ragdoll falls).
     #[wasm_bindgen(constructor)]
-    pub fn new() -> WalkerPlayer {
-        let mut env = WalkerEnv::new(WalkerConfig::default());
-        let obs = env.reset(0);
-        WalkerPlayer {
-            env,
-            agent: None,
-            obs,
-            episodes: 0,
-            falls: 0,
-            how: "no policy yet".into(),
-        }
+    pub fn new(task_name: &str) -> Result<WalkerPlayer, JsError> {
+        Ok(WalkerPlayer {
+            player: Player::new(WalkerConfig::for_task(task(task_name)?)),
+            ghost: None,
+        })
     }
 
-    /// Loads a policy file; on error keeps the current policy and returns the reason.
-    /// Returns how the loaded policy was trained.
+    /// Loads a policy file; on error (corrupt, or trained on the other task) keeps the current
+    /// policy and returns the reason. Returns how the loaded policy was trained.
     pub fn load(&mut self, json: &str) -> Result<String, JsError> {
-        let f = PolicyFile::from_json(json).map_err(|e| JsError::new(&e))?;
-        self.env = WalkerEnv::new(f.env.clone());
-        self.how = f.training.how.clone();
-        let ev = f.training.evaluation.as_ref().map_or(String::new(), |e| {
-            format!(
-                "; evaluation: {:.1} m mean over {} episodes, {} falls",
-                e.mean_distance,
-                e.episodes.len(),
-                e.falls
-            )
-        });
-        self.how = format!(
-            "{} ({} iterations, {} steps{ev})",
-            f.training.how, f.training.iterations, f.training.total_steps
-        );
-        self.agent = Some(f.agent);
-        self.restart();
-        Ok(self.how.clone())
+        let how = self
+            .player
+            .load(parse_file(json)?)
+            .map_err(|e| JsError::new(&e))?;
+        self.ghost = None;
+        Ok(how)
     }
 
     /// Replaces only the agent (a snapshot from the worker), keeping the episode running.
     pub fn update(&mut self, json: &str) -> Result<(), JsError> {
-        let f = PolicyFile::from_json(json).map_err(|e| JsError::new(&e))?;
-        self.agent = Some(f.agent);
+        let f = parse_file(json)?;
+        self.player.update(f).map_err(|e| JsError::new(&e))
+    }
+
+    /// Sets the faint ghost walking beside the walker to an older policy (or removes it when
+    /// `json` is empty); the ghost's episode restarts with the walker's.
+    pub fn set_ghost(&mut self, json: &str) -> Result<(), JsError> {
+        if json.is_empty() {
+            self.ghost = None;
+            return Ok(());
+        }
+        let f = parse_file(json)?;
+        let mut g = Player::new(self.player.env().config().clone());
+        g.load(f).map_err(|e| JsError::new(&e))?;
+        self.ghost = Some(g);
         Ok(())
     }
 
     /// Starts a new episode.
     pub fn restart(&mut self) {
-        self.obs = self.env.reset(u64::from(self.episodes));
+        self.player.restart();
+        if let Some(g) = self.ghost.as_mut() {
+            g.restart();
+        }
     }
 
-    /// Advances one control step (1/30 s); a fall or the time limit starts a new episode.
-    pub fn step(&mut self) {
-        let a = self
-            .agent
-            .as_ref()
-            .map_or_else(|| vec![0.0; self.env.action_dim()], |g| g.act(&self.obs));
-        let s = self.env.step(&a);
-        if s.terminated || s.truncated {
-            self.episodes += 1;
-            if s.terminated {
-                self.falls += 1;
+    /// Advances one control step; a fall or the time limit starts a new episode. Returns 0
+    /// while the episode runs, 1 after a fall, 2 at the time limit.
+    pub fn step(&mut self) -> u8 {
+        let out = self.player.step();
+        if let Some(g) = self.ghost.as_mut() {
+            if out == StepOutcome::Running {
+                // The ghost's own falls restart only the ghost.
+                g.step();
+            } else {
+                g.restart();
             }
-            self.restart();
-        } else {
-            self.obs = s.observation;
         }
+        out as u8
+    }
+
+    /// Pushes the walker's torso with an impulse (N·s).
+    pub fn push(&mut self, ix: f64, iy: f64) {
+        self.player.env_mut().push([ix, iy]);
     }
 
     /// Simulated seconds per call of [`WalkerPlayer::step`].
     pub fn control_dt(&self) -> f64 {
-        self.env.config().control_dt()
+        self.player.env().config().control_dt()
+    }
+
+    /// The task's name.
+    pub fn task(&self) -> String {
+        self.player.env().config().task.name().into()
     }
 
     /// Torso distance from the start of the current episode, m.
     pub fn distance(&self) -> f64 {
-        self.env.distance()
+        self.player.env().distance()
     }
 
     /// Time in the current episode, s.
     pub fn time(&self) -> f64 {
-        self.env.time()
+        self.player.env().time()
     }
 
-    /// Episodes finished, and how many ended in a fall.
+    /// Episodes finished.
     pub fn episodes(&self) -> u32 {
-        self.episodes
+        self.player.episodes()
     }
 
     /// Episodes that ended in a fall.
     pub fn falls(&self) -> u32 {
-        self.falls
+        self.player.falls()
     }
 
-    /// How the current policy was trained.
-    pub fn how(&self) -> String {
-        self.how.clone()
+    /// The gait measures of the current episode as JSON ([`crate::walker::gait::GaitStats`]).
+    pub fn gait(&self) -> String {
+        serde_json::to_string(&self.player.gait()).unwrap_or_default()
+    }
+
+    /// The pixel → world mapping of the last frame drawn, for turning a click into a push:
+    /// `[torso x on screen, ground y on screen, pixels per metre]` in canvas pixels.
+    pub fn view(&self, width: f64, height: f64) -> Vec<f64> {
+        let v = View::new(width, height, self.camera());
+        vec![v.centre_px, v.ground_px, v.scale]
+    }
+
+    fn camera(&self) -> f64 {
+        self.player.camera()
     }
 
     /// Draws the current frame on `canvas` (its backing size is set by the page).
@@ -189,31 +232,36 @@ impl WalkerPlayer {
         let backend = CanvasBackend::with_canvas_object(canvas)
             .ok_or_else(|| JsError::new("the canvas has no 2D context"))?;
         let area = backend.into_drawing_area();
-        draw_frame(&area, &Frame::of(&self.env), &Theme::new(dpr))
+        let ghost = self.ghost.as_ref().map(|g| Frame::of(g.env()));
+        let mut frame = Frame::of(self.player.env());
+        frame.camera_x = self.camera();
+        draw_frame(&area, &frame, ghost.as_ref(), &Theme::new(dpr))
             .map_err(|e| JsError::new(&e.0))?;
         area.present().map_err(|e| JsError::new(&e.to_string()))
     }
 }
 
-impl Default for WalkerPlayer {
-    fn default() -> Self {
-        WalkerPlayer::new()
-    }
-}
-
-/// Draws the training curves from a JSON array of iteration statistics.
+/// Draws the training curves from a JSON array of iteration statistics: three panels side by
+/// side, or (`race`) a racer's two panels stacked.
 #[wasm_bindgen]
 pub fn walker_draw_curves(
     canvas: HtmlCanvasElement,
     history: &str,
     dpr: f64,
+    race: bool,
 ) -> Result<(), JsError> {
     let h: Vec<IterationStats> =
         serde_json::from_str(history).map_err(|e| JsError::new(&e.to_string()))?;
     let backend = CanvasBackend::with_canvas_object(canvas)
         .ok_or_else(|| JsError::new("the canvas has no 2D context"))?;
     let area = backend.into_drawing_area();
-    draw_curves(&area, &h, &Theme::new(dpr)).map_err(|e| JsError::new(&e.0))?;
+    let theme = Theme::new(dpr);
+    if race {
+        draw_race_curves(&area, &h, &theme)
+    } else {
+        draw_curves(&area, &h, &theme)
+    }
+    .map_err(|e| JsError::new(&e.0))?;
     area.present().map_err(|e| JsError::new(&e.to_string()))
 }
 
@@ -236,7 +284,8 @@ pub fn walker_evaluate(policy: &str, episodes: u32) -> Result<String, JsError> {
 /// (random actions) and of the environment driven by a fresh default policy, as JSON
 /// `{env_steps_per_s, policy_steps_per_s, physics_steps_per_s}` (wall clock, `performance.now`).
 #[wasm_bindgen]
-pub fn walker_throughput(steps: u32) -> String {
+pub fn walker_throughput(task_name: &str, steps: u32) -> Result<String, JsError> {
+    let t = task(task_name)?;
     let now = || {
         js_sys::Reflect::get(&js_sys::global(), &"performance".into())
             .ok()
@@ -247,10 +296,10 @@ pub fn walker_throughput(steps: u32) -> String {
             / 1000.0
     };
     let p = crate::walker::training::throughput(
-        &WalkerConfig::default(),
-        &crate::walker::training::default_train_config(),
+        &WalkerConfig::for_task(t),
+        &crate::walker::training::train_config_for(t),
         steps.clamp(100, 1_000_000) as usize,
         now,
     );
-    serde_json::to_string(&p).unwrap_or_default()
+    Ok(serde_json::to_string(&p).unwrap_or_default())
 }

@@ -1,0 +1,163 @@
+//! Playback of a policy as the page shows it: one control step per call, episodes and falls
+//! counted, a new episode started after a fall or the time limit. Pure Rust, so the loop the
+//! page runs is tested natively; the wasm type only wraps it.
+
+use super::env::{WalkerConfig, WalkerEnv};
+use super::gait::GaitStats;
+use super::training::PolicyFile;
+use crate::env::Env;
+use crate::rl::agent::Agent;
+
+/// What one call to [`Player::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepOutcome {
+    /// The episode goes on.
+    Running,
+    /// The walker fell; a new episode has started.
+    Fell,
+    /// The time limit was reached without a fall; a new episode has started.
+    TimeUp,
+}
+
+/// A walker environment driven by a policy (or by zero actions before one is loaded).
+pub struct Player {
+    env: WalkerEnv,
+    agent: Option<Agent>,
+    obs: Vec<f64>,
+    episodes: u32,
+    falls: u32,
+    how: String,
+    gait: GaitStats,
+    camera: f64,
+}
+
+/// How far the camera closes the gap to the torso per control step: smooth, never far behind.
+const CAMERA_FOLLOW: f64 = 0.12;
+
+impl Player {
+    /// A player for the task `config` with no policy (every action zero: the ragdoll falls).
+    pub fn new(config: WalkerConfig) -> Self {
+        let mut env = WalkerEnv::new(config);
+        let obs = env.reset(0);
+        Player {
+            env,
+            agent: None,
+            obs,
+            episodes: 0,
+            falls: 0,
+            how: "no policy yet".into(),
+            gait: GaitStats::default(),
+            camera: 0.0,
+        }
+    }
+
+    /// Loads a checked policy file of the player's task (its other settings, such as the
+    /// reward weights, come from the file); a new episode starts, and the returned text says
+    /// how the policy was trained. A policy for the other task is refused.
+    pub fn load(&mut self, file: PolicyFile) -> Result<String, String> {
+        file.check_task(self.env.config().task)?;
+        self.env = WalkerEnv::new(file.env.clone());
+        let ev = file.training.evaluation.as_ref().map_or(String::new(), |e| {
+            format!(
+                "; evaluation: {:.1} m mean over {} episodes, {} falls",
+                e.mean_distance,
+                e.episodes.len(),
+                e.falls
+            )
+        });
+        self.how = format!(
+            "{} ({} iterations, {} steps{ev})",
+            file.training.how, file.training.iterations, file.training.total_steps
+        );
+        self.agent = Some(file.agent);
+        self.restart();
+        Ok(self.how.clone())
+    }
+
+    /// Replaces only the agent (a snapshot from training), keeping the episode running.
+    /// Refused, keeping the current agent, if the file is for a different task.
+    pub fn update(&mut self, file: PolicyFile) -> Result<(), String> {
+        file.check_task(self.env.config().task)?;
+        self.agent = Some(file.agent);
+        Ok(())
+    }
+
+    /// Starts a new episode (its start state drawn from the episode count).
+    pub fn restart(&mut self) {
+        self.obs = self.env.reset(u64::from(self.episodes));
+        self.gait = GaitStats::default();
+        self.camera = self.env.distance();
+    }
+
+    /// The gait measures of the current episode so far.
+    pub fn gait(&self) -> &GaitStats {
+        &self.gait
+    }
+
+    /// Where the camera looks, m: it eases after the torso rather than jumping with it.
+    pub fn camera(&self) -> f64 {
+        self.camera
+    }
+
+    /// Advances one control step; a fall or the time limit counts the episode and starts the
+    /// next one.
+    pub fn step(&mut self) -> StepOutcome {
+        let a = self
+            .agent
+            .as_ref()
+            .map_or_else(|| vec![0.0; self.env.action_dim()], |g| g.act(&self.obs));
+        let s = self.env.step(&a);
+        let [x, _, tilt, ..] = self.env.body().torso_state();
+        let dt = self.env.config().control_dt();
+        self.gait
+            .record(dt, x, tilt, self.env.body().foot_contacts());
+        if x.is_finite() {
+            self.camera += CAMERA_FOLLOW * (x - self.camera);
+        }
+        if s.terminated || s.truncated {
+            self.episodes += 1;
+            if s.terminated {
+                self.falls += 1;
+            }
+            self.restart();
+            if s.terminated {
+                StepOutcome::Fell
+            } else {
+                StepOutcome::TimeUp
+            }
+        } else {
+            self.obs = s.observation;
+            StepOutcome::Running
+        }
+    }
+
+    /// The environment being played, for drawing and reading its state.
+    pub fn env(&self) -> &WalkerEnv {
+        &self.env
+    }
+
+    /// Mutable access to the environment (pushing the walker).
+    pub fn env_mut(&mut self) -> &mut WalkerEnv {
+        &mut self.env
+    }
+
+    /// Whether a policy is loaded.
+    pub fn has_policy(&self) -> bool {
+        self.agent.is_some()
+    }
+
+    /// Episodes finished.
+    pub fn episodes(&self) -> u32 {
+        self.episodes
+    }
+
+    /// Episodes that ended in a fall.
+    pub fn falls(&self) -> u32 {
+        self.falls
+    }
+
+    /// How the current policy was trained, in words.
+    pub fn how(&self) -> &str {
+        &self.how
+    }
+}

@@ -1,0 +1,312 @@
+//! The λ study on locomotion: the same seeds trained with several λ at a fixed iteration
+//! budget, recording each run's learning curve, its evaluation distance, and when it first
+//! walked; then the CSV, the figure and the Markdown summary the book shows.
+//!
+//! Runs are independent, so the CLI spreads them over threads; each run is a pure function of
+//! (settings, λ, seed).
+
+use super::env::{Task, WalkerConfig, WalkerEnv};
+use super::training;
+use crate::charts::Theme;
+use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::rl::agent::{TrainConfig, Trainer};
+use crate::rl::experiment::{CurveStats, summarize};
+use crate::widget::DrawResult;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// Distance of the walking target, m (mean of the evaluation episodes, none falling).
+pub const TARGET_M: f64 = 10.0;
+/// Evaluation episodes per check.
+pub const EVAL_EPISODES: usize = 5;
+
+/// The iteration budget the study uses for `task` unless told otherwise.
+pub fn default_budget(task: Task) -> usize {
+    match task {
+        Task::Torque => 100,
+        Task::PdTarget => 60,
+    }
+}
+
+/// What the study runs.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The task and its settings.
+    pub env: WalkerConfig,
+    /// Trainer settings; λ is overridden per run.
+    pub train: TrainConfig,
+    /// The λ values compared.
+    pub lambdas: Vec<f64>,
+    /// Seeds per λ (seeds 1…n, the same for every λ).
+    pub seeds: usize,
+    /// Iterations per run.
+    pub iterations: usize,
+    /// Evaluate every this many iterations.
+    pub eval_every: usize,
+}
+
+impl Plan {
+    /// Every (λ, seed) pair to run.
+    pub fn jobs(&self) -> Vec<(f64, u64)> {
+        self.lambdas
+            .iter()
+            .flat_map(|&l| (1..=self.seeds as u64).map(move |s| (l, s)))
+            .collect()
+    }
+}
+
+/// One run's record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// λ of this run.
+    pub lambda: f64,
+    /// Trainer seed.
+    pub seed: u64,
+    /// Mean batch return per iteration.
+    pub returns: Vec<f64>,
+    /// (iteration, mean evaluation distance m, falls) at every evaluation.
+    pub evals: Vec<(usize, f64, usize)>,
+    /// First evaluated iteration at which the policy walked.
+    pub walked_at: Option<usize>,
+}
+
+/// Trains one run of `plan` with `lambda` and `seed`.
+pub fn run(plan: &Plan, lambda: f64, seed: u64) -> Run {
+    let mut train = plan.train.clone();
+    train.lambda = lambda;
+    let mut trainer = Trainer::new(WalkerEnv::new(plan.env.clone()), train, seed);
+    let mut r = Run {
+        lambda,
+        seed,
+        returns: Vec::with_capacity(plan.iterations),
+        evals: Vec::new(),
+        walked_at: None,
+    };
+    for i in 1..=plan.iterations {
+        r.returns.push(trainer.iterate().mean_return);
+        if i % plan.eval_every == 0 {
+            let ev = training::evaluate(trainer.agent(), &plan.env, EVAL_EPISODES);
+            if r.walked_at.is_none() && ev.walks(TARGET_M) {
+                r.walked_at = Some(i);
+            }
+            r.evals.push((i, ev.mean_distance, ev.falls));
+        }
+    }
+    r
+}
+
+/// One row per run and iteration: `lambda,seed,iteration,mean_return,eval_distance,eval_falls`
+/// (the evaluation columns empty where no evaluation ran).
+pub fn csv(runs: &[Run]) -> String {
+    let mut s = String::from("lambda,seed,iteration,mean_return,eval_distance,eval_falls\n");
+    for r in runs {
+        for (i, ret) in r.returns.iter().enumerate() {
+            let it = i + 1;
+            let ev = r.evals.iter().find(|e| e.0 == it);
+            let (d, f) = ev.map_or((String::new(), String::new()), |e| {
+                (format!("{}", e.1), format!("{}", e.2))
+            });
+            s.push_str(&format!("{},{},{it},{ret},{d},{f}\n", r.lambda, r.seed));
+        }
+    }
+    s
+}
+
+fn runs_of(runs: &[Run], lambda: f64) -> Vec<&Run> {
+    runs.iter().filter(|r| r.lambda == lambda).collect()
+}
+
+/// Mean ± standard error of the batch return, per iteration, over the runs with `lambda`.
+pub fn return_stats(runs: &[Run], lambda: f64) -> CurveStats {
+    let curves: Vec<Vec<f64>> = runs_of(runs, lambda)
+        .iter()
+        .map(|r| r.returns.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect())
+        .collect();
+    summarize(&curves)
+}
+
+/// Mean ± standard error of the evaluation distance at each evaluation, over the runs with
+/// `lambda`; with the iterations evaluated.
+pub fn distance_stats(runs: &[Run], lambda: f64) -> (Vec<usize>, CurveStats) {
+    let rs = runs_of(runs, lambda);
+    let its: Vec<usize> = rs.first().map_or(Vec::new(), |r| r.evals.iter().map(|e| e.0).collect());
+    let curves: Vec<Vec<f64>> = rs.iter().map(|r| r.evals.iter().map(|e| e.1).collect()).collect();
+    (its, summarize(&curves))
+}
+
+fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &Theme,
+    title: &str,
+    y_desc: &str,
+    x_max: f64,
+    series: &[(f64, Vec<f64>, CurveStats)],
+) -> DrawResult {
+    let (lo, hi) = series
+        .iter()
+        .flat_map(|(_, _, s)| s.mean.iter().zip(&s.stderr).flat_map(|(m, e)| [m - e, m + e]))
+        .filter(|v| v.is_finite())
+        .fold((0.0f64, 1.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let mut chart = ChartBuilder::on(area)
+        .margin(t.px(10.0))
+        .caption(title, t.label())
+        .x_label_area_size(t.px(34.0))
+        .y_label_area_size(t.px(50.0))
+        .build_cartesian_2d(0f64..x_max, lo..hi * 1.05)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(GRID)
+        .axis_style(INK)
+        .x_desc("iteration")
+        .y_desc(y_desc)
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .draw()?;
+    for (i, (lambda, xs, s)) in series.iter().enumerate() {
+        let c = colour(i);
+        let mut band: Vec<(f64, f64)> = xs.iter().zip(&s.mean).zip(&s.stderr).map(|((x, m), e)| (*x, m + e)).collect();
+        band.extend(xs.iter().zip(&s.mean).zip(&s.stderr).rev().map(|((x, m), e)| (*x, m - e)));
+        chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
+        chart
+            .draw_series(LineSeries::new(
+                xs.iter().zip(&s.mean).map(|(x, m)| (*x, *m)),
+                c.stroke_width(t.px(2.0)),
+            ))?
+            .label(format!("λ = {lambda}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(3)));
+    }
+    crate::charts::theme::legend(&mut chart, SeriesLabelPosition::UpperLeft, t)?;
+    Ok(())
+}
+
+/// The study's figure: mean return and evaluation distance (mean ± s.e. over seeds) per λ,
+/// and each seed's iteration of first walking per λ.
+pub fn draw<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    plan: &Plan,
+    runs: &[Run],
+    t: &Theme,
+) -> DrawResult {
+    area.fill(&WHITE)?;
+    let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 * 55 / 100);
+    let (left, right) = top.split_horizontally(top.dim_in_pixel().0 / 2);
+    let x_max = plan.iterations as f64;
+    let ret: Vec<_> = plan
+        .lambdas
+        .iter()
+        .map(|&l| {
+            let s = return_stats(runs, l);
+            let xs = (1..=s.mean.len()).map(|i| i as f64).collect();
+            (l, xs, s)
+        })
+        .collect();
+    panel(&left, t, "mean batch return", "return per episode", x_max, &ret)?;
+    let dist: Vec<_> = plan
+        .lambdas
+        .iter()
+        .map(|&l| {
+            let (its, s) = distance_stats(runs, l);
+            (l, its.iter().map(|&i| i as f64).collect(), s)
+        })
+        .collect();
+    panel(&right, t, "evaluation distance (5 × 20 s)", "metres", x_max, &dist)?;
+
+    // Time to walk: one dot per seed; runs that never walked sit on the "not within budget" line.
+    let never = x_max * 1.08;
+    let n = plan.lambdas.len();
+    let mut chart = ChartBuilder::on(&bottom)
+        .margin(t.px(10.0))
+        .caption(
+            format!("iteration at which each seed first walked (≥ {TARGET_M} m, no fall)"),
+            t.label(),
+        )
+        .x_label_area_size(t.px(34.0))
+        .y_label_area_size(t.px(80.0))
+        .build_cartesian_2d(0f64..never * 1.04, -0.5f64..n as f64 - 0.5)?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(GRID)
+        .axis_style(INK)
+        .y_labels(n)
+        .y_label_formatter(&|y| {
+            let i = y.round() as usize;
+            plan.lambdas.get(i).map_or(String::new(), |l| format!("λ = {l}"))
+        })
+        .x_label_formatter(&|x| if *x > x_max { String::new() } else { format!("{x:.0}") })
+        .x_desc("iteration (right edge: did not walk within the budget)")
+        .label_style(t.tick())
+        .axis_desc_style(t.label())
+        .draw()?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(never, -0.5), (never, n as f64 - 0.5)],
+        INK.mix(0.4).stroke_width(t.px(1.0)),
+    )))?;
+    for (i, &l) in plan.lambdas.iter().enumerate() {
+        let rs = runs_of(runs, l);
+        let k = rs.len().max(1) as f64;
+        for (j, r) in rs.iter().enumerate() {
+            let y = i as f64 + (j as f64 - (k - 1.0) / 2.0) * 0.12;
+            let x = r.walked_at.map_or(never, |w| w as f64);
+            chart.draw_series(std::iter::once(Circle::new((x, y), t.px(4.0), colour(i).filled())))?;
+        }
+    }
+    Ok(())
+}
+
+fn fmt_mean_se(xs: &[f64]) -> String {
+    let k = xs.len() as f64;
+    let m = xs.iter().sum::<f64>() / k;
+    let se = if xs.len() > 1 {
+        (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (k - 1.0) / k).sqrt()
+    } else {
+        0.0
+    };
+    format!("{m:.1} ± {se:.1}")
+}
+
+/// The Markdown summary: one table row per λ.
+pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> String {
+    let mut s = String::from(
+        "| λ | seeds that walked | iteration first walked, per seed | final mean return | final evaluation distance (m) |\n|---|---|---|---|---|\n",
+    );
+    for &l in &plan.lambdas {
+        let rs = runs_of(runs, l);
+        let walked = rs.iter().filter(|r| r.walked_at.is_some()).count();
+        let when: Vec<String> = rs
+            .iter()
+            .map(|r| r.walked_at.map_or("–".into(), |w| w.to_string()))
+            .collect();
+        let last_ret: Vec<f64> = rs.iter().filter_map(|r| r.returns.last().copied()).collect();
+        let last_d: Vec<f64> = rs.iter().filter_map(|r| r.evals.last().map(|e| e.1)).collect();
+        s.push_str(&format!(
+            "| {l} | {walked} of {} | {} | {} | {} |\n",
+            rs.len(),
+            when.join(", "),
+            fmt_mean_se(&last_ret),
+            fmt_mean_se(&last_d)
+        ));
+    }
+    s.push_str(&format!(
+        "\n{} task, {} iterations of {} steps per run, seeds 1–{}, γ {}, evaluation every {} iterations; \
+         mean ± standard error over seeds. Regenerate with `walker lambda-study --task {}` \
+         ({:.0} s wall-clock on {threads} threads).\n",
+        plan.env.task.name(),
+        plan.iterations,
+        match plan.train.batch {
+            crate::rl::rollout::BatchSize::Steps(n) => n,
+            crate::rl::rollout::BatchSize::Trajectories(n) => n,
+        },
+        plan.seeds,
+        plan.train.gamma,
+        plan.eval_every,
+        plan.env.task.name(),
+        wall_s
+    ));
+    s
+}
