@@ -310,6 +310,7 @@ fn throughput_probe_counts_the_steps_it_ran() {
         now,
     );
     assert!((t.env_steps_per_s - 200.0 / 1e-3).abs() < 1e-3, "{t:?}");
-    assert!((t.physics_steps_per_s - 2.0 * t.env_steps_per_s).abs() < 1e-3);
+    let repeat = WalkerConfig::default().action_repeat as f64;
+    assert!((t.physics_steps_per_s - repeat * t.env_steps_per_s).abs() < 1e-3);
     assert!((t.policy_steps_per_s - 200.0 / 1e-3).abs() < 1e-3);
 }

@@ -459,10 +459,11 @@ fn eval(a: &EvalArgs) -> Result<(), String> {
 fn bench(a: &BenchArgs) -> Result<(), String> {
     let cfg = a.tuning.env_config();
     let tc = a.tuning.train_config();
-    let start = Instant::now();
-    let tp = training::throughput(&cfg, &tc, a.steps, || start.elapsed().as_secs_f64());
+    // Process CPU time, not wall time: on a shared machine the wall clock measures the
+    // neighbours too.
+    let tp = training::throughput(&cfg, &tc, a.steps, cpu_seconds);
     println!(
-        "{} task: env alone {:.0} control steps/s ({:.0} physics steps/s); with the policy and value function: {:.0} control steps/s",
+        "{} task (per CPU second): env alone {:.0} control steps/s ({:.0} physics steps/s); with the policy and value function: {:.0} control steps/s",
         cfg.task.name(),
         tp.env_steps_per_s,
         tp.physics_steps_per_s,

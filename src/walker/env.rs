@@ -13,9 +13,11 @@
 //!   the body up from the first iteration and a random policy moves through sensible postures,
 //!   so the task is much easier: it needs no learned balance or gravity compensation.
 //!
-//! The policy acts at a lower rate than the physics (default: physics 60 Hz, each action held
-//! for 2 steps, control at 30 Hz): fewer decisions per simulated second means shorter
-//! credit-assignment horizons for GAE and half the network evaluations.
+//! The policy acts at 30 Hz: fewer decisions per simulated second means shorter
+//! credit-assignment horizons for GAE and fewer network evaluations. The PD task runs the
+//! physics at 60 Hz and holds each action for 2 steps; the torque task takes one 30 Hz physics
+//! step per action with the same number of solver substeps per step (12), so the same 1/360 s
+//! substeps, for about 60 % of the cost.
 //!
 //! # Observation (19 numbers)
 //! torso height (m), torso angle (rad), torso velocity x, y (m/s), torso angular velocity
@@ -126,8 +128,13 @@ impl WalkerConfig {
     pub fn for_task(task: Task) -> Self {
         match task {
             Task::PdTarget => WalkerConfig::pd_target(),
+            // One physics step per action with 12 solver substeps: the same substep length
+            // (1/360 s) as the PD task's two 60 Hz steps, at about 60 % of their cost, since
+            // collision detection and the step's set-up run once per action instead of twice.
             Task::Torque => WalkerConfig {
                 task,
+                physics_hz: 30.0,
+                action_repeat: 1,
                 ctrl_cost: 0.01,
                 alive_bonus: 1.0,
                 joint_damping: 5.0,
