@@ -1,10 +1,11 @@
 // Walker benchmark in headless Chromium: throughput in a Web Worker, then for each seed how long
 // the page's own Train button takes to produce a policy that walks (5 evaluation episodes of 20 s,
 // mean distance >= 10 m, no fall), with main-thread frame times and memory along the way.
-// Usage: node tests/bench-walker.mjs SITE_DIR [--seeds 1,2,3,4,5] [--budget 300] [--minutes 0]
+// Usage: node tests/bench-walker.mjs SITE_DIR [--task torque|pd-target] [--seeds 1,2,3,4,5] [--budget 300] [--minutes 0]
 // --minutes M instead trains seed 1 for M minutes and reports memory over time;
 // --throughput-only stops after the worker throughput.
 import { serve, launch } from "./smoke.mjs";
+import { readdirSync, readFileSync } from "node:fs";
 
 const args = process.argv.slice(2);
 const dir = args[0] && !args[0].startsWith("--") ? args[0] : "site";
@@ -16,6 +17,7 @@ const seeds = opt("seeds", "1,2,3,4,5").split(",").map(Number);
 const budget = Number(opt("budget", 300)); // seconds of training allowed per seed
 const minutes = Number(opt("minutes", 0));
 const throughputOnly = args.includes("--throughput-only");
+const task = opt("task", "torque");
 
 const server = await serve(dir);
 const base = `http://127.0.0.1:${server.address().port}/`;
@@ -33,28 +35,61 @@ async function open() {
   return page;
 }
 
+// CPU seconds used so far by every Web Worker thread of the browser (Linux: the threads are
+// named "DedicatedWorker" in /proc). On a machine shared with other work the wall clock also
+// counts the neighbours' time; the worker thread's own CPU time does not.
+function workerCpuSeconds() {
+  let ticks = 0;
+  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    let tids = [];
+    try { tids = readdirSync(`/proc/${pid}/task`); } catch (_) { continue; }
+    for (const tid of tids) {
+      try {
+        if (!readFileSync(`/proc/${pid}/task/${tid}/comm`, "utf8").startsWith("DedicatedWorker")) continue;
+        const f = readFileSync(`/proc/${pid}/task/${tid}/stat`, "utf8").split(")").pop().trim().split(/\s+/);
+        ticks += Number(f[11]) + Number(f[12]);
+      } catch (_) { /* thread ended */ }
+    }
+  }
+  return ticks / 100;
+}
+
 // 1. Throughput of environment + policy inside a module worker, as training runs it.
 {
   const page = await open();
-  const t = await page.evaluate(async (pkg) => {
+  await page.evaluate(async ([pkg, task]) => {
     const src = `import init, { walker_throughput } from "${pkg}gae_explained.js";
       await init({ module_or_path: "${pkg}gae_explained_bg.wasm" });
-      // V8 tiers hot wasm functions up lazily: run one full round first, then report the
-      // median of three.
-      walker_throughput(30000);
-      const runs = [0, 1, 2].map(() => JSON.parse(walker_throughput(30000)));
-      const mid = (k) => runs.map((r) => r[k]).sort((a, b) => a - b)[1];
-      postMessage({ env_steps_per_s: mid("env_steps_per_s"), physics_steps_per_s: mid("physics_steps_per_s"), policy_steps_per_s: mid("policy_steps_per_s") });`;
+      // V8 tiers hot wasm functions up lazily: run one full round first.
+      walker_throughput("${task}", 30000);
+      postMessage("warm");
+      onmessage = () => {
+        const t0 = performance.now();
+        const runs = [0, 1, 2].map(() => JSON.parse(walker_throughput("${task}", 30000)));
+        const wall = (performance.now() - t0) / 1000;
+        const mid = (k) => runs.map((r) => r[k]).sort((a, b) => a - b)[1];
+        postMessage({ wall, env_steps_per_s: mid("env_steps_per_s"), physics_steps_per_s: mid("physics_steps_per_s"), policy_steps_per_s: mid("policy_steps_per_s") });
+      };`;
     const w = new Worker(URL.createObjectURL(new Blob([src], { type: "text/javascript" })), { type: "module" });
-    return await new Promise((ok, fail) => { w.onmessage = (e) => ok(e.data); w.onerror = (e) => fail(e.message); });
-  }, base + "pkg/");
-  console.log(`worker throughput (median of 3 × 30,000 control steps after a warm-up round): env alone ` +
+    window.__bench = w;
+    await new Promise((ok, fail) => { w.onmessage = (e) => ok(e.data); w.onerror = (e) => fail(e.message); });
+  }, [base + "pkg/", task]);
+  const cpu0 = workerCpuSeconds();
+  const t = await page.evaluate(() => new Promise((ok) => { window.__bench.onmessage = (e) => ok(e.data); window.__bench.postMessage("go"); }));
+  const cpu = workerCpuSeconds() - cpu0;
+  // The share of wall time the worker thread actually ran; the rates per CPU second divide by it.
+  const share = Math.min(1, cpu / t.wall);
+  console.log(`${task} task, worker throughput (median of 3 × 30,000 control steps after a warm-up round), wall clock: env alone ` +
     `${Math.round(t.env_steps_per_s)} control steps/s (${Math.round(t.physics_steps_per_s)} physics steps/s); ` +
-    `env + policy + value ${Math.round(t.policy_steps_per_s)} control steps/s (${Math.round(2 * t.policy_steps_per_s)} physics steps/s at 2 per action)`);
+    `env + policy + value ${Math.round(t.policy_steps_per_s)} policy decisions/s`);
+  console.log(`the worker thread ran ${(100 * share).toFixed(0)} % of that time (${cpu.toFixed(2)} CPU s in ${t.wall.toFixed(2)} s); per CPU second of the worker: ` +
+    `env alone ${Math.round(t.env_steps_per_s / share)}, env + policy + value ${Math.round(t.policy_steps_per_s / share)} policy decisions/s`);
   await page.close();
 }
 
 async function train(page, seed) {
+  if (task !== "torque") { await page.selectOption("#task", task); }
+  await page.waitForFunction(() => !document.getElementById("reset").disabled);
   await page.fill("#seed", String(seed));
   await page.click("#reset");
   await page.waitForFunction(() => /New run/.test(document.getElementById("update").textContent));
@@ -100,20 +135,12 @@ if (throughputOnly) {
     let seen = 0, result = null;
     while (!result && Date.now() - t0 < budget * 1000) {
       await page.waitForTimeout(500);
-      const h = await page.evaluate(() => window.walkerHistory.map((s) => [s.iteration, s.eval_distance, s.eval_fell]));
+      const h = await page.evaluate(() => window.walkerHistory.map((s) => [s.iteration, s.walked]));
+      // The worker runs the 5-episode check (mean >= 10 m, no fall) whenever that iteration's
+      // one evaluation episode looks like walking, and reports it as `walked`.
       for (; seen < h.length; seen++) {
-        const [it, dist, fell] = h[seen];
-        // One evaluation episode per iteration comes for free; the 5-episode check runs only
-        // when that one looks like walking, on the policy snapshot of that moment.
-        if (fell || dist < 10) continue;
-        const ev = await page.evaluate(async () => {
-          const { walker_evaluate } = await import("./pkg/gae_explained.js");
-          return JSON.parse(walker_evaluate(window.walkerProbe.policy(), 5));
-        });
-        if (ev.falls === 0 && ev.mean_distance >= 10) {
-          result = { it, secs: (Date.now() - t0) / 1000, dist: ev.mean_distance };
-          break;
-        }
+        const [it, walkedNow] = h[seen];
+        if (walkedNow) { result = { it, secs: (Date.now() - t0) / 1000 }; break; }
       }
     }
     const frames = await page.evaluate(() => window.walkerProbe.frameP95.filter((f) => f.training));
@@ -121,7 +148,7 @@ if (throughputOnly) {
     const f = frames.length ? `main-thread frame work p95 ${p95(frames.map((x) => x.work)).toFixed(2)} ms, frame-to-frame p95 ${p95(frames.map((x) => x.gap)).toFixed(1)} ms (${frames.length} windows of 600 frames)` : "no frame windows";
     if (result) {
       walked++;
-      console.log(`seed ${seed}: walks after iteration ${result.it}, ${result.secs.toFixed(0)} s of in-browser training (5 × 20 s: mean ${result.dist.toFixed(1)} m, no falls); ${f}`);
+      console.log(`seed ${seed}: walks after iteration ${result.it}, ${result.secs.toFixed(0)} s of in-browser training (5 × 20 s: mean >= 10 m, no falls); ${f}`);
     } else {
       console.log(`seed ${seed}: not walking within ${budget} s (${h} iterations); ${f}`);
     }
