@@ -211,7 +211,11 @@ fn the_pd_task_holds_a_pose_the_torque_task_does_not() {
         env.reset(0);
         (1..=60).find(|_| env.step(&stand).terminated)
     };
-    assert_eq!(fell_within(Task::PdTarget), None, "the servos hold the pose");
+    assert_eq!(
+        fell_within(Task::PdTarget),
+        None,
+        "the servos hold the pose"
+    );
     assert!(
         fell_within(Task::Torque).is_some(),
         "constant torques do not balance the body"
@@ -256,10 +260,18 @@ fn a_frame_renders_ground_marks_and_every_part() {
     assert!(bars >= 2 * 12, "{bars} limb strokes");
     assert!(svg.matches("<circle").count() >= 10, "joints and head");
     let with_ghost = gae_explained::render::svg_with(600, 300, |area| {
-        draw_frame(area, &frame, Some(&ghost), &gae_explained::charts::Theme::default())
+        draw_frame(
+            area,
+            &frame,
+            Some(&ghost),
+            &gae_explained::charts::Theme::default(),
+        )
     })
     .expect("the frame draws with a ghost");
-    assert!(with_ghost.matches("<polyline").count() > bars, "the ghost is drawn");
+    assert!(
+        with_ghost.matches("<polyline").count() > bars,
+        "the ghost is drawn"
+    );
     assert!(with_ghost.contains("older policy"), "the ghost is labelled");
     assert!(
         svg.contains("0 m") && svg.contains("1 m"),

@@ -1,5 +1,7 @@
-// Walker page check in headless Chromium: the shipped policy loads and walks, Train produces
-// iterations from the worker, a corrupt policy file is refused, and frame times are measured.
+// Walker page check in headless Chromium: the shipped torque policy loads, Train produces
+// iterations from the worker that match the native run bit for bit, corrupt and wrong-task
+// policy files are refused, Pause→Train cannot start a second loop, a push is applied, the λ
+// race runs two workers, worker failures show an error, and frame times are measured.
 // Usage: node tests/walker_page.mjs SITE_DIR [SECONDS_OF_TRAINING]
 import { serve, launch } from "./smoke.mjs";
 import { readFile } from "node:fs/promises";
@@ -17,6 +19,37 @@ page.on("response", (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.stat
 await page.goto(url, { waitUntil: "load" });
 await page.waitForFunction(() => /Shipped policy|Last policy/.test(document.getElementById("how").textContent), null, { timeout: 30000 });
 console.log("policy:", await page.textContent("#how"));
+if ((await page.inputValue("#task")) !== "torque") problems.push("the default task is not the torque task");
+if (!/torque task/.test(await page.textContent("#how"))) problems.push("the shipped policy is not a torque policy");
+// The form's numbers come from the Rust settings.
+const form = await page.evaluate(() => ["gamma", "lambda", "max_kl", "batch"].map((id) => {
+  const e = document.getElementById(id); return [id, e.min, e.max, e.value];
+}));
+console.log("form from the Rust settings:", JSON.stringify(form));
+if (form.some(([, min, max, v]) => min === "" || max === "" || v === "")) problems.push("form ranges not set: " + JSON.stringify(form));
+
+// A PD-target policy offered to the torque task is refused, saying why.
+{
+  const pd = await readFile(new URL("../www/assets/walker-policy-pd.json", import.meta.url));
+  await page.evaluate(() => { document.getElementById("note").textContent = ""; });
+  await page.setInputFiles("#load", { name: "pd.json", mimeType: "application/json", buffer: pd });
+  await page.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
+  const msg = await page.textContent("#note");
+  if (!/refused/.test(msg) || !/pd-target task/.test(msg)) problems.push("a PD policy was not refused by the torque task: " + msg);
+  console.log("wrong task:", msg.slice(0, 160));
+  await page.evaluate(() => { document.getElementById("note").textContent = ""; });
+}
+
+// A push: drag forward on the walker.
+{
+  const box = await page.locator("#stage").boundingBox();
+  const y = box.y + box.height * 0.45, x = box.x + box.width / 2;
+  await page.mouse.move(x, y); await page.mouse.down(); await page.mouse.move(x + 60, y); await page.mouse.up();
+  await page.waitForTimeout(100);
+  const g = await page.textContent("#gait");
+  if (!/pushed with/.test(g)) problems.push("a drag on the walker did not push it: " + g);
+  console.log("push:", g);
+}
 
 // Physics alone: the browser's torso trajectory against the native one (cargo test writes it).
 try {
@@ -53,6 +86,7 @@ await page.waitForTimeout(3000);
 const idle = await page.textContent("#measured");
 console.log("idle:", idle);
 
+await page.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
 await page.click("#train");
 const t0 = Date.now();
 const its = [];
@@ -87,7 +121,48 @@ if (n < 3) problems.push(`only ${n} training iterations to compare with the nati
   const line = (await page.textContent("#update")).split("\n").find((l) => l.startsWith("batches discarded"));
   console.log("fault:", line);
 }
-await page.screenshot({ path: "/tmp/walker-page.png", fullPage: true });
+// Pause then Train at once: one training loop afterwards (every report from one generation).
+{
+  await page.click("#pause");
+  await page.click("#train");
+  const n0 = await page.evaluate(() => window.walkerHistory.length);
+  await page.waitForFunction((n) => window.walkerHistory.length >= n + 4, n0, { timeout: 30000 })
+    .catch(() => problems.push("training did not resume after Pause→Train"));
+  const gens = (await page.evaluate(() => window.walkerProbe.generations())).slice(-3);
+  if (new Set(gens).size !== 1) problems.push("more than one training loop after Pause→Train: generations " + gens);
+  console.log("pause→train: last reports from generation(s)", [...new Set(gens)].join(", "));
+}
+// An exception inside the worker shows an error and leaves Train usable.
+{
+  await page.evaluate(() => window.walkerProbe.throwInWorker());
+  await page.waitForFunction(() => /injected worker fault/.test(document.getElementById("note").textContent), null, { timeout: 10000 })
+    .catch(() => problems.push("an exception in the worker was not shown"));
+  const t = await page.textContent("#note");
+  console.log("worker exception:", t);
+  if (await page.isDisabled("#train")) problems.push("Train is dead after a worker exception");
+}
+// The λ race: two workers, each reporting iterations.
+{
+  await page.click("#race-start");
+  await page.waitForFunction(() => window.walkerProbe.race().every((l) => l.history.length >= 2), null, { timeout: 60000 })
+    .catch(() => problems.push("the race workers did not both report iterations"));
+  const st = [await page.textContent("#race-status-a"), await page.textContent("#race-status-b")];
+  console.log("race:", st.join(" | "));
+  if (!st.every((x) => /iteration \d+/.test(x))) problems.push("race status missing: " + st);
+  await page.waitForTimeout(2500);
+  await page.screenshot({ path: "/tmp/walker-page.png", fullPage: true });
+  await page.click("#race-stop");
+}
+// A worker that cannot load shows an error instead of a dead button.
+{
+  const p2 = await browser.newPage();
+  await p2.route("**/walker-worker.js", (r) => r.fulfill({ status: 200, contentType: "text/javascript", body: "throw new Error('broken worker script');" }));
+  await p2.goto(url, { waitUntil: "load" });
+  await p2.waitForFunction(() => /cannot train/.test(document.getElementById("note").textContent), null, { timeout: 20000 })
+    .catch(() => problems.push("a worker that fails to load did not show an error"));
+  console.log("broken worker:", (await p2.textContent("#note")).slice(0, 160));
+  await p2.close();
+}
 if (!/iteration \d+/.test(how)) problems.push("no training iteration arrived: " + how);
 await browser.close();
 server.close();

@@ -3,7 +3,9 @@
 
 use gae_explained::rl::agent::Trainer;
 use gae_explained::walker::gait::GaitStats;
-use gae_explained::walker::training::{self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord};
+use gae_explained::walker::training::{
+    self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
+};
 use gae_explained::walker::{Player, StepOutcome, Task, WalkerConfig, WalkerEnv};
 
 fn untrained(task: Task) -> PolicyFile {
@@ -39,7 +41,10 @@ fn falls_are_counted_and_a_new_episode_starts() {
             assert!(p.env().time() == 0.0, "the next episode starts at t = 0");
         }
     }
-    assert!(outcomes.len() >= 2, "zero torques fall over and over: {outcomes:?}");
+    assert!(
+        outcomes.len() >= 2,
+        "zero torques fall over and over: {outcomes:?}"
+    );
     assert!(outcomes.iter().all(|&o| o == StepOutcome::Fell));
     assert_eq!(p.episodes() as usize, outcomes.len());
     assert_eq!(p.falls(), p.episodes());
@@ -67,12 +72,17 @@ fn the_time_limit_counts_an_episode_but_not_a_fall() {
 fn a_policy_for_the_other_task_is_refused_with_the_reason() {
     let mut torque = Player::new(WalkerConfig::for_task(Task::Torque));
     let err = torque.load(untrained(Task::PdTarget)).unwrap_err();
-    assert!(err.contains("pd-target task") && err.contains("torques"), "{err}");
+    assert!(
+        err.contains("pd-target task") && err.contains("torques"),
+        "{err}"
+    );
     assert!(!torque.has_policy(), "the refused policy was not kept");
     let err = torque.update(untrained(Task::PdTarget)).unwrap_err();
     assert!(err.contains("pd-target"), "{err}");
 
-    let how = torque.load(untrained(Task::Torque)).expect("same task loads");
+    let how = torque
+        .load(untrained(Task::Torque))
+        .expect("same task loads");
     assert!(how.contains("untrained, for a test"), "{how}");
     let mut pd = Player::new(WalkerConfig::for_task(Task::PdTarget));
     assert!(pd.load(untrained(Task::Torque)).is_err());
@@ -97,7 +107,10 @@ fn the_camera_eases_after_the_torso() {
         p.step();
         gaps.push(p.env().distance() - p.camera());
     }
-    assert!(gaps.iter().all(|g| *g > 0.0), "the camera trails a torso pushed forward: {gaps:?}");
+    assert!(
+        gaps.iter().all(|g| *g > 0.0),
+        "the camera trails a torso pushed forward: {gaps:?}"
+    );
 }
 
 #[test]
@@ -119,7 +132,15 @@ fn gait_alternation_counts_steps_taken_in_turn() {
     let dt = 0.1;
     let mut g = GaitStats::default();
     // L down, R down, L down, R down: three alternations out of three.
-    let pattern = [[true, false], [false, false], [false, true], [false, false], [true, false], [false, false], [false, true]];
+    let pattern = [
+        [true, false],
+        [false, false],
+        [false, true],
+        [false, false],
+        [true, false],
+        [false, false],
+        [false, true],
+    ];
     for (i, c) in pattern.iter().enumerate() {
         g.record(dt, 0.1 * (i + 1) as f64, 0.1, *c);
     }

@@ -92,3 +92,16 @@ fn the_curves_draw_three_labelled_panels() {
     }
     assert!(svg.matches("<polyline").count() >= 3, "three curves");
 }
+
+#[test]
+fn a_history_with_a_discarded_iteration_still_reads_back() {
+    let mut s = Session::new(small());
+    s.iterate();
+    s.inject_fault();
+    let history = vec![s.iterate()];
+    let json = serde_json::to_string(&history).unwrap();
+    let back: Vec<gae_explained::walker::session::IterationStats> =
+        serde_json::from_str(&json).expect("nulls read as NaN");
+    assert_eq!(back.len(), 1);
+    assert_eq!(back[0].discarded, 1);
+}

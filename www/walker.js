@@ -43,7 +43,7 @@ const TASK_ABOUT = {
 /// One trainer in its own worker, with a player replaying its policy and its history.
 function makeLane(ctx, opts) {
   const lane = {
-    worker: null, player: null, history: [], snapshots: new Map(), lastPolicy: null,
+    worker: null, player: null, history: [], snapshots: new Map(), lastPolicy: null, generations: [],
     training: false, ready: false, started: 0, walkedAt: null, onIteration: opts.onIteration, onSettings: opts.onSettings,
   };
   lane.newPlayer = (task) => {
@@ -70,6 +70,8 @@ function makeLane(ctx, opts) {
     // The curves need a few numbers per iteration; keeping only those, and thinning the older
     // half when the run gets long, holds the page's memory flat over hours.
     const { iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell, walked } = m.stats;
+    lane.generations.push(m.generation);
+    if (lane.generations.length > 20) lane.generations.shift();
     lane.history.push({ iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell, walked });
     if (lane.history.length > 1500) {
       const keep = lane.history.filter((_, i) => i >= 750 || i % 2 === 0);
@@ -167,6 +169,7 @@ async function main() {
     frameP95: [], workerMemory: [], pageWasmMemory: () => ctx.wasm.memory.buffer.byteLength,
     policy: () => main_.lastPolicy, race: () => race.map((l) => ({ history: l.history, walkedAt: l.walkedAt })),
     throwInWorker: () => main_.worker.postMessage({ type: "throw" }),
+    generations: () => main_.generations.slice(),
   });
   let workerMemory = 0;
 

@@ -281,7 +281,7 @@ struct StudyArgs {
     #[arg(long)]
     iters: Option<usize>,
     /// Evaluate every K iterations.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 10)]
     eval_every: usize,
     /// λ values, comma-separated.
     #[arg(long, default_value = "0,0.9,0.96,0.99,1")]
@@ -599,7 +599,11 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
         }
     });
     let mut runs = results.into_inner().map_err(|e| e.to_string())?;
-    runs.sort_by(|x, y| (x.lambda, x.seed).partial_cmp(&(y.lambda, y.seed)).expect("finite"));
+    runs.sort_by(|x, y| {
+        (x.lambda, x.seed)
+            .partial_cmp(&(y.lambda, y.seed))
+            .expect("finite")
+    });
     let wall = start.elapsed().as_secs_f64();
     let name = format!("walker-lambda-{}", plan.env.task.name());
     std::fs::create_dir_all(&a.out).map_err(|e| format!("--out {:?}: {e}", a.out))?;

@@ -317,12 +317,11 @@ impl Env for WalkerEnv {
     fn step(&mut self, action: &[f64]) -> Step {
         let u: [f64; ACT_DIM] = std::array::from_fn(|j| clamp_action(action.get(j).copied()));
         match self.config.task {
-            Task::PdTarget => {
-                self.body
-                    .set_targets(&std::array::from_fn::<f64, ACT_DIM, _>(|j| {
-                        action_to_target(j, u[j])
-                    }))
-            }
+            Task::PdTarget => self
+                .body
+                .set_targets(&std::array::from_fn::<f64, ACT_DIM, _>(|j| {
+                    action_to_target(j, u[j])
+                })),
             Task::Torque => {
                 let scale = self.config.gains.torque_scale;
                 self.body

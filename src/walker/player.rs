@@ -57,14 +57,18 @@ impl Player {
     pub fn load(&mut self, file: PolicyFile) -> Result<String, String> {
         file.check_task(self.env.config().task)?;
         self.env = WalkerEnv::new(file.env.clone());
-        let ev = file.training.evaluation.as_ref().map_or(String::new(), |e| {
-            format!(
-                "; evaluation: {:.1} m mean over {} episodes, {} falls",
-                e.mean_distance,
-                e.episodes.len(),
-                e.falls
-            )
-        });
+        let ev = file
+            .training
+            .evaluation
+            .as_ref()
+            .map_or(String::new(), |e| {
+                format!(
+                    "; evaluation: {:.1} m mean over {} episodes, {} falls",
+                    e.mean_distance,
+                    e.episodes.len(),
+                    e.falls
+                )
+            });
         self.how = format!(
             "{} ({} iterations, {} steps{ev})",
             file.training.how, file.training.iterations, file.training.total_steps

@@ -134,7 +134,11 @@ fn limb<DB: DrawingBackend>(
     let rim = ShapeStyle::from(&colours.1.mix(alpha)).stroke_width(w.round() as u32);
     area.draw(&PathElement::new(vec![pa, pb], rim))?;
     for p in [pa, pb] {
-        area.draw(&Circle::new(p, (w / 2.0) as i32, colours.1.mix(alpha).filled()))?;
+        area.draw(&Circle::new(
+            p,
+            (w / 2.0) as i32,
+            colours.1.mix(alpha).filled(),
+        ))?;
     }
     let body = ShapeStyle::from(&colours.0.mix(alpha)).stroke_width((w * 0.62).round() as u32);
     area.draw(&PathElement::new(vec![pa, pb], body))?;
@@ -214,7 +218,15 @@ fn figure<DB: DrawingBackend>(
     arm(3, pal.far)?;
     leg(4, pal.far)?;
     limb(area, view, hip, shoulder, 0.30, pal.trunk, pal.alpha)?;
-    limb(area, view, shoulder, neck, 0.09, (pal.skin, pal.trunk.1), pal.alpha)?;
+    limb(
+        area,
+        view,
+        shoulder,
+        neck,
+        0.09,
+        (pal.skin, pal.trunk.1),
+        pal.alpha,
+    )?;
     let hc = view.px(head.0, head.1);
     let hr = (0.115 * view.scale) as i32;
     area.draw(&Circle::new(hc, hr, pal.trunk.1.mix(pal.alpha).filled()))?;
@@ -227,7 +239,11 @@ fn figure<DB: DrawingBackend>(
         // An eye shows which way the figure faces.
         let eye = local(torso, (0.07, half - 0.07));
         let e = view.px(eye.0, eye.1);
-        area.draw(&Circle::new(e, (0.012 * view.scale).max(1.5) as i32, INK.filled()))?;
+        area.draw(&Circle::new(
+            e,
+            (0.012 * view.scale).max(1.5) as i32,
+            INK.filled(),
+        ))?;
     }
     leg(1, pal.near)?;
     let hp = view.px(hip.0, hip.1);

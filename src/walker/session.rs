@@ -102,7 +102,11 @@ impl Settings {
         let mut notes = Vec::new();
         let mut fix = |i: usize, name: &str, v: f64, def: f64| -> f64 {
             let Range { min, max, .. } = RANGES[i];
-            let c = if v.is_finite() { v.clamp(min, max) } else { def };
+            let c = if v.is_finite() {
+                v.clamp(min, max)
+            } else {
+                def
+            };
             if c != v {
                 notes.push(format!("{name} {v} is outside [{min}, {max}]; using {c}"));
             }
@@ -140,10 +144,13 @@ pub struct IterationStats {
     /// Steps collected so far in the session.
     pub total_steps: usize,
     /// Mean return of the batch's finished episodes.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_return: f64,
     /// Mean length of those episodes, s.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_length_s: f64,
     /// Distance of one deterministic evaluation episode after the update, m.
+    #[serde(deserialize_with = "nan_if_null")]
     pub eval_distance: f64,
     /// Whether that episode fell.
     pub eval_fell: bool,
@@ -155,25 +162,49 @@ pub struct IterationStats {
     /// Why not, if it was not.
     pub rejection: Option<String>,
     /// Mean KL of the step, nats.
+    #[serde(deserialize_with = "nan_if_null")]
     pub kl: f64,
     /// Line-search backtracks.
     pub backtracks: usize,
     /// CG residual norms of the policy step.
+    #[serde(deserialize_with = "nans_if_null")]
     pub cg_residuals: Vec<f64>,
     /// Full-step scale β = √(2δ/sᵀFs).
+    #[serde(deserialize_with = "nan_if_null")]
     pub beta: f64,
     /// Expected and actual surrogate improvement of the kept (or last tried) step.
+    #[serde(deserialize_with = "nan_if_null")]
     pub expected_improvement: f64,
     /// Actual surrogate improvement.
+    #[serde(deserialize_with = "nan_if_null")]
     pub actual_improvement: f64,
     /// Policy entropy, nats.
+    #[serde(deserialize_with = "nan_if_null")]
     pub entropy: f64,
     /// Value explained variance before and after the fit.
+    #[serde(deserialize_with = "pair_nan_if_null")]
     pub vf_explained_variance: [f64; 2],
     /// Eq. 30's constraint value after the value fit and its bound ε.
+    #[serde(deserialize_with = "pair_nan_if_null")]
     pub vf_constraint: [f64; 2],
     /// Batches discarded so far because of non-finite numbers.
     pub discarded: usize,
+}
+
+/// JSON has no NaN: serde writes a non-finite number as `null`; read it back as NaN so that a
+/// history holding a discarded iteration still parses.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+fn nans_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v = Vec::<Option<f64>>::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
+fn pair_nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let [a, b] = <[Option<f64>; 2]>::deserialize(d)?;
+    Ok([a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)])
 }
 
 /// The trainer with the page's bookkeeping around it.

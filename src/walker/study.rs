@@ -23,8 +23,8 @@ pub const EVAL_EPISODES: usize = 5;
 /// The iteration budget the study uses for `task` unless told otherwise.
 pub fn default_budget(task: Task) -> usize {
     match task {
-        Task::Torque => 100,
-        Task::PdTarget => 60,
+        Task::Torque => 60,
+        Task::PdTarget => 30,
     }
 }
 
@@ -120,7 +120,12 @@ fn runs_of(runs: &[Run], lambda: f64) -> Vec<&Run> {
 pub fn return_stats(runs: &[Run], lambda: f64) -> CurveStats {
     let curves: Vec<Vec<f64>> = runs_of(runs, lambda)
         .iter()
-        .map(|r| r.returns.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect())
+        .map(|r| {
+            r.returns
+                .iter()
+                .map(|v| if v.is_finite() { *v } else { 0.0 })
+                .collect()
+        })
         .collect();
     summarize(&curves)
 }
@@ -129,8 +134,13 @@ pub fn return_stats(runs: &[Run], lambda: f64) -> CurveStats {
 /// `lambda`; with the iterations evaluated.
 pub fn distance_stats(runs: &[Run], lambda: f64) -> (Vec<usize>, CurveStats) {
     let rs = runs_of(runs, lambda);
-    let its: Vec<usize> = rs.first().map_or(Vec::new(), |r| r.evals.iter().map(|e| e.0).collect());
-    let curves: Vec<Vec<f64>> = rs.iter().map(|r| r.evals.iter().map(|e| e.1).collect()).collect();
+    let its: Vec<usize> = rs
+        .first()
+        .map_or(Vec::new(), |r| r.evals.iter().map(|e| e.0).collect());
+    let curves: Vec<Vec<f64>> = rs
+        .iter()
+        .map(|r| r.evals.iter().map(|e| e.1).collect())
+        .collect();
     (its, summarize(&curves))
 }
 
@@ -148,7 +158,12 @@ fn panel<DB: DrawingBackend>(
 ) -> DrawResult {
     let (lo, hi) = series
         .iter()
-        .flat_map(|(_, _, s)| s.mean.iter().zip(&s.stderr).flat_map(|(m, e)| [m - e, m + e]))
+        .flat_map(|(_, _, s)| {
+            s.mean
+                .iter()
+                .zip(&s.stderr)
+                .flat_map(|(m, e)| [m - e, m + e])
+        })
         .filter(|v| v.is_finite())
         .fold((0.0f64, 1.0f64), |(a, b), v| (a.min(v), b.max(v)));
     let mut chart = ChartBuilder::on(area)
@@ -169,8 +184,19 @@ fn panel<DB: DrawingBackend>(
         .draw()?;
     for (i, (lambda, xs, s)) in series.iter().enumerate() {
         let c = colour(i);
-        let mut band: Vec<(f64, f64)> = xs.iter().zip(&s.mean).zip(&s.stderr).map(|((x, m), e)| (*x, m + e)).collect();
-        band.extend(xs.iter().zip(&s.mean).zip(&s.stderr).rev().map(|((x, m), e)| (*x, m - e)));
+        let mut band: Vec<(f64, f64)> = xs
+            .iter()
+            .zip(&s.mean)
+            .zip(&s.stderr)
+            .map(|((x, m), e)| (*x, m + e))
+            .collect();
+        band.extend(
+            xs.iter()
+                .zip(&s.mean)
+                .zip(&s.stderr)
+                .rev()
+                .map(|((x, m), e)| (*x, m - e)),
+        );
         chart.draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))?;
         chart
             .draw_series(LineSeries::new(
@@ -205,7 +231,14 @@ pub fn draw<DB: DrawingBackend>(
             (l, xs, s)
         })
         .collect();
-    panel(&left, t, "mean batch return", "return per episode", x_max, &ret)?;
+    panel(
+        &left,
+        t,
+        "mean batch return",
+        "return per episode",
+        x_max,
+        &ret,
+    )?;
     let dist: Vec<_> = plan
         .lambdas
         .iter()
@@ -214,7 +247,14 @@ pub fn draw<DB: DrawingBackend>(
             (l, its.iter().map(|&i| i as f64).collect(), s)
         })
         .collect();
-    panel(&right, t, "evaluation distance (5 × 20 s)", "metres", x_max, &dist)?;
+    panel(
+        &right,
+        t,
+        "evaluation distance (5 × 20 s)",
+        "metres",
+        x_max,
+        &dist,
+    )?;
 
     // Time to walk: one dot per seed; runs that never walked sit on the "not within budget" line.
     let never = x_max * 1.08;
@@ -236,9 +276,17 @@ pub fn draw<DB: DrawingBackend>(
         .y_labels(n)
         .y_label_formatter(&|y| {
             let i = y.round() as usize;
-            plan.lambdas.get(i).map_or(String::new(), |l| format!("λ = {l}"))
+            plan.lambdas
+                .get(i)
+                .map_or(String::new(), |l| format!("λ = {l}"))
         })
-        .x_label_formatter(&|x| if *x > x_max { String::new() } else { format!("{x:.0}") })
+        .x_label_formatter(&|x| {
+            if *x > x_max {
+                String::new()
+            } else {
+                format!("{x:.0}")
+            }
+        })
         .x_desc("iteration (right edge: did not walk within the budget)")
         .label_style(t.tick())
         .axis_desc_style(t.label())
@@ -253,7 +301,11 @@ pub fn draw<DB: DrawingBackend>(
         for (j, r) in rs.iter().enumerate() {
             let y = i as f64 + (j as f64 - (k - 1.0) / 2.0) * 0.12;
             let x = r.walked_at.map_or(never, |w| w as f64);
-            chart.draw_series(std::iter::once(Circle::new((x, y), t.px(4.0), colour(i).filled())))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (x, y),
+                t.px(4.0),
+                colour(i).filled(),
+            )))?;
         }
     }
     Ok(())
@@ -282,8 +334,14 @@ pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> Strin
             .iter()
             .map(|r| r.walked_at.map_or("–".into(), |w| w.to_string()))
             .collect();
-        let last_ret: Vec<f64> = rs.iter().filter_map(|r| r.returns.last().copied()).collect();
-        let last_d: Vec<f64> = rs.iter().filter_map(|r| r.evals.last().map(|e| e.1)).collect();
+        let last_ret: Vec<f64> = rs
+            .iter()
+            .filter_map(|r| r.returns.last().copied())
+            .collect();
+        let last_d: Vec<f64> = rs
+            .iter()
+            .filter_map(|r| r.evals.last().map(|e| e.1))
+            .collect();
         s.push_str(&format!(
             "| {l} | {walked} of {} | {} | {} | {} |\n",
             rs.len(),

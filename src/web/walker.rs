@@ -78,7 +78,14 @@ impl WalkerTrainer {
 
     /// Changes γ, λ, δ_KL and batch size keeping the weights; returns notes on clamped values.
     pub fn set_settings(&mut self, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> String {
-        let s = settings(self.session.settings().task, 0, gamma, lambda, max_kl, batch);
+        let s = settings(
+            self.session.settings().task,
+            0,
+            gamma,
+            lambda,
+            max_kl,
+            batch,
+        );
         self.session.set_settings(s).join(" ")
     }
 
