@@ -36,3 +36,11 @@ bench-walker: build
 
 clean:
 	rm -rf site pkg out
+
+# The λ study on the walker, both tasks (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds; about 7 minutes on
+# two idle cores): CSV and SVG in book/src/figures, tables in book/src/generated.
+.PHONY: walker-study
+walker-study:
+	cargo build --release --bin walker
+	nice -n 10 target/release/walker lambda-study --task torque
+	nice -n 10 target/release/walker lambda-study --task pd-target
