@@ -1,32 +1,12 @@
 //! The page's playback loop in the core: episodes and falls counted, restarts, the task check
 //! on loading a policy, gait measures and the smoothed camera.
 
-use gae_explained::rl::agent::Trainer;
 use gae_explained::walker::gait::GaitStats;
-use gae_explained::walker::training::{
-    self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
-};
-use gae_explained::walker::{Player, StepOutcome, Task, WalkerConfig, WalkerEnv};
+use gae_explained::walker::training::PolicyFile;
+use gae_explained::walker::{Player, StepOutcome, Task, WalkerConfig};
 
 fn untrained(task: Task) -> PolicyFile {
-    let env = WalkerConfig::for_task(task);
-    let train = training::train_config_for(task);
-    let trainer = Trainer::new(WalkerEnv::new(env.clone()), train.clone(), 2);
-    PolicyFile {
-        kind: POLICY_FILE_KIND.into(),
-        format: POLICY_FILE_FORMAT,
-        env,
-        train,
-        training: TrainingRecord {
-            seed: 2,
-            iterations: 0,
-            total_steps: 0,
-            wall_seconds: 0.0,
-            how: "untrained, for a test".into(),
-            evaluation: None,
-        },
-        agent: trainer.agent().clone(),
-    }
+    PolicyFile::untrained(task, 2)
 }
 
 #[test]
@@ -83,7 +63,7 @@ fn a_policy_for_the_other_task_is_refused_with_the_reason() {
     let how = torque
         .load(untrained(Task::Torque))
         .expect("same task loads");
-    assert!(how.contains("untrained, for a test"), "{how}");
+    assert!(how.contains("untrained"), "{how}");
     let mut pd = Player::new(WalkerConfig::for_task(Task::PdTarget));
     assert!(pd.load(untrained(Task::Torque)).is_err());
     assert!(pd.load(untrained(Task::PdTarget)).is_ok());

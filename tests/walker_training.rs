@@ -1,30 +1,11 @@
 //! The walker's policy file and evaluation protocol.
 
 use gae_explained::rl::agent::Trainer;
-use gae_explained::walker::training::{
-    self, POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord,
-};
-use gae_explained::walker::{WalkerConfig, WalkerEnv};
+use gae_explained::walker::training::{self, POLICY_FILE_KIND, PolicyFile};
+use gae_explained::walker::{Task, WalkerConfig};
 
 fn untrained_file() -> PolicyFile {
-    let env = WalkerConfig::default();
-    let train = training::default_train_config();
-    let trainer = Trainer::new(WalkerEnv::new(env.clone()), train.clone(), 3);
-    PolicyFile {
-        kind: POLICY_FILE_KIND.into(),
-        format: POLICY_FILE_FORMAT,
-        env,
-        train,
-        training: TrainingRecord {
-            seed: 3,
-            iterations: 0,
-            total_steps: 0,
-            wall_seconds: 0.0,
-            how: "untrained, for a test".into(),
-            evaluation: None,
-        },
-        agent: trainer.agent().clone(),
-    }
+    PolicyFile::untrained(Task::Torque, 3)
 }
 
 #[test]

@@ -159,6 +159,30 @@ pub struct PolicyFile {
 }
 
 impl PolicyFile {
+    /// A file holding freshly initialised networks (seed `seed`) for `task` with its default
+    /// settings: what training starts from, and a known file for tests.
+    pub fn untrained(task: Task, seed: u64) -> PolicyFile {
+        let env = WalkerConfig::for_task(task);
+        let train = train_config_for(task);
+        let trainer =
+            crate::rl::agent::Trainer::new(WalkerEnv::new(env.clone()), train.clone(), seed);
+        PolicyFile {
+            kind: POLICY_FILE_KIND.into(),
+            format: POLICY_FILE_FORMAT,
+            env,
+            train,
+            training: TrainingRecord {
+                seed,
+                iterations: 0,
+                total_steps: 0,
+                wall_seconds: 0.0,
+                how: "untrained".into(),
+                evaluation: None,
+            },
+            agent: trainer.agent().clone(),
+        }
+    }
+
     /// The file as JSON text.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a policy file is plain data")
