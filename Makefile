@@ -37,10 +37,10 @@ bench-walker: build
 clean:
 	rm -rf site pkg out
 
-# The λ study on the walker, both tasks (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds; about 7 minutes on
-# two idle cores): CSV and SVG in book/src/figures, tables in book/src/generated.
+# The λ study on the walker, both tasks (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds; about 5 minutes of
+# CPU per task, run on 2 threads): CSV and SVG in book/src/figures, tables in book/src/generated.
 .PHONY: walker-study
 walker-study:
 	cargo build --release --bin walker
-	nice -n 10 target/release/walker lambda-study --task torque
-	nice -n 10 target/release/walker lambda-study --task pd-target
+	nice -n 10 target/release/walker lambda-study --task torque --iters 40 --eval-every 10
+	nice -n 10 target/release/walker lambda-study --task pd-target --iters 30 --eval-every 5

@@ -23,7 +23,7 @@ pub const EVAL_EPISODES: usize = 5;
 /// The iteration budget the study uses for `task` unless told otherwise.
 pub fn default_budget(task: Task) -> usize {
     match task {
-        Task::Torque => 60,
+        Task::Torque => 40,
         Task::PdTarget => 30,
     }
 }
@@ -352,7 +352,8 @@ pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> Strin
     }
     s.push_str(&format!(
         "\n{} task, {} iterations of {} steps per run, seeds 1–{}, γ {}, evaluation every {} iterations; \
-         mean ± standard error over seeds. Regenerate with `walker lambda-study --task {}` \
+         mean ± standard error over seeds. Regenerate with \
+         `walker lambda-study --task {} --iters {} --eval-every {}` \
          ({:.0} s wall-clock on {threads} threads).\n",
         plan.env.task.name(),
         plan.iterations,
@@ -364,6 +365,8 @@ pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> Strin
         plan.train.gamma,
         plan.eval_every,
         plan.env.task.name(),
+        plan.iterations,
+        plan.eval_every,
         wall_s
     ));
     s
