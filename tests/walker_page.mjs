@@ -143,7 +143,12 @@ if (n < 3) problems.push(`only ${n} training iterations to compare with the nati
 }
 // The λ race: two workers, each reporting iterations.
 {
+  // An out-of-range λ is clamped, with a message saying so.
+  await page.fill("#race-lambda-b", "1.5");
   await page.click("#race-start");
+  await page.waitForFunction(() => /outside/.test(document.getElementById("race-note").textContent), null, { timeout: 20000 })
+    .catch(() => problems.push("an out-of-range race λ was not reported"));
+  console.log("race clamp:", await page.textContent("#race-note"));
   await page.waitForFunction(() => window.walkerProbe.race().every((l) => l.history.length >= 2), null, { timeout: 60000 })
     .catch(() => problems.push("the race workers did not both report iterations"));
   const st = [await page.textContent("#race-status-a"), await page.textContent("#race-status-b")];

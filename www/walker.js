@@ -274,6 +274,11 @@ async function main() {
   const race = ["a", "b"].map((k) => makeLane(ctx, {
     task, curves: $("race-curves-" + k), race: true, ghost: false,
     onReady: () => {}, onError: (msg) => say($("race-note"), msg),
+    onSettings: (m) => {
+      if (m.notes) say($("race-note"), (k === "a" ? "Left" : "Right") + " racer: " + m.notes);
+      race[k === "a" ? 0 : 1].lambda = m.settings.lambda;
+      raceStatus();
+    },
     onIteration: () => raceStatus(),
   }));
   const raceStatus = () => {
