@@ -36,6 +36,51 @@ const SPECIFIC: &[(&str, &str, &str)] = &[
         "seed",
         "Seed of the sampled trajectories and of the critic's noise field.",
     ),
+    (
+        "chain",
+        "start",
+        "The state (0 to 9) each sampled episode starts from; the goal is at state 9.",
+    ),
+    (
+        "chain",
+        "seed",
+        "Seed of the sampled episode and of the critic's noise field.",
+    ),
+    (
+        "k-triangle",
+        "rows",
+        "How many k-step estimators (k = 1 … n) the triangle stacks, one row each.",
+    ),
+    (
+        "trust-ball",
+        "delta",
+        "TRPO's bound δ on the mean KL divergence between the old and the new policy, in nats.",
+    ),
+    (
+        "trust-ball",
+        "mu",
+        "Mean μ of the old policy's push at the first batch: where the policy panel starts.",
+    ),
+    (
+        "trust-ball",
+        "logstd",
+        "Log standard deviation ln σ of the old policy's push at the first batch.",
+    ),
+    (
+        "trust-ball",
+        "phi1",
+        "The old critic's weight on the state feature s/10 at the first batch.",
+    ),
+    (
+        "trust-ball",
+        "phi2",
+        "The old critic's constant term at the first batch.",
+    ),
+    (
+        "trust-ball",
+        "seed",
+        "Seed of the sampled batches: the same seed gives the same batches and steps.",
+    ),
 ];
 
 /// Sentences shared by every widget with that key: (key, meaning).
