@@ -15,10 +15,13 @@ WASM_OPT_FEATURES="--enable-simd --enable-bulk-memory --enable-nontrapping-float
 
 # One crate, two modules: a page downloads only the module it runs. The chapters' widgets carry
 # no physics; the walker carries no widgets.
-build_module() { # NAME FEATURES PASSES
-  local name=$1 features=$2 passes=$3
-  echo "[build] wasm module $name (features: $features)"
-  wasm-pack --quiet build --release --target web --out-dir pkg --out-name "$name" \
+build_module() { # NAME FEATURES PASSES PROFILE
+  local name=$1 features=$2 passes=$3 profile=$4
+  echo "[build] wasm module $name (features: $features; cargo profile: $profile)"
+  local profile_flag=(--profile "$profile")
+  # `--profile release` would read wasm-pack's "custom" settings; --release reads "release".
+  [ "$profile" = release ] && profile_flag=(--release)
+  wasm-pack --quiet build "${profile_flag[@]}" --target web --out-dir pkg --out-name "$name" \
     --no-typescript --no-pack -- --no-default-features --features "$features"
   local wasm="pkg/${name}_bg.wasm"
   if [ -n "$passes" ] && [ -x "$WASM_OPT" ]; then
@@ -32,8 +35,12 @@ build_module() { # NAME FEATURES PASSES
   fi
 }
 rm -rf pkg
-build_module gae_widgets "widgets,console_error_panic_hook" "$WASM_OPT_WIDGETS"
-build_module gae_walker "walker,console_error_panic_hook" "$WASM_OPT_WALKER"
+# The widgets module is compiled for size (Cargo.toml's wasm-size profile: opt-level "z"), which
+# costs its redraws nothing measurable; the walker is compiled for speed, its physics is the
+# bottleneck of training (book/src/measured.md has both measurements).
+WIDGETS_PROFILE=${WIDGETS_PROFILE-wasm-size}
+build_module gae_widgets "widgets,console_error_panic_hook" "$WASM_OPT_WIDGETS" "$WIDGETS_PROFILE"
+build_module gae_walker "walker,console_error_panic_hook" "$WASM_OPT_WALKER" release
 
 # book.toml names these files relative to book/ (additional-css/js); they are built or vendored,
 # so they are placed there for the build only (and ignored by git). KaTeX's fonts go beside
