@@ -1,11 +1,7 @@
 //! Small DOM helpers: create elements, set text (never HTML), draw on a canvas.
 
-use crate::charts::{DrawError, DrawResult};
-use plotters::coord::Shift;
-use plotters::prelude::{DrawingArea, IntoDrawingArea};
-use plotters_canvas::CanvasBackend;
 use wasm_bindgen::prelude::*;
-use web_sys::{Document, Element, HtmlCanvasElement, HtmlElement};
+use web_sys::{Document, Element, HtmlElement};
 
 /// The page's document; a page without one cannot host widgets at all.
 pub fn document() -> Result<Document, JsError> {
@@ -86,19 +82,4 @@ pub fn replace_query(params: &web_sys::UrlSearchParams) {
     let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(&url));
 }
 
-/// Runs `draw` on `canvas` through plotters-canvas and presents the result.
-///
-/// The one place a canvas becomes a drawing area. A caller returning `Result<_, JsError>`
-/// turns the [`DrawError`] into a JS error with `?` (wasm-bindgen's `From` for every
-/// `std::error::Error`), so the message reads "drawing failed: …" everywhere.
-pub fn draw_on(
-    canvas: &HtmlCanvasElement,
-    draw: impl FnOnce(&DrawingArea<CanvasBackend, Shift>) -> DrawResult,
-) -> DrawResult {
-    let backend = CanvasBackend::with_canvas_object(canvas.clone())
-        .ok_or_else(|| DrawError("the canvas has no 2D context".into()))?;
-    let area = backend.into_drawing_area();
-    draw(&area)?;
-    area.present()?;
-    Ok(())
-}
+pub use super::canvas::draw_on;

@@ -3,6 +3,7 @@
 //! JavaScript asks for a widget by name with [`mount`]; Rust builds the controls from the
 //! widget's [`ParamSpec`]s, draws with plotters-canvas, and keeps the parameters in the URL.
 
+mod canvas;
 #[cfg(feature = "widgets")]
 mod dom;
 #[cfg(feature = "widgets")]

@@ -1,14 +1,13 @@
 //! The walker page's wasm exports: a trainer for the Web Worker, and a player plus chart
 //! drawing for the main thread.
 
+use super::canvas::draw_on;
 use crate::charts::Theme;
 use crate::walker::curves::{draw_curves, draw_race_curves};
 use crate::walker::scene::View;
 use crate::walker::session::{IterationStats, RANGES, Session, Settings};
 use crate::walker::training::PolicyFile;
 use crate::walker::{Frame, Player, StepOutcome, Task, WalkerConfig, draw_frame};
-use plotters::prelude::IntoDrawingArea;
-use plotters_canvas::CanvasBackend;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
@@ -236,15 +235,13 @@ impl WalkerPlayer {
 
     /// Draws the current frame on `canvas` (its backing size is set by the page).
     pub fn draw(&self, canvas: HtmlCanvasElement, dpr: f64) -> Result<(), JsError> {
-        let backend = CanvasBackend::with_canvas_object(canvas)
-            .ok_or_else(|| JsError::new("the canvas has no 2D context"))?;
-        let area = backend.into_drawing_area();
         let ghost = self.ghost.as_ref().map(|g| Frame::of(g.env()));
         let mut frame = Frame::of(self.player.env());
         frame.camera_x = self.camera();
-        draw_frame(&area, &frame, ghost.as_ref(), &Theme::new(dpr))
-            .map_err(|e| JsError::new(&e.0))?;
-        area.present().map_err(|e| JsError::new(&e.to_string()))
+        draw_on(&canvas, |area| {
+            draw_frame(area, &frame, ghost.as_ref(), &Theme::new(dpr))
+        })?;
+        Ok(())
     }
 }
 
@@ -259,17 +256,15 @@ pub fn walker_draw_curves(
 ) -> Result<(), JsError> {
     let h: Vec<IterationStats> =
         serde_json::from_str(history).map_err(|e| JsError::new(&e.to_string()))?;
-    let backend = CanvasBackend::with_canvas_object(canvas)
-        .ok_or_else(|| JsError::new("the canvas has no 2D context"))?;
-    let area = backend.into_drawing_area();
     let theme = Theme::new(dpr);
-    if race {
-        draw_race_curves(&area, &h, &theme)
-    } else {
-        draw_curves(&area, &h, &theme)
-    }
-    .map_err(|e| JsError::new(&e.0))?;
-    area.present().map_err(|e| JsError::new(&e.to_string()))
+    draw_on(&canvas, |area| {
+        if race {
+            draw_race_curves(area, &h, &theme)
+        } else {
+            draw_curves(area, &h, &theme)
+        }
+    })?;
+    Ok(())
 }
 
 /// [`crate::walker::env::trajectory_fingerprint`] joined by spaces (native/wasm comparison).
