@@ -5,7 +5,7 @@
 use super::session::IterationStats;
 use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE, PAPER};
+use crate::charts::theme::PALETTE;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -67,9 +67,9 @@ fn panel<DB: DrawingBackend>(
         .build_cartesian_2d(1.0..n, lo..hi)?;
     chart
         .configure_mesh()
-        .light_line_style(GRID)
-        .bold_line_style(GRID)
-        .axis_style(INK)
+        .light_line_style(theme.grid)
+        .bold_line_style(theme.grid)
+        .axis_style(theme.ink)
         .x_labels(4)
         .y_labels(4)
         .x_label_formatter(&|x| {
@@ -95,7 +95,7 @@ fn panel<DB: DrawingBackend>(
         let x = w.iteration as f64;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(x, lo), (x, hi)],
-            INK.mix(0.55).stroke_width(theme.px(1.0)),
+            theme.ink.mix(0.55).stroke_width(theme.px(1.0)),
         )))?;
         chart.draw_series(std::iter::once(Text::new(
             "walks",
@@ -115,7 +115,7 @@ pub fn draw_curves<DB: DrawingBackend>(
     history: &[IterationStats],
     theme: &Theme,
 ) -> DrawResult {
-    area.fill(&PAPER)?;
+    area.fill(&theme.paper)?;
     let cells = area.split_evenly((1, PANELS.len()));
     for (cell, p) in cells.iter().zip(&PANELS) {
         panel(cell, history, p, theme)?;
@@ -129,7 +129,7 @@ pub fn draw_race_curves<DB: DrawingBackend>(
     history: &[IterationStats],
     theme: &Theme,
 ) -> DrawResult {
-    area.fill(&PAPER)?;
+    area.fill(&theme.paper)?;
     let cells = area.split_evenly((2, 1));
     for (cell, p) in cells.iter().zip([&PANELS[0], &PANELS[2]]) {
         panel(cell, history, p, theme)?;

@@ -9,7 +9,7 @@
 use super::body::{FEET, JOINTS, PARTS, PartPose, TORSO};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE, PAPER};
+use crate::charts::theme::INK;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -267,15 +267,15 @@ pub fn draw_frame<DB: DrawingBackend>(
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as f64, h as f64);
     let view = View::new(w, h, frame.camera_x);
-    area.fill(&PAPER)?;
+    area.fill(&theme.paper)?;
     let ground_y = view.ground_px.round() as i32;
     area.draw(&Rectangle::new(
         [(0, ground_y), (w as i32, h as i32)],
-        GRID.filled(),
+        theme.grid.filled(),
     ))?;
     area.draw(&PathElement::new(
         vec![(0, ground_y), (w as i32, ground_y)],
-        INK.stroke_width(theme.px(1.5)),
+        theme.ink.stroke_width(theme.px(1.5)),
     ))?;
     let half_span = w / 2.0 / view.scale;
     let first = (view.camera_x - half_span).floor() as i64;
@@ -285,7 +285,7 @@ pub fn draw_frame<DB: DrawingBackend>(
         let tick = theme.ipx(8.0);
         area.draw(&PathElement::new(
             vec![(x, ground_y), (x, ground_y + tick)],
-            INK.stroke_width(theme.px(1.0)),
+            theme.ink.stroke_width(theme.px(1.0)),
         ))?;
         // A label that would start left of the frame is skipped (plotters would pull it in
         // and overlap its neighbour).
@@ -304,7 +304,11 @@ pub fn draw_frame<DB: DrawingBackend>(
     for (k, &foot) in FEET.iter().enumerate() {
         if let (true, Some(p)) = (frame.contacts[k], frame.parts.get(foot)) {
             let (x, y) = view.px(p.x, 0.0);
-            area.draw(&Circle::new((x, y), theme.px(3.0), PALETTE[1].filled()))?;
+            area.draw(&Circle::new(
+                (x, y),
+                theme.px(3.0),
+                theme.colour(1).filled(),
+            ))?;
         }
     }
     area.draw(&Text::new(
@@ -314,7 +318,7 @@ pub fn draw_frame<DB: DrawingBackend>(
             frame.torso_x()
         ),
         (theme.ipx(10.0), theme.ipx(10.0)),
-        theme.font(15.0).color(&INK),
+        theme.font(15.0).color(&theme.ink),
     ))?;
     if ghost.is_some() {
         area.draw(&Text::new(

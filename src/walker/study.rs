@@ -8,7 +8,7 @@
 use super::env::{Task, WalkerConfig, WalkerEnv};
 use super::training;
 use crate::charts::Theme;
-use crate::charts::theme::{GRID, INK, PALETTE};
+use crate::charts::theme::PALETTE;
 use crate::rl::agent::{TrainConfig, Trainer};
 use crate::rl::experiment::{CurveStats, summarize};
 use crate::widget::DrawResult;
@@ -172,15 +172,9 @@ fn panel<DB: DrawingBackend>(
         .x_label_area_size(t.px(34.0))
         .y_label_area_size(t.px(50.0))
         .build_cartesian_2d(0f64..x_max, lo..hi * 1.05)?;
-    chart
-        .configure_mesh()
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(GRID)
-        .axis_style(INK)
+    t.mesh(&mut chart)
         .x_desc("iteration")
         .y_desc(y_desc)
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .draw()?;
     for (i, (lambda, xs, s)) in series.iter().enumerate() {
         let c = colour(i);
@@ -268,11 +262,7 @@ pub fn draw<DB: DrawingBackend>(
         .x_label_area_size(t.px(34.0))
         .y_label_area_size(t.px(80.0))
         .build_cartesian_2d(0f64..never * 1.04, -0.5f64..n as f64 - 0.5)?;
-    chart
-        .configure_mesh()
-        .light_line_style(TRANSPARENT)
-        .bold_line_style(GRID)
-        .axis_style(INK)
+    t.mesh(&mut chart)
         .y_labels(n)
         .y_label_formatter(&|y| {
             let i = y.round() as usize;
@@ -288,12 +278,10 @@ pub fn draw<DB: DrawingBackend>(
             }
         })
         .x_desc("iteration (right edge: did not walk within the budget)")
-        .label_style(t.tick())
-        .axis_desc_style(t.label())
         .draw()?;
     chart.draw_series(std::iter::once(PathElement::new(
         vec![(never, -0.5), (never, n as f64 - 0.5)],
-        INK.mix(0.4).stroke_width(t.px(1.0)),
+        t.ink.mix(0.4).stroke_width(t.px(1.0)),
     )))?;
     for (i, &l) in plan.lambdas.iter().enumerate() {
         let rs = runs_of(runs, l);
