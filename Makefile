@@ -37,10 +37,14 @@ bench-walker: build
 clean:
 	rm -rf site pkg out
 
-# The λ study on the walker, both tasks (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds; about 5 minutes of
-# CPU per task, run on 2 threads): CSV and SVG in book/src/figures, tables in book/src/generated.
-.PHONY: walker-study
+# The λ study on the walker's default torque task (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds × 120
+# iterations; 500 s on 2 idle cores): CSV and SVG in book/src/figures, table in book/src/generated.
+# `make walker-study-pd` runs the PD-target variant (60 iterations; 351 s).
+.PHONY: walker-study walker-study-pd
 walker-study:
 	cargo build --release --bin walker
-	nice -n 10 target/release/walker lambda-study --task torque --iters 40 --eval-every 10
-	nice -n 10 target/release/walker lambda-study --task pd-target --iters 30 --eval-every 5
+	nice -n 10 target/release/walker lambda-study --task torque --iters 120 --eval-every 10
+
+walker-study-pd:
+	cargo build --release --bin walker
+	nice -n 10 target/release/walker lambda-study --task pd-target --iters 60 --eval-every 5

@@ -295,6 +295,10 @@ struct StudyArgs {
     /// Folder for the Markdown summary.
     #[arg(long, default_value = "book/src/generated")]
     md: PathBuf,
+    /// Redraw the figure and table from this study CSV instead of training (the CSV's λ values
+    /// and iteration count replace --lambdas and --iters).
+    #[arg(long)]
+    from_csv: Option<PathBuf>,
 }
 
 fn train(a: &TrainArgs) -> Result<(), String> {
@@ -550,6 +554,45 @@ fn render(a: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// Trains every (λ, seed) run of `plan` on `threads` threads; the runs in (λ, seed) order, the
+/// wall-clock seconds and the thread count.
+fn train_study(
+    plan: &study::Plan,
+    threads: usize,
+) -> Result<(Vec<study::Run>, f64, usize), String> {
+    let start = Instant::now();
+    let jobs = plan.jobs();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                loop {
+                    let j = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&(lambda, seed)) = jobs.get(j) else {
+                        break;
+                    };
+                    let run = study::run(plan, lambda, seed);
+                    println!(
+                        "λ {lambda}: seed {seed} done, walked at {} ({:.0} s elapsed)",
+                        run.walked_at
+                            .map_or("never".to_string(), |i| format!("iteration {i}")),
+                        start.elapsed().as_secs_f64()
+                    );
+                    results.lock().expect("no thread panicked").push(run);
+                }
+            });
+        }
+    });
+    let mut runs = results.into_inner().map_err(|e| e.to_string())?;
+    runs.sort_by(|x, y| {
+        (x.lambda, x.seed)
+            .partial_cmp(&(y.lambda, y.seed))
+            .expect("finite")
+    });
+    Ok((runs, start.elapsed().as_secs_f64(), threads))
+}
+
 fn lambda_study(a: &StudyArgs) -> Result<(), String> {
     let lambdas = a
         .lambdas
@@ -573,43 +616,43 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
         iterations: iters,
         eval_every: a.eval_every.max(1),
     };
-    let start = Instant::now();
-    let jobs = plan.jobs();
-    let threads = a.threads.max(1);
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let results = std::sync::Mutex::new(Vec::new());
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                loop {
-                    let j = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&(lambda, seed)) = jobs.get(j) else {
-                        break;
-                    };
-                    let run = study::run(&plan, lambda, seed);
-                    println!(
-                        "λ {lambda}: seed {seed} done, walked at {} ({:.0} s elapsed)",
-                        run.walked_at
-                            .map_or("never".to_string(), |i| format!("iteration {i}")),
-                        start.elapsed().as_secs_f64()
-                    );
-                    results.lock().expect("no thread panicked").push(run);
-                }
-            });
-        }
-    });
-    let mut runs = results.into_inner().map_err(|e| e.to_string())?;
-    runs.sort_by(|x, y| {
-        (x.lambda, x.seed)
-            .partial_cmp(&(y.lambda, y.seed))
-            .expect("finite")
-    });
-    let wall = start.elapsed().as_secs_f64();
     let name = format!("walker-lambda-{}", plan.env.task.name());
     std::fs::create_dir_all(&a.out).map_err(|e| format!("--out {:?}: {e}", a.out))?;
     std::fs::create_dir_all(&a.md).map_err(|e| format!("--md {:?}: {e}", a.md))?;
-    std::fs::write(a.out.join(format!("{name}.csv")), study::csv(&runs))
-        .map_err(|e| e.to_string())?;
+    let (plan, runs, timing) = match &a.from_csv {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("--from-csv {path:?}: {e}"))?;
+            let runs = study::parse_csv(&text).map_err(|e| format!("--from-csv {path:?}: {e}"))?;
+            if runs.is_empty() {
+                return Err(format!("--from-csv {path:?}: the CSV holds no runs"));
+            }
+            let mut lambdas: Vec<f64> = Vec::new();
+            for r in &runs {
+                if !lambdas.contains(&r.lambda) {
+                    lambdas.push(r.lambda);
+                }
+            }
+            let iterations = runs.iter().map(|r| r.returns.len()).max().unwrap_or(0);
+            let seeds = runs.iter().map(|r| r.seed).max().unwrap_or(0) as usize;
+            (
+                study::Plan {
+                    lambdas,
+                    iterations,
+                    seeds,
+                    ..plan
+                },
+                runs,
+                None,
+            )
+        }
+        None => {
+            let (runs, wall, threads) = train_study(&plan, a.threads.max(1))?;
+            std::fs::write(a.out.join(format!("{name}.csv")), study::csv(&runs))
+                .map_err(|e| e.to_string())?;
+            (plan, runs, Some((wall, threads)))
+        }
+    };
     #[cfg(not(target_arch = "wasm32"))]
     {
         let svg = gae_explained::render::svg_with(900, 620, |area| {
@@ -618,7 +661,7 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
         .map_err(|e| e.0)?;
         std::fs::write(a.out.join(format!("{name}.svg")), svg).map_err(|e| e.to_string())?;
     }
-    let md = study::markdown(&plan, &runs, wall, threads);
+    let md = study::markdown(&plan, &runs, timing);
     std::fs::write(a.md.join(format!("{name}.md")), &md).map_err(|e| e.to_string())?;
     println!("{md}");
     Ok(())

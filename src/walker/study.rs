@@ -23,8 +23,8 @@ pub const EVAL_EPISODES: usize = 5;
 /// The iteration budget the study uses for `task` unless told otherwise.
 pub fn default_budget(task: Task) -> usize {
     match task {
-        Task::Torque => 40,
-        Task::PdTarget => 30,
+        Task::Torque => 120,
+        Task::PdTarget => 60,
     }
 }
 
@@ -112,6 +112,58 @@ pub fn csv(runs: &[Run]) -> String {
     s
 }
 
+/// The runs of a CSV written by [`csv`], so the figure and table can be redrawn from the shipped
+/// data without training again. Each run's first walk is the first evaluation that meets the
+/// target, as [`run`] decides it.
+pub fn parse_csv(text: &str) -> Result<Vec<Run>, String> {
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h))
+            if h.trim() == "lambda,seed,iteration,mean_return,eval_distance,eval_falls" => {}
+        _ => return Err("not a λ-study CSV (its header line differs)".into()),
+    }
+    let mut runs: Vec<Run> = Vec::new();
+    for (n, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = |what: &str| format!("line {}: {what}", n + 1);
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 6 {
+            return Err(bad("expected 6 fields"));
+        }
+        let lambda: f64 = f[0].parse().map_err(|_| bad("λ is not a number"))?;
+        let seed: u64 = f[1].parse().map_err(|_| bad("seed is not an integer"))?;
+        let it: usize = f[2]
+            .parse()
+            .map_err(|_| bad("iteration is not an integer"))?;
+        let ret: f64 = f[3].parse().map_err(|_| bad("return is not a number"))?;
+        let same = runs
+            .last()
+            .is_some_and(|r| r.lambda == lambda && r.seed == seed);
+        if !same {
+            runs.push(Run {
+                lambda,
+                seed,
+                returns: Vec::new(),
+                evals: Vec::new(),
+                walked_at: None,
+            });
+        }
+        let r = runs.last_mut().expect("pushed above");
+        if it != r.returns.len() + 1 {
+            return Err(bad("iterations of a run must count up from 1"));
+        }
+        r.returns.push(ret);
+        if !f[4].is_empty() {
+            let d: f64 = f[4].parse().map_err(|_| bad("distance is not a number"))?;
+            let falls: usize = f[5].parse().map_err(|_| bad("falls is not an integer"))?;
+            if r.walked_at.is_none() && falls == 0 && d >= TARGET_M {
+                r.walked_at = Some(it);
+            }
+            r.evals.push((it, d, falls));
+        }
+    }
+    Ok(runs)
+}
+
 fn runs_of(runs: &[Run], lambda: f64) -> Vec<&Run> {
     runs.iter().filter(|r| r.lambda == lambda).collect()
 }
@@ -172,7 +224,10 @@ fn panel<DB: DrawingBackend>(
         .x_label_area_size(t.px(34.0))
         .y_label_area_size(t.px(50.0))
         .build_cartesian_2d(0f64..x_max, lo..hi * 1.05)?;
+    let y_decimals = if hi - lo > 20.0 { 0 } else { 1 };
     t.mesh(&mut chart)
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.*}", y_decimals))
         .x_desc("iteration")
         .y_desc(y_desc)
         .draw()?;
@@ -311,7 +366,9 @@ fn fmt_mean_se(xs: &[f64]) -> String {
 }
 
 /// The Markdown summary: one table row per λ.
-pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> String {
+/// `timing` is the training's wall-clock seconds and thread count, or `None` when the table was
+/// redrawn from a CSV.
+pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> String {
     let mut s = String::from(
         "| λ | seeds that walked | iteration first walked, per seed | final mean return | final evaluation distance (m) |\n|---|---|---|---|---|\n",
     );
@@ -341,8 +398,7 @@ pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> Strin
     s.push_str(&format!(
         "\n{} task, {} iterations of {} steps per run, seeds 1–{}, γ {}, evaluation every {} iterations; \
          mean ± standard error over seeds. Regenerate with \
-         `walker lambda-study --task {} --iters {} --eval-every {}` \
-         ({:.0} s wall-clock on {threads} threads).\n",
+         `walker lambda-study --task {} --iters {} --eval-every {}`{}.\n",
         plan.env.task.name(),
         plan.iterations,
         match plan.train.batch {
@@ -355,7 +411,84 @@ pub fn markdown(plan: &Plan, runs: &[Run], wall_s: f64, threads: usize) -> Strin
         plan.env.task.name(),
         plan.iterations,
         plan.eval_every,
-        wall_s
+        timing.map_or(String::new(), |(wall_s, threads)| format!(
+            " ({wall_s:.0} s wall-clock on {threads} threads)"
+        ))
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Vec<Run> {
+        vec![
+            Run {
+                lambda: 0.96,
+                seed: 1,
+                returns: vec![1.5, 2.25, -0.125, 7.0],
+                evals: vec![(2, 11.0, 1), (4, 12.5, 0)],
+                walked_at: Some(4),
+            },
+            Run {
+                lambda: 0.96,
+                seed: 2,
+                returns: vec![0.1, 0.2, 0.3, 0.4],
+                evals: vec![(2, 3.0, 0), (4, 9.99, 0)],
+                walked_at: None,
+            },
+            Run {
+                lambda: 1.0,
+                seed: 1,
+                returns: vec![f64::MIN_POSITIVE, 1e300, 3.0, 4.0],
+                evals: vec![(2, 10.0, 0), (4, 10.0, 0)],
+                walked_at: Some(2),
+            },
+        ]
+    }
+
+    #[test]
+    fn the_csv_reads_back_into_the_same_runs() {
+        let runs = sample();
+        assert_eq!(parse_csv(&csv(&runs)).expect("parses"), runs);
+    }
+
+    #[test]
+    fn a_run_walks_at_its_first_evaluation_with_no_fall_and_the_target_distance() {
+        // Seed 1's 11 m at iteration 2 had a fall; 9.99 m is short of 10 m; exactly 10 m counts.
+        let walked: Vec<_> = parse_csv(&csv(&sample()))
+            .expect("parses")
+            .iter()
+            .map(|r| r.walked_at)
+            .collect();
+        assert_eq!(walked, vec![Some(4), None, Some(2)]);
+    }
+
+    #[test]
+    fn a_malformed_csv_is_refused_with_the_line() {
+        assert!(parse_csv("a,b\n").unwrap_err().contains("header"));
+        let head = "lambda,seed,iteration,mean_return,eval_distance,eval_falls\n";
+        let e = parse_csv(&format!("{head}0.9,1,1,2.0,,\n0.9,1,3,2.0,,\n")).unwrap_err();
+        assert!(e.starts_with("line 3"), "{e}");
+        let e = parse_csv(&format!("{head}0.9,x,1,2.0,,\n")).unwrap_err();
+        assert!(e.contains("seed"), "{e}");
+    }
+
+    #[test]
+    fn the_table_has_a_row_per_lambda_and_says_how_it_was_made() {
+        let plan = Plan {
+            env: WalkerConfig::default(),
+            train: TrainConfig::default(),
+            lambdas: vec![0.96, 1.0],
+            seeds: 2,
+            iterations: 4,
+            eval_every: 2,
+        };
+        let md = markdown(&plan, &sample(), Some((12.0, 2)));
+        assert!(md.contains("| 0.96 | 1 of 2 | 4, – |"), "{md}");
+        assert!(md.contains("| 1 | 1 of 1 | 2 |"), "{md}");
+        assert!(md.contains("(12 s wall-clock on 2 threads)"), "{md}");
+        assert!(!markdown(&plan, &sample(), None).contains("wall-clock"));
+    }
 }
