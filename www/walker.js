@@ -131,7 +131,8 @@ async function main() {
     for (const r of schema.ranges) Object.assign($(r.key), { min: r.min, max: r.max, step: r.step, value: d[r.key] });
     const l = schema.ranges.find((r) => r.key === "lambda");
     for (const id of ["race-lambda-a", "race-lambda-b"]) Object.assign($(id), { min: l.min, max: l.max, step: l.step });
-    $("race-lambda-a").value = 0.96; $("race-lambda-b").value = 0;
+    // The pair the λ study separates most (book chapter 8): 0.96 walks, 1 lags.
+    $("race-lambda-a").value = 0.96; $("race-lambda-b").value = 1;
     $("task-about").textContent = TASK_ABOUT[task];
   };
   $("task").value = task;
