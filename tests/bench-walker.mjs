@@ -3,6 +3,8 @@
 // mean distance >= 10 m, no fall), with main-thread frame times and memory along the way.
 // Usage: node tests/bench-walker.mjs SITE_DIR [--task torque|pd-target] [--seeds 1,2,3,4,5] [--budget 300] [--minutes 0]
 // --minutes M instead trains seed 1 for M minutes and reports memory over time;
+// --race M instead runs the page's λ race (its default λ pair, seed 1) for M minutes and reports
+// main-thread frame times with two workers training, when each racer walked, and memory;
 // --throughput-only stops after the worker throughput.
 import { serve, launch } from "./smoke.mjs";
 import { readdirSync, readFileSync } from "node:fs";
@@ -16,6 +18,7 @@ const opt = (name, dflt) => {
 const seeds = opt("seeds", "1,2,3,4,5").split(",").map(Number);
 const budget = Number(opt("budget", 300)); // seconds of training allowed per seed
 const minutes = Number(opt("minutes", 0));
+const raceMinutes = Number(opt("race", 0));
 const throughputOnly = args.includes("--throughput-only");
 const task = opt("task", "torque");
 
@@ -107,8 +110,55 @@ async function memory(page, cdp) {
   return { heap, ...probe, total: heap + probe.pageWasm + probe.workerWasm };
 }
 
+// Resident memory of every Chromium process (page, workers, GPU, browser), bytes: what the
+// machine gives the whole browser, whatever the heap counters say.
+function chromiumRss() {
+  let kb = 0;
+  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    try {
+      if (!readFileSync(`/proc/${pid}/comm`, "utf8").startsWith("chromium")) continue;
+      const m = /VmRSS:\s+(\d+)/.exec(readFileSync(`/proc/${pid}/status`, "utf8"));
+      if (m) kb += Number(m[1]);
+    } catch (_) { /* process ended */ }
+  }
+  return kb * 1024;
+}
+
 if (throughputOnly) {
   // nothing more
+} else if (raceMinutes > 0) {
+  // 2c. The λ race: two workers training side by side while the page animates both racers.
+  const page = await open();
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send("Performance.enable");
+  await page.waitForFunction(() => !document.getElementById("race-start").disabled, null, { timeout: 60000 });
+  await page.fill("#race-seed", String(seeds[0]));
+  const lambdas = await page.evaluate(() => [document.getElementById("race-lambda-a").value, document.getElementById("race-lambda-b").value]);
+  // The race workers start after the main one; the button says so if they are not ready yet.
+  await page.waitForTimeout(3000);
+  await page.click("#race-start");
+  const t0 = Date.now();
+  const rows = [];
+  for (let m = 1; m <= raceMinutes; m++) {
+    await page.waitForTimeout(60000);
+    const { metrics } = await cdp.send("Performance.getMetrics");
+    const heap = metrics.find((x) => x.name === "JSHeapUsedSize").value;
+    const rss = chromiumRss();
+    const st = await page.evaluate(() => window.walkerProbe.race().map((l) => ({ it: (l.history.at(-1) || { iteration: 0 }).iteration, walkedAt: l.walkedAt })));
+    rows.push({ heap, rss });
+    console.log(`minute ${m}: ` + st.map((l, i) => `λ ${lambdas[i]} at iteration ${l.it}${l.walkedAt ? ` (walked at ${l.walkedAt.iteration}, ${l.walkedAt.secs.toFixed(0)} s)` : ""}`).join("; ") +
+      `; page JS heap ${(heap / 1048576).toFixed(1)} MiB, Chromium resident ${(rss / 1048576).toFixed(0)} MiB`);
+  }
+  const frames = await page.evaluate(() => window.walkerProbe.frameP95.filter((f) => f.racing));
+  const works = frames.map((x) => x.work), gaps = frames.map((x) => x.gap);
+  console.log(frames.length
+    ? `race, two workers training: main-thread frame work p95 ${p95(works).toFixed(2)} ms (worst window ${Math.max(...works).toFixed(2)} ms), frame-to-frame p95 ${p95(gaps).toFixed(1)} ms (worst window ${Math.max(...gaps).toFixed(1)} ms) over ${frames.length} windows of 600 frames`
+    : "race: no frame windows were recorded");
+  if (rows.length >= 2) {
+    const w = rows[Math.min(2, rows.length - 1)], e = rows.at(-1);
+    console.log(`memory from minute ${Math.min(3, rows.length)} to minute ${rows.length}: page JS heap ${(w.heap / 1048576).toFixed(1)} → ${(e.heap / 1048576).toFixed(1)} MiB, ` +
+      `Chromium resident ${(w.rss / 1048576).toFixed(0)} → ${(e.rss / 1048576).toFixed(0)} MiB (${(100 * (e.rss / w.rss - 1)).toFixed(1)} %) over ${((Date.now() - t0) / 60000).toFixed(1)} min`);
+  }
 } else if (minutes > 0) {
   // 2b. Memory over a long run.
   const page = await open();
