@@ -29,6 +29,10 @@ done
 if [ ! -f Cargo.lock ]; then
   cargo generate-lockfile
 fi
+# The tools below are built from crates.io; one shared target folder lets the later builds reuse
+# the dependencies the earlier ones compiled (serde, syn, clap…), and it is removed at the end.
+TOOLS_TARGET=${TMPDIR:-/tmp}/gae-explained-tools-target
+export CARGO_TARGET_DIR="$TOOLS_TARGET"
 WB_VERSION=$(lock_version wasm-bindgen)
 if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WB_VERSION" ]; then
   log "installing wasm-bindgen-cli $WB_VERSION (about 5 minutes, once)"
@@ -40,12 +44,17 @@ if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERS
 fi
 if [ "$(mdbook --version 2>/dev/null | awk '{print $2}')" != "v$MDBOOK_VERSION" ]; then
   log "installing mdbook $MDBOOK_VERSION (about 2 minutes, once)"
-  cargo install mdbook --version "$MDBOOK_VERSION" --force
+  # Without its default "serve" and "watch" features (an HTTP server and a file watcher, tokio and
+  # axum among them): the site is served by scripts/serve.py, so only the search index is kept.
+  cargo install mdbook --version "$MDBOOK_VERSION" --force --no-default-features --features search
 fi
 if ! command -v mdbook-katex >/dev/null; then
   log "installing mdbook-katex (about 1 minute, once)"
   cargo install mdbook-katex --version "$MDBOOK_KATEX_VERSION" --force
 fi
+
+unset CARGO_TARGET_DIR
+rm -rf "$TOOLS_TARGET"
 
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
   log "installing Debian's chromium and chromium-driver"
