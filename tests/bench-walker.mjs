@@ -110,13 +110,19 @@ async function memory(page, cdp) {
   return { heap, ...probe, total: heap + probe.pageWasm + probe.workerWasm };
 }
 
-// Resident memory of every Chromium process (page, workers, GPU, browser), bytes: what the
-// machine gives the whole browser, whatever the heap counters say.
-function chromiumRss() {
-  let kb = 0;
+// Resident memory of this benchmark's browser (every process descended from this node process:
+// the browser, its renderers and workers, the GPU process), bytes; other browsers on the machine
+// are not counted.
+function browserRss() {
+  const parent = new Map();
   for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+    try { parent.set(pid, readFileSync(`/proc/${pid}/stat`, "utf8").split(")").pop().trim().split(/\s+/)[1]); } catch (_) { /* ended */ }
+  }
+  const mine = (pid) => { for (let p = pid, n = 0; p && p !== "0" && n < 64; p = parent.get(p), n++) if (p === String(process.pid)) return true; return false; };
+  let kb = 0;
+  for (const pid of parent.keys()) {
+    if (pid === String(process.pid) || !mine(pid)) continue;
     try {
-      if (!readFileSync(`/proc/${pid}/comm`, "utf8").startsWith("chromium")) continue;
       const m = /VmRSS:\s+(\d+)/.exec(readFileSync(`/proc/${pid}/status`, "utf8"));
       if (m) kb += Number(m[1]);
     } catch (_) { /* process ended */ }
@@ -143,11 +149,11 @@ if (throughputOnly) {
     await page.waitForTimeout(60000);
     const { metrics } = await cdp.send("Performance.getMetrics");
     const heap = metrics.find((x) => x.name === "JSHeapUsedSize").value;
-    const rss = chromiumRss();
+    const rss = browserRss();
     const st = await page.evaluate(() => window.walkerProbe.race().map((l) => ({ it: (l.history.at(-1) || { iteration: 0 }).iteration, walkedAt: l.walkedAt })));
     rows.push({ heap, rss });
     console.log(`minute ${m}: ` + st.map((l, i) => `λ ${lambdas[i]} at iteration ${l.it}${l.walkedAt ? ` (walked at ${l.walkedAt.iteration}, ${l.walkedAt.secs.toFixed(0)} s)` : ""}`).join("; ") +
-      `; page JS heap ${(heap / 1048576).toFixed(1)} MiB, Chromium resident ${(rss / 1048576).toFixed(0)} MiB`);
+      `; page JS heap ${(heap / 1048576).toFixed(1)} MiB, browser resident ${(rss / 1048576).toFixed(0)} MiB`);
   }
   const frames = await page.evaluate(() => window.walkerProbe.frameP95.filter((f) => f.racing));
   const works = frames.map((x) => x.work), gaps = frames.map((x) => x.gap);
@@ -157,7 +163,7 @@ if (throughputOnly) {
   if (rows.length >= 2) {
     const w = rows[Math.min(2, rows.length - 1)], e = rows.at(-1);
     console.log(`memory from minute ${Math.min(3, rows.length)} to minute ${rows.length}: page JS heap ${(w.heap / 1048576).toFixed(1)} → ${(e.heap / 1048576).toFixed(1)} MiB, ` +
-      `Chromium resident ${(w.rss / 1048576).toFixed(0)} → ${(e.rss / 1048576).toFixed(0)} MiB (${(100 * (e.rss / w.rss - 1)).toFixed(1)} %) over ${((Date.now() - t0) / 60000).toFixed(1)} min`);
+      `browser resident ${(w.rss / 1048576).toFixed(0)} → ${(e.rss / 1048576).toFixed(0)} MiB (${(100 * (e.rss / w.rss - 1)).toFixed(1)} %) over ${((Date.now() - t0) / 60000).toFixed(1)} min`);
   }
 } else if (minutes > 0) {
   // 2b. Memory over a long run.
