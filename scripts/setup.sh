@@ -36,7 +36,9 @@ export CARGO_TARGET_DIR="$TOOLS_TARGET"
 WB_VERSION=$(lock_version wasm-bindgen)
 if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WB_VERSION" ]; then
   log "installing wasm-bindgen-cli $WB_VERSION (about 5 minutes, once)"
-  cargo install wasm-bindgen-cli --version "$WB_VERSION" --force
+  # Without its default rustls feature (rustls and ring, whose C and assembly are slow to build):
+  # the test runner only speaks plain HTTP to the local chromedriver.
+  cargo install wasm-bindgen-cli --version "$WB_VERSION" --force --no-default-features
 fi
 if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERSION" ]; then
   log "installing wasm-pack $WASM_PACK_VERSION (about 3 minutes, once)"
