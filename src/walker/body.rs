@@ -329,7 +329,7 @@ impl Ragdoll {
             p.y += 0.005 - lowest;
         }
 
-        let mut world = PhysicsWorld::new();
+        let mut world = super::contacts::box_world();
         let ground = world.insert_collider(
             ColliderBuilder::cuboid(10_000.0, 1.0)
                 .translation(Vector::new(0.0, -1.0))
@@ -508,5 +508,55 @@ impl Ragdoll {
     pub fn is_finite(&self) -> bool {
         self.torso_state().iter().all(|v| v.is_finite())
             && self.joint_angles().iter().all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapier2d::parry::query::DefaultQueryDispatcher;
+
+    fn state_bits(r: &Ragdoll) -> Vec<u64> {
+        r.poses()
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.angle])
+            .chain(r.torso_state())
+            .map(f64::to_bits)
+            .collect()
+    }
+
+    /// The box-only dispatcher (`super::super::contacts`) changes nothing: a ragdoll that
+    /// lands, kicks and falls steps bit for bit as under rapier's default dispatcher.
+    #[test]
+    fn box_contacts_step_exactly_as_the_default_dispatcher() {
+        let make = || {
+            Ragdoll::new(
+                0.1,
+                &[0.3, -0.5, 0.1, -0.2, -0.3, 0.2],
+                [0.5, 0.0],
+                Actuation::Torque { damping: 5.0 },
+            )
+        };
+        let (mut a, mut b) = (make(), make());
+        b.world
+            .narrow_phase
+            .set_query_dispatcher(DefaultQueryDispatcher);
+        let mut touchdowns = 0;
+        for t in 0..600 {
+            let torques: Vec<f64> = (0..6)
+                .map(|j| if (t / 10 + j) % 2 == 0 { 80.0 } else { -60.0 })
+                .collect();
+            a.set_torques(&torques);
+            b.set_torques(&torques);
+            a.step();
+            b.step();
+            touchdowns += a.foot_contacts().iter().filter(|&&c| c).count();
+            assert_eq!(state_bits(&a), state_bits(&b), "step {t}");
+            assert_eq!(a.foot_contacts(), b.foot_contacts(), "step {t}");
+        }
+        assert!(
+            touchdowns > 100,
+            "the feet met the ground {touchdowns} times"
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! The 2D ragdoll walker: the body on rapier2d, the walking task as an `Env`, and its drawing.
 
 pub mod body;
+pub mod contacts;
 pub mod curves;
 pub mod env;
 pub mod gait;
