@@ -5,10 +5,10 @@
 //! triangle meshes, height fields, voxels, compounds) and every query (contact manifolds,
 //! distances, ray and shape casts, time of impact). Reached through a trait object, all of that
 //! code is linked into the walker's wasm module whether a box ever meets a height field or not:
-//! almost a fifth of the module's bytes (book/src/measured.md, "Bytes per page"). This dispatcher answers the one query the simulation makes,
-//! a box–box contact manifold, by the same parry function called the same way as the default
-//! dispatcher calls it (so every step is bit-identical to the default's), and reports every
-//! other pair or query as unsupported.
+//! almost a fifth of the module's bytes (book/src/measured.md, "Bytes per page"). This
+//! dispatcher answers the one query the simulation makes, a box–box contact manifold, by the
+//! same parry function called the same way as the default dispatcher calls it (so every step is
+//! bit-identical to the default's), and reports every other pair or query as unsupported.
 
 use rapier2d::geometry::{ContactData, ContactManifoldData};
 use rapier2d::math::{Pose, Real, Vector};
