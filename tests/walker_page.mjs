@@ -1,7 +1,8 @@
 // Walker page check in headless Chromium: the shipped torque policy loads, Train produces
 // iterations from the worker that match the native run bit for bit, corrupt and wrong-task
 // policy files are refused, Pause→Train cannot start a second loop, a push is applied, the λ
-// race runs two workers, worker failures show an error, and frame times are measured.
+// race runs two workers, worker failures show an error, frame times are measured, and with
+// prefers-reduced-motion the replay starts paused until Play is pressed.
 // Usage: node tests/walker_page.mjs SITE_DIR [SECONDS_OF_TRAINING]
 import { serve, launch } from "./smoke.mjs";
 import { readFile } from "node:fs/promises";
@@ -167,6 +168,32 @@ if (n < 3) problems.push(`only ${n} training iterations to compare with the nati
     .catch(() => problems.push("a worker that fails to load did not show an error"));
   console.log("broken worker:", (await p2.textContent("#note")).slice(0, 160));
   await p2.close();
+}
+// prefers-reduced-motion: the replay starts paused, says why, and plays only when asked.
+{
+  const ctx = await browser.newContext({ reducedMotion: "reduce" });
+  const p3 = await ctx.newPage();
+  await p3.goto(url, { waitUntil: "load" });
+  await p3.waitForFunction(() => /Shipped policy|Last policy/.test(document.getElementById("how").textContent), null, { timeout: 30000 });
+  const before = await p3.evaluate(() => window.walkerProbe.replay());
+  await p3.waitForTimeout(1500);
+  const still = await p3.evaluate(() => window.walkerProbe.replay());
+  const note = await p3.isVisible("#motion-note") ? await p3.textContent("#motion-note") : "";
+  const label = await p3.textContent("#play");
+  if (still.playing || still.time !== before.time || still.time !== 0) problems.push(`reduced motion: the replay moved (${JSON.stringify(before)} → ${JSON.stringify(still)})`);
+  if (!/reduced motion/.test(note)) problems.push("reduced motion: no note says why the replay is paused");
+  if (!(await p3.isVisible("#play")) || !/Play/.test(label)) problems.push(`reduced motion: no visible Play control (button reads "${label}")`);
+  await p3.click("#play");
+  await p3.waitForTimeout(1000);
+  const played = await p3.evaluate(() => window.walkerProbe.replay());
+  if (!(played.time > 0.5)) problems.push(`reduced motion: Play did not start the replay (${JSON.stringify(played)})`);
+  console.log(`reduced motion: replay time ${before.time} s → ${still.time} s after 1.5 s paused ("${label}" shown); ${played.time.toFixed(2)} s 1 s after Play`);
+  await ctx.close();
+}
+// Without the preference, the replay plays from the start.
+{
+  const r = await page.evaluate(() => window.walkerProbe.replay());
+  if (!r.playing) problems.push("the replay is paused without prefers-reduced-motion");
 }
 if (!/iteration \d+/.test(how)) problems.push("no training iteration arrived: " + how);
 await browser.close();

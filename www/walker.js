@@ -1,6 +1,7 @@
 // The walker page's main thread: replays the latest policy at 60 fps (with a ghost of an older
-// one), draws the curves when new statistics arrive, talks to the training worker, runs the
-// λ race in two more workers, and turns clicks on the walker into pushes.
+// one; paused at first under prefers-reduced-motion), draws the curves when new statistics
+// arrive, talks to the training worker, runs the λ race in two more workers, and turns clicks on
+// the walker into pushes.
 
 const $ = (id) => document.getElementById(id);
 const num = (v, digits) => (typeof v === "number" && isFinite(v) ? v.toFixed(digits) : "–");
@@ -46,6 +47,7 @@ function makeLane(ctx, opts) {
     worker: null, player: null, history: [], snapshots: new Map(), lastPolicy: null, generations: [],
     training: false, ready: false, started: 0, walkedAt: null, onIteration: opts.onIteration, onSettings: opts.onSettings,
   };
+  lane.whenReady = new Promise((ok) => { lane.nowReady = ok; });
   lane.newPlayer = (task) => {
     if (lane.player) lane.player.free();
     lane.player = new ctx.glue.WalkerPlayer(task);
@@ -59,7 +61,7 @@ function makeLane(ctx, opts) {
   w.onmessageerror = () => broken("a message from the training worker could not be read");
   w.onmessage = (e) => {
     const m = e.data;
-    if (m.type === "ready") { lane.ready = true; opts.onReady(); }
+    if (m.type === "ready") { lane.ready = true; opts.onReady(); lane.nowReady(); }
     else if (m.type === "error") { if (m.fatal) broken("the training worker could not start: " + m.message); else { lane.training = false; opts.onError("training stopped: " + m.message, false); } }
     else if (m.type === "settings") { if (lane.onSettings) lane.onSettings(m); }
     else if (m.type === "iteration") lane.receive(m);
@@ -119,6 +121,12 @@ function makeLane(ctx, opts) {
 }
 
 async function main() {
+  // A reader who asks for reduced motion gets a still walker until they press Play.
+  let playing = !matchMedia("(prefers-reduced-motion: reduce)").matches;
+  const showPlaying = () => { $("play").textContent = playing ? "Pause replay" : "Play replay"; };
+  showPlaying();
+  $("motion-note").hidden = playing;
+  $("play").onclick = () => { playing = !playing; showPlaying(); $("motion-note").hidden = true; };
   const ctx = await loadWasm();
   const schema = JSON.parse(ctx.glue.walker_settings_schema());
   const note = (t) => say($("note"), t);
@@ -167,9 +175,11 @@ async function main() {
   window.walkerHistory = main_.history;
   const probe = (window.walkerProbe = {
     frameP95: [], workerMemory: [], pageWasmMemory: () => ctx.wasm.memory.buffer.byteLength,
-    policy: () => main_.lastPolicy, race: () => race.map((l) => ({ history: l.history, walkedAt: l.walkedAt })),
+    policy: () => main_.lastPolicy,
+    race: () => ["a", "b"].map((_, i) => (race[i] ? { history: race[i].history, walkedAt: race[i].walkedAt } : { history: [], walkedAt: null })),
     throwInWorker: () => main_.worker.postMessage({ type: "throw" }),
     generations: () => main_.generations.slice(),
+    replay: () => ({ playing, time: main_.player.time(), episodes: main_.player.episodes() }),
   });
   let workerMemory = 0;
 
@@ -270,17 +280,24 @@ async function main() {
   };
   let pushed = null;
 
-  // The λ race: two more lanes, each in its own worker.
-  const race = ["a", "b"].map((k) => makeLane(ctx, {
-    task, curves: $("race-curves-" + k), race: true, ghost: false,
-    onReady: () => {}, onError: (msg) => say($("race-note"), msg),
-    onSettings: (m) => {
-      if (m.notes) say($("race-note"), (k === "a" ? "Left" : "Right") + " racer: " + m.notes);
-      race[k === "a" ? 0 : 1].lambda = m.settings.lambda;
-      raceStatus();
-    },
-    onIteration: () => raceStatus(),
-  }));
+  // The λ race: two more lanes, each in its own worker. They are made when the first race
+  // starts, so a reader who never races downloads and instantiates one worker, not three.
+  const race = [];
+  const raceLanes = () => {
+    if (!race.length) {
+      race.push(...["a", "b"].map((k) => makeLane(ctx, {
+        task, curves: $("race-curves-" + k), race: true, ghost: false,
+        onReady: () => {}, onError: (msg) => say($("race-note"), msg),
+        onSettings: (m) => {
+          if (m.notes) say($("race-note"), (k === "a" ? "Left" : "Right") + " racer: " + m.notes);
+          race[k === "a" ? 0 : 1].lambda = m.settings.lambda;
+          raceStatus();
+        },
+        onIteration: () => raceStatus(),
+      })));
+    }
+    return Promise.all(race.map((l) => l.whenReady));
+  };
   const raceStatus = () => {
     for (const [i, k] of ["a", "b"].entries()) {
       const l = race[i], h = l.history.at(-1);
@@ -290,8 +307,10 @@ async function main() {
         (l.walkedAt ? `walked at iteration ${l.walkedAt.iteration}, after ${l.walkedAt.secs.toFixed(0)} s` : "not walking yet");
     }
   };
-  $("race-start").onclick = () => {
-    if (race.some((l) => !l.ready)) { say($("race-note"), "The race workers are still starting; try again in a moment."); return; }
+  $("race-start").onclick = async () => {
+    $("race-start").disabled = true;
+    if (!race.length || race.some((l) => !l.ready)) say($("race-note"), "Starting the two race workers…");
+    await raceLanes();
     main_.pause(); syncButtons();
     say($("race-note"), "");
     for (const [i, k] of ["a", "b"].entries()) {
@@ -316,15 +335,15 @@ async function main() {
     const t0 = performance.now();
     const dt = Math.min(0.1, (now - last) / 1000);
     last = now;
-    main_.advance(dt * Number($("speed").value));
+    if (playing) main_.advance(dt * Number($("speed").value));
     try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
     const g = JSON.parse(main_.player.gait());
     $("gait").textContent = `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
       `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? Math.round(100 * g.alternation) + " % alternating (left, right, left…)" : "no steps yet"}; ` +
       `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : "");
     for (const [i, k] of ["a", "b"].entries()) {
-      if (!race[i].history.length) continue;
-      race[i].advance(dt);
+      if (!race[i] || !race[i].history.length) continue;
+      if (playing) race[i].advance(dt);
       try { race[i].draw($("race-stage-" + k)); } catch (e) { say($("race-note"), String(e.message || e)); }
     }
     frameTimes.push(performance.now() - t0);
@@ -345,7 +364,11 @@ async function main() {
   }
   requestAnimationFrame(frame);
   main_.drawCurves();
-  for (const l of race) l.drawCurves();
+  // The race's empty axes, until its lanes exist and draw their own.
+  for (const k of ["a", "b"]) {
+    try { ctx.glue.walker_draw_curves($("race-curves-" + k), "[]", fit($("race-curves-" + k)), true); }
+    catch (err) { say($("race-note"), String(err.message || err)); }
+  }
 }
 
 main().catch((e) => {
