@@ -35,12 +35,21 @@ async function open() {
   return page;
 }
 
-// CPU seconds used so far by every Web Worker thread of the browser (Linux: the threads are
-// named "DedicatedWorker" in /proc). On a machine shared with other work the wall clock also
-// counts the neighbours' time; the worker thread's own CPU time does not.
+// CPU seconds used so far by every Web Worker thread of this script's browser (Linux: the
+// threads are named "DedicatedWorker" in /proc; other browsers on the machine are left out).
+// On a machine shared with other work the wall clock also counts the neighbours' time; the
+// worker thread's own CPU time does not.
+// Playwright starts the browser as a child of this node process.
+function ours(pid) {
+  for (let p = Number(pid), hops = 0; p > 1 && hops < 8; hops++) {
+    if (p === process.pid) return true;
+    try { p = Number(readFileSync(`/proc/${p}/stat`, "utf8").split(")").pop().trim().split(/\s+/)[1]); } catch (_) { return false; }
+  }
+  return false;
+}
 function workerCpuSeconds() {
   let ticks = 0;
-  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
+  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d) && ours(d))) {
     let tids = [];
     try { tids = readdirSync(`/proc/${pid}/task`); } catch (_) { continue; }
     for (const tid of tids) {
