@@ -19,10 +19,10 @@ const root = process.argv[2] || "site";
 const only = process.argv.slice(3);
 const want = (part) => only.length === 0 || only.includes(part);
 const KB = 1000;
-// The walker's target is 700 KB (issue 11); it measures 783 KB since the torque task, race and
-// figure landed (wasm 702 KB gzipped), so its ceiling guards against growth while it is cut down
+// The walker page's budget is issue 11's 700 KB, page and worker together; it measured 783 KB
+// before its module's box-only contact dispatcher and the on-demand race workers, 642 KB after
 // (book/src/measured.md, "Bytes per page").
-const BUDGET = { chapter: 450 * KB, chapterWasm: 250 * KB, embed: 300 * KB, walker: 800 * KB };
+const BUDGET = { chapter: 450 * KB, chapterWasm: 250 * KB, embed: 300 * KB, walker: 700 * KB };
 const TYPES = { ".html": "text/html", ".js": "text/javascript", ".mjs": "text/javascript", ".css": "text/css",
   ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png", ".svg": "image/svg+xml",
   ".woff2": "font/woff2", ".woff": "font/woff", ".ttf": "font/ttf", ".ico": "image/x-icon" };
