@@ -36,11 +36,13 @@ build_module() { # NAME FEATURES PASSES PROFILE
 }
 rm -rf pkg
 # The widgets module is compiled for size (Cargo.toml's wasm-size profile: opt-level "z"), which
-# costs its redraws nothing measurable; the walker is compiled for speed, its physics is the
-# bottleneck of training (book/src/measured.md has both measurements).
+# costs its redraws nothing measurable; the walker's physics and training are compiled for speed,
+# they are the bottleneck of training, and the rest of its dependencies for size (Cargo.toml's
+# wasm-walker profile). book/src/measured.md has the measurements.
 WIDGETS_PROFILE=${WIDGETS_PROFILE-wasm-size}
+WALKER_PROFILE=${WALKER_PROFILE-wasm-walker}
 build_module gae_widgets "widgets,console_error_panic_hook" "$WASM_OPT_WIDGETS" "$WIDGETS_PROFILE"
-build_module gae_walker "walker,console_error_panic_hook" "$WASM_OPT_WALKER" release
+build_module gae_walker "walker,console_error_panic_hook" "$WASM_OPT_WALKER" "$WALKER_PROFILE"
 
 # book.toml names these files relative to book/ (additional-css/js); they are built or vendored,
 # so they are placed there for the build only (and ignored by git). KaTeX's fonts go beside
