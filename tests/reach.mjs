@@ -20,8 +20,8 @@ const only = process.argv.slice(3);
 const want = (part) => only.length === 0 || only.includes(part);
 const KB = 1000;
 // The walker page's budget is issue 11's 700 KB, page and worker together; it measured 783 KB
-// before its module's box-only contact dispatcher and the on-demand race workers, 642 KB after
-// (book/src/measured.md, "Bytes per page").
+// before its module's box-only contact dispatcher, its wasm-walker profile and the on-demand
+// race workers, 632 KB after (book/src/measured.md, "Bytes per page").
 const BUDGET = { chapter: 450 * KB, chapterWasm: 250 * KB, embed: 300 * KB, walker: 700 * KB };
 const TYPES = { ".html": "text/html", ".js": "text/javascript", ".mjs": "text/javascript", ".css": "text/css",
   ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png", ".svg": "image/svg+xml",
