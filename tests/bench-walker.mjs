@@ -123,14 +123,8 @@ async function memory(page, cdp) {
 // the browser, its renderers and workers, the GPU process), bytes; other browsers on the machine
 // are not counted.
 function browserRss() {
-  const parent = new Map();
-  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d))) {
-    try { parent.set(pid, readFileSync(`/proc/${pid}/stat`, "utf8").split(")").pop().trim().split(/\s+/)[1]); } catch (_) { /* ended */ }
-  }
-  const mine = (pid) => { for (let p = pid, n = 0; p && p !== "0" && n < 64; p = parent.get(p), n++) if (p === String(process.pid)) return true; return false; };
   let kb = 0;
-  for (const pid of parent.keys()) {
-    if (pid === String(process.pid) || !mine(pid)) continue;
+  for (const pid of readdirSync("/proc").filter((d) => /^\d+$/.test(d) && Number(d) !== process.pid && ours(d))) {
     try {
       const m = /VmRSS:\s+(\d+)/.exec(readFileSync(`/proc/${pid}/status`, "utf8"));
       if (m) kb += Number(m[1]);
