@@ -18,10 +18,8 @@ pub mod walker;
 
 pub mod charts;
 pub mod param_help;
+pub mod render;
 #[cfg(target_arch = "wasm32")]
 pub mod web;
 pub mod widget;
 pub mod widgets;
-
-#[cfg(not(target_arch = "wasm32"))]
-pub mod render;

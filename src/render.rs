@@ -1,14 +1,21 @@
-//! Native rendering of any widget or chart to SVG text or a PNG file (tests, figures, print).
+//! Rendering any widget or chart to SVG text (natively and in the browser) or to a PNG file
+//! (natively), and [`OrSvg`]: one backend type for a widget that draws on a screen and, on
+//! demand, to SVG.
 
 use crate::charts::{DrawError, Theme};
 use crate::widget::Widget;
 use plotters::prelude::*;
-use std::sync::Once;
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
+};
 
-static FONTS: Once = Once::new();
+#[cfg(not(target_arch = "wasm32"))]
+static FONTS: std::sync::Once = std::sync::Once::new();
 
 /// Registers the bundled DejaVu Sans as plotters' "sans-serif" so text can be measured natively.
+/// (The browser measures text with its own fonts: there this does nothing.)
 pub fn ensure_fonts() {
+    #[cfg(not(target_arch = "wasm32"))]
     FONTS.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
         for style in [
@@ -40,6 +47,7 @@ pub fn svg_with(
 }
 
 /// Renders `draw` into a PNG file at `path`, `width`×`height` device pixels.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn png_with(
     path: &std::path::Path,
     width: u32,
@@ -60,4 +68,172 @@ where
 {
     let height = (width as f64 * widget.aspect()).round() as u32;
     svg_with(width, height, |area| widget.draw(area, &Theme::default()))
+}
+
+/// A drawing backend that is either the screen backend `B` (the browser's canvas, a bitmap) or
+/// an SVG string.
+///
+/// A widget held as a [`ScreenOrSvg<B>`] draws on the screen and, when the reader asks, its
+/// current state to SVG, with one copy of its drawing code. A widget held for `B` that can also
+/// draw for `SVGBackend` has every widget's drawing compiled twice: the widgets module grew from
+/// 230 to 269 KB gzipped that way, and to 239 KB this way (2026-12-16, plotters 0.3.7). Each
+/// primitive is dispatched by one `match`.
+pub enum OrSvg<'a, B> {
+    /// Drawing on the screen backend.
+    Screen(B),
+    /// Writing SVG into a string.
+    Svg(SVGBackend<'a>),
+}
+
+/// A widget that draws on the screen backend `B` and to SVG strings of any lifetime.
+pub type ScreenOrSvg<B> = dyn for<'a> Widget<OrSvg<'a, B>>;
+
+/// `widget`'s chart in its current state as SVG text of `width`×`height` pixels.
+pub fn svg_of<B: DrawingBackend>(
+    widget: &ScreenOrSvg<B>,
+    width: u32,
+    height: u32,
+    theme: &Theme,
+) -> Result<String, DrawError> {
+    ensure_fonts();
+    let mut out = String::new();
+    {
+        let svg = SVGBackend::with_string(&mut out, (width, height));
+        let area = OrSvg::<B>::Svg(svg).into_drawing_area();
+        widget.draw(&area, theme)?;
+        area.present()?;
+    }
+    Ok(out)
+}
+
+/// The error of either side of an [`OrSvg`], as text.
+#[derive(Debug)]
+pub struct OrSvgError(String);
+
+impl std::fmt::Display for OrSvgError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for OrSvgError {}
+
+/// One side's error as the adapter's.
+fn side<E: std::error::Error + Send + Sync>(
+    e: DrawingErrorKind<E>,
+) -> DrawingErrorKind<OrSvgError> {
+    match e {
+        DrawingErrorKind::DrawingError(e) => {
+            DrawingErrorKind::DrawingError(OrSvgError(e.to_string()))
+        }
+        DrawingErrorKind::FontError(e) => DrawingErrorKind::FontError(e),
+    }
+}
+
+/// Runs the same call on whichever backend `self` is, converting its error.
+macro_rules! either {
+    ($self:expr, $b:ident => $call:expr) => {
+        match $self {
+            OrSvg::Screen($b) => $call.map_err(side),
+            OrSvg::Svg($b) => $call.map_err(side),
+        }
+    };
+}
+
+impl<B: DrawingBackend> DrawingBackend for OrSvg<'_, B> {
+    type ErrorType = OrSvgError;
+
+    fn get_size(&self) -> (u32, u32) {
+        match self {
+            OrSvg::Screen(b) => b.get_size(),
+            OrSvg::Svg(b) => b.get_size(),
+        }
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.ensure_prepared())
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.present())
+    }
+
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_pixel(point, color))
+    }
+
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_line(from, to, style))
+    }
+
+    fn draw_rect<S: BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_rect(upper_left, bottom_right, style, fill))
+    }
+
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_path(path, style))
+    }
+
+    fn draw_circle<S: BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_circle(center, radius, style, fill))
+    }
+
+    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.fill_polygon(vert, style))
+    }
+
+    fn draw_text<S: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &S,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_text(text, style, pos))
+    }
+
+    fn estimate_text_size<S: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &S,
+    ) -> Result<(u32, u32), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.estimate_text_size(text, style))
+    }
+
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.blit_bitmap(pos, size, src))
+    }
 }

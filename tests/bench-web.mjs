@@ -1,6 +1,7 @@
 // Browser benchmark: every widget on the embed page in headless Chromium. Prints, per widget,
 // the median and 95th-percentile time of a slider change (model + redraw) and of each button,
 // and the page's memory before and after 1,000 resamples. Measures; asserts nothing.
+import { loadavg } from "node:os";
 import { serve, launch } from "./smoke.mjs";
 
 const root = process.argv[2] || "site";
@@ -9,6 +10,9 @@ const base = `http://127.0.0.1:${server.address().port}/`;
 const browser = await launch();
 const ctx = await browser.newContext({ viewport: { width: 820, height: 900 }, deviceScaleFactor: 2 });
 const results = [];
+// Timings on a shared machine mean little without the load they were taken under.
+const load = () => loadavg().map((x) => x.toFixed(2)).join(", ");
+const loadBefore = load();
 try {
   const page = await ctx.newPage();
   await page.goto(base + "embed.html?widget=lambda-bars");
@@ -58,6 +62,7 @@ try {
   await browser.close();
   server.close();
 }
+console.log(`load average (1, 5, 15 min): ${loadBefore} before, ${load()} after`);
 const ms = (x) => `${x.median.toFixed(2)} ms (p95 ${x.p95.toFixed(2)})`;
 for (const r of results) {
   console.log(`\n${r.name}`);

@@ -1,5 +1,5 @@
 // Reach test: byte budgets, the embed kit from another origin, and an accessibility audit, with one
-// site build and one browser. `node tests/reach.mjs site [bytes|embed|axe ...]` (default: all).
+// site build and one browser. `node tests/reach.mjs site [bytes|embed|axe|svg|touch ...]` (default: all).
 //
 // - bytes: every page is loaded in a fresh browser context; each response body is gzipped here
 //   (zlib level 9, as `gzip -9`) and summed per page; fails over budget and prints the numbers.
@@ -9,6 +9,10 @@
 //   page, are pasted into a second host page and must reproduce the preview's state.
 // - axe: axe-core on every page of the site, the gallery and the embed page, in mdBook's light
 //   and navy themes; fails on any serious or critical violation.
+// - svg: "Download SVG" saves the widget's current state (a moved slider, the trust-ball's
+//   steps) as a well-formed SVG described by its caption and readouts; a failure shows a note.
+// - touch: a 360 px phone with touch (DPR 2) opens "More controls", moves a slider and presses a
+//   guided step by tap on chapter 1; the readouts follow and nothing scrolls sideways.
 import { createServer } from "node:http";
 import { readFile } from "node:fs/promises";
 import { extname, join, normalize } from "node:path";
@@ -261,6 +265,145 @@ async function axe(browser, base) {
   console.log(`  audited ${audited} page views`);
 }
 
+/// Saves the SVG of the widget in `scope` through its "Download SVG" button and returns
+/// { name, text } of the file, or { error } with the widget's visible note.
+async function downloadSvg(page, scope) {
+  const button = page.locator(`${scope} .gae-share-button`, { hasText: "Download SVG" });
+  const got = page.waitForEvent("download", { timeout: 10000 }).catch((e) => ({ failed: e.message }));
+  await button.click();
+  const d = await got;
+  if (d.failed) return { error: await page.locator(`${scope} .gae-note`).textContent() };
+  const path = await d.path();
+  return { name: d.suggestedFilename(), text: await readFile(path, "utf8") };
+}
+
+/// What a downloaded SVG holds, parsed by the browser: well-formed, its size, title, description
+/// and drawn text.
+const parseSvg = (page, text) => page.evaluate((t) => {
+  const doc = new DOMParser().parseFromString(t, "image/svg+xml");
+  const root = doc.documentElement;
+  const ok = root.nodeName === "svg" && !doc.querySelector("parsererror");
+  const texts = Array.from(doc.querySelectorAll("text")).map((e) => e.textContent);
+  return { ok, width: +root.getAttribute("width"), height: +root.getAttribute("height"),
+    title: doc.querySelector("title")?.textContent || "", desc: doc.querySelector("desc")?.textContent || "",
+    texts, sizes: Array.from(doc.querySelectorAll("text")).map((e) => +e.getAttribute("font-size")) };
+}, text);
+
+async function svg(browser, base) {
+  console.log("\n== SVG download: the widget's current state, well-formed, described");
+  const ctx = await browser.newContext({ viewport: { width: 900, height: 900 }, acceptDownloads: true });
+  const errors = [];
+  const page = await ctx.newPage();
+  page.on("pageerror", (e) => errors.push(e.message));
+  await page.goto(base + "embed.html?widget=weighted-average", { waitUntil: "load" });
+  await page.evaluate(() => window.gaeWidgets.ready);
+  const scope = ".gae-widget";
+  const before = await downloadSvg(page, scope);
+  // A parameter moved as a reader moves it: the λ slider's input event.
+  await page.evaluate(() => {
+    const i = document.querySelector('input[data-key="lambda"]');
+    i.value = "0.3";
+    i.dispatchEvent(new Event("input", { bubbles: true }));
+  });
+  const after = await downloadSvg(page, scope);
+  if (before.error || after.error) {
+    fail(`no SVG was downloaded: ${before.error || after.error}`);
+  } else {
+    const [a, b] = [await parseSvg(page, before.text), await parseSvg(page, after.text)];
+    const readouts = JSON.parse(await page.evaluate(() => document.querySelector(".gae-widget").gaeHandle.readouts()));
+    const caption = await page.locator(".gae-caption").textContent();
+    const status = await page.locator(".gae-status").textContent();
+    console.log(`  ${after.name}: ${after.text.length} bytes, ${b.width}×${b.height}, ${b.texts.length} texts (smallest ${Math.min(...b.sizes)} px); status "${status}"`);
+    if (after.name !== "weighted-average.svg") fail(`the SVG is saved as ${after.name}`);
+    if (!a.ok || !b.ok) fail("a downloaded SVG is not well-formed");
+    if (before.text === after.text) fail("the SVG did not change with λ");
+    if (!/λ = 0\.30/.test(b.desc) || !b.desc.startsWith(caption.trim())) fail(`the SVG's description is not the caption: ${b.desc.slice(0, 160)}`);
+    const missing = readouts.filter(([label, value]) => !b.desc.includes(`${label}: ${value}`));
+    if (missing.length) fail(`the SVG's description lacks readouts: ${JSON.stringify(missing)}`);
+    if (!b.title.startsWith("Two views of GAE")) fail(`the SVG's title is ${b.title}`);
+    const sum = readouts.find((r) => r[0].startsWith("Â_t = Σ_l"))[1];
+    // The bottom panel's heading prints the residual sum to 6 decimals.
+    if (!b.texts.some((t) => t.includes(Number(sum).toFixed(6)))) fail(`the SVG's chart lacks the residual sum ${sum}: ${b.texts.slice(0, 6)}`);
+    if (Math.min(...b.sizes) < 10) fail(`SVG text as small as ${Math.min(...b.sizes)} px`);
+    if (!/SVG saved/.test(status)) fail(`the status line says "${status}"`);
+  }
+  // State that no parameter holds: the trust-ball's steps, in a fresh widget against a stepped one.
+  await page.goto(base + "embed.html?widget=trust-ball", { waitUntil: "load" });
+  await page.evaluate(() => window.gaeWidgets.ready);
+  const fresh = await downloadSvg(page, scope);
+  await page.locator(".gae-actions .gae-button").first().click();
+  await page.locator(".gae-actions .gae-button").first().click();
+  const stepped = await downloadSvg(page, scope);
+  const same = fresh.text === stepped.text;
+  console.log(`  ${!same && !fresh.error ? "ok  " : "FAIL"} trust-ball: the SVG after two steps ${same ? "equals" : "differs from"} the fresh one`);
+  if (fresh.error || stepped.error || same) fail("the trust-ball's SVG does not follow its steps");
+  // A failure shows a visible message and throws nothing: the link element cannot be made.
+  await page.evaluate(() => {
+    const make = Document.prototype.createElement;
+    Document.prototype.createElement = function (tag, ...rest) {
+      if (String(tag).toLowerCase() === "a") throw new Error("refused by the test");
+      return make.call(this, tag, ...rest);
+    };
+  });
+  const refused = await downloadSvg(page, scope);
+  const noteShown = await page.locator(".gae-note").isVisible();
+  console.log(`  ${refused.error && noteShown ? "ok  " : "FAIL"} refused download: note "${refused.error}"`);
+  if (!refused.error || !noteShown || !/SVG could not/.test(refused.error)) fail(`a failed SVG download gave no visible note: ${JSON.stringify(refused).slice(0, 200)}`);
+  if (errors.length) fail("SVG page errors: " + errors.join(" | "));
+  await ctx.close();
+}
+
+/// Whether anything on the page is wider than the viewport (a sideways scroll on a phone).
+const overflow = (page) => page.evaluate(() => {
+  const wide = Array.from(document.querySelectorAll("body *")).filter((e) => e.getBoundingClientRect().right > innerWidth + 1)
+    .slice(0, 3).map((e) => `${e.tagName.toLowerCase()}.${e.className}`);
+  return { scroll: document.scrollingElement.scrollWidth, view: innerWidth, wide };
+});
+
+async function touch(browser, base) {
+  console.log("\n== touch at 360 px (DPR 2): fold-out controls, a slider, a guided step");
+  const ctx = await browser.newContext({ viewport: { width: 360, height: 740 }, deviceScaleFactor: 2, hasTouch: true, isMobile: true });
+  const page = await ctx.newPage();
+  const errors = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+  await page.goto(base + "ch01.html", { waitUntil: "load" });
+  await page.evaluate(() => window.gaeWidgets.ready);
+  const w = '.gae-widget[data-widget="weighted-average"]';
+  const read = () => page.evaluate((sel) => JSON.parse(document.querySelector(sel).gaeHandle.readouts()), w);
+  const gamma = () => page.evaluate((sel) => document.querySelector(sel).gaeHandle.get("gamma"), w);
+  const start = { readouts: await read(), gamma: await gamma() };
+  const summary = page.locator(`${w} .gae-more summary`);
+  await summary.scrollIntoViewIfNeeded();
+  await summary.tap();
+  const open = await page.locator(`${w} .gae-more`).evaluate((d) => d.open);
+  // A tap on the γ slider's track, a fifth of the way along, moves the thumb there.
+  const slider = page.locator(`${w} input[data-key="gamma"]`);
+  await slider.scrollIntoViewIfNeeded();
+  const box = await slider.boundingBox();
+  await page.touchscreen.tap(box.x + box.width * 0.2, box.y + box.height / 2);
+  await page.waitForTimeout(100);
+  const tapped = { readouts: await read(), gamma: await gamma() };
+  console.log(`  ${open ? "ok  " : "FAIL"} "More controls" opened by tap`);
+  console.log(`  ${tapped.gamma !== start.gamma ? "ok  " : "FAIL"} slider tap: γ ${start.gamma} → ${tapped.gamma}`);
+  if (!open) fail("a tap did not open More controls");
+  if (tapped.gamma === start.gamma || Math.abs(tapped.gamma - 0.2) > 0.1) fail(`a tap on the γ slider gave γ = ${tapped.gamma}`);
+  if (JSON.stringify(tapped.readouts) === JSON.stringify(start.readouts)) fail("the readouts did not follow the tapped slider");
+  // A guided step's preset, pressed by tap.
+  const step = page.locator("ol.steps .step-go", { hasText: "Set λ = 0" }).first();
+  await step.scrollIntoViewIfNeeded();
+  await step.tap();
+  await page.waitForTimeout(100);
+  const tail = (rows) => rows.find((r) => r[0].startsWith("tail weight"))[1];
+  const stepped = await read();
+  console.log(`  ${tail(stepped) === "0.0000" ? "ok  " : "FAIL"} guided step by tap: tail weight ${tail(tapped.readouts)} → ${tail(stepped)}`);
+  if (tail(stepped) !== "0.0000") fail(`the tapped "Set λ = 0" step left the tail weight at ${tail(stepped)}`);
+  const o = await overflow(page);
+  console.log(`  ${o.scroll <= o.view ? "ok  " : "FAIL"} page width ${o.scroll} px in a ${o.view} px viewport${o.wide.length ? " (wide: " + o.wide.join(", ") + ")" : ""}`);
+  if (o.scroll > o.view) fail(`ch01 at 360 px scrolls sideways: ${o.scroll} px (${o.wide.join(", ")})`);
+  if (errors.length) fail("touch page errors: " + errors.join(" | "));
+  await ctx.close();
+}
+
 async function main() {
   const server = await serve(root);
   const base = `http://127.0.0.1:${server.address().port}/`;
@@ -269,6 +412,8 @@ async function main() {
     if (want("bytes")) await bytes(browser, base);
     if (want("embed")) await embed(browser, base);
     if (want("axe")) await axe(browser, base);
+    if (want("svg")) await svg(browser, base);
+    if (want("touch")) await touch(browser, base);
   } finally {
     await browser.close();
     server.close();

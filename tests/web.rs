@@ -195,3 +195,45 @@ fn a_button_click_does_what_act_does() {
     assert_eq!(a.readouts(), b.readouts());
     assert!(a.readouts().contains("200"), "{}", a.readouts());
 }
+
+/// The SVG the download button saves is the chart as it stands: the trust-ball's trail of steps
+/// is in it, it matches the same widget put through the same steps and drawn straight to SVG,
+/// and it carries the title and the caption.
+#[wasm_bindgen_test]
+fn the_svg_download_shows_the_current_state() {
+    use gae_explained::charts::Theme;
+    use gae_explained::render::svg_with;
+    use gae_explained::widget::svg_document;
+    use plotters::prelude::SVGBackend;
+    let root = host(&[]);
+    let h = mount_plain(&root, "trust-ball");
+    let svg = |h: &WidgetHandle| h.svg().unwrap_or_else(|_| panic!("the SVG is made"));
+    let fresh = svg(&h);
+    h.act("next");
+    h.act("next");
+    let stepped = svg(&h);
+    assert_ne!(fresh, stepped, "two steps change the SVG");
+    assert!(stepped.starts_with("<svg ") && stepped.trim_end().ends_with("</svg>"));
+    assert!(stepped.contains("<title>The trust-region ball"), "titled");
+
+    let width = canvas_of(&root).client_width() as f64;
+    let aspect = gae_explained::widgets::create::<SVGBackend>("trust-ball")
+        .unwrap()
+        .aspect();
+    let mut caption = String::new();
+    let direct = svg_with(width as u32, (width * aspect).round() as u32, |area| {
+        let mut twin = gae_explained::widgets::create::<SVGBackend>("trust-ball").unwrap();
+        twin.act("next");
+        twin.act("next");
+        caption = twin.caption();
+        twin.draw(area, &Theme::new(1.0))
+    })
+    .unwrap();
+    let body = |s: &str| s[s.find("</desc>").map_or(0, |i| i + 7)..].to_string();
+    assert_eq!(body(&stepped), body(&svg_document(&direct, "", "")));
+    let opening: String = caption
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == ' ')
+        .collect();
+    assert!(stepped.contains(&format!("<desc>{opening}")), "described");
+}

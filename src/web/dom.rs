@@ -82,4 +82,4 @@ pub fn replace_query(params: &web_sys::UrlSearchParams) {
     let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(&url));
 }
 
-pub use super::canvas::draw_on;
+pub use super::canvas::draw_widget_on;

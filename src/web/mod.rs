@@ -35,7 +35,8 @@ pub fn catalog() -> String {
     let items: Vec<serde_json::Value> = CATALOG
         .iter()
         .map(|e| {
-            let w = crate::widgets::create::<plotters_canvas::CanvasBackend>(e.name);
+            // The mounted widgets' constructor: another backend would compile their drawing again.
+            let w = mounted::create(e.name);
             let params: Vec<serde_json::Value> = w
                 .as_ref()
                 .map(|w| w.params())

@@ -1,9 +1,11 @@
 //! A widget mounted in the page: its DOM, its event handlers, and its URL state.
 
 use super::dom::{self, attr, child, js_err, typed_child};
+use crate::charts::DrawError;
 use crate::charts::Theme;
-use crate::widget::{Control, ParamSpec, Widget, apply_raw};
-use crate::widgets::{CATALOG, create};
+use crate::render::{ScreenOrSvg, svg_of};
+use crate::widget::{Control, ParamSpec, Readout, apply_raw, svg_document};
+use crate::widgets::{CATALOG, with_widget};
 use plotters_canvas::CanvasBackend;
 use std::cell::RefCell;
 use std::rc::Rc;
@@ -21,9 +23,20 @@ const MAX_WIDTH: f64 = 760.0;
 /// How long the URL write waits for the reader to stop moving a control, ms.
 const URL_DEBOUNCE_MS: i32 = 200;
 
+/// A mounted widget: drawn on its canvas, and to SVG when the reader asks for the file.
+pub(super) type Held = ScreenOrSvg<CanvasBackend>;
+
+/// A fresh widget called `name` held for the canvas and SVG ([`crate::widgets::create`]'s
+/// table; one backend type, so the wasm module carries each widget's drawing code once).
+pub(super) fn create(name: &str) -> Option<Box<Held>> {
+    with_widget!(name, W => Box::new(W::default()) as Box<Held>)
+}
+
 /// What the widget's DOM and state are; shared by its event handlers.
 struct Mounted {
-    widget: Box<dyn Widget<CanvasBackend>>,
+    /// The catalogue name, e.g. `"lambda-bars"` (file names of downloads).
+    name: &'static str,
+    widget: Box<Held>,
     root: HtmlElement,
     dom: Dom,
     prefix: String,
@@ -61,7 +74,7 @@ impl Mounted {
         let _ = style.set_property("height", &format!("{css_h}px"));
 
         let widget = &self.widget;
-        let result = dom::draw_on(&self.dom.canvas, |area| widget.draw(area, &theme));
+        let result = dom::draw_widget_on(&self.dom.canvas, |area| widget.draw(area, &theme));
         self.last_draw_ms = dom::now_ms() - start;
         self.draws += 1;
         match result {
@@ -72,6 +85,11 @@ impl Mounted {
             Err(e) => self.notes.push(e.to_string()),
         }
         self.refresh_text();
+    }
+
+    /// The chart's caption and readouts as one text (see [`summary`]).
+    fn summary(&self) -> String {
+        summary(&self.widget.caption(), &self.widget.readouts())
     }
 
     /// Updates the value labels, readouts, caption and notes from the widget's state.
@@ -94,11 +112,7 @@ impl Mounted {
         // Rows are reused and only changed text is written: rebuilding them on every redraw
         // dirtied the layout that the next redraw's text measurement then had to redo.
         let readouts = self.widget.readouts();
-        // The canvas's text equivalent: what the chart shows now, in words and numbers.
-        let summary = std::iter::once(caption.clone())
-            .chain(readouts.iter().map(|r| format!("{}: {}", r.label, r.value)))
-            .collect::<Vec<_>>()
-            .join(". ");
+        let summary = summary(&caption, &readouts);
         if self.dom.canvas.get_attribute("aria-label").as_deref() != Some(summary.as_str()) {
             let _ = self.dom.canvas.set_attribute("aria-label", &summary);
         }
@@ -184,6 +198,14 @@ impl Mounted {
     }
 }
 
+/// The chart's text equivalent: what it shows now, in words and numbers.
+fn summary(caption: &str, readouts: &[Readout]) -> String {
+    std::iter::once(caption.to_string())
+        .chain(readouts.iter().map(|r| format!("{}: {}", r.label, r.value)))
+        .collect::<Vec<_>>()
+        .join(". ")
+}
+
 /// An event handler: dropping it would leave the listener calling freed code, so it lives as
 /// long as the widget (the handle keeps it).
 type Listener = Closure<dyn FnMut(Event)>;
@@ -233,6 +255,12 @@ impl Mounted {
         format!("{origin}{path}?{query}{hash}")
     }
 
+    /// The chart's size on the page, CSS pixels (at least [`MIN_WIDTH`] wide).
+    fn css_size(&self) -> (f64, f64) {
+        let css_w = f64::from(self.dom.canvas.client_width()).max(MIN_WIDTH);
+        (css_w, (css_w * self.widget.aspect()).round())
+    }
+
     /// The chart drawn afresh at `scale` device pixels per CSS pixel, as a PNG data URL.
     fn png(&self, scale: f64) -> Result<String, JsError> {
         let canvas: HtmlCanvasElement = dom::document()?
@@ -240,13 +268,25 @@ impl Mounted {
             .map_err(js_err)?
             .dyn_into()
             .map_err(|_| JsError::new("no canvas"))?;
-        let css_w = f64::from(self.dom.canvas.client_width()).max(MIN_WIDTH);
-        let css_h = (css_w * self.widget.aspect()).round();
+        let (css_w, css_h) = self.css_size();
         canvas.set_width((css_w * scale).round() as u32);
         canvas.set_height((css_h * scale).round() as u32);
         let theme = page_theme(scale);
-        dom::draw_on(&canvas, |area| self.widget.draw(area, &theme))?;
+        dom::draw_widget_on(&canvas, |area| self.widget.draw(area, &theme))?;
         canvas.to_data_url().map_err(js_err)
+    }
+
+    /// The chart in its current state (trained curves, trails and episodes included) as an SVG
+    /// document at its CSS size, titled, and described by its caption and readouts.
+    fn svg(&self) -> Result<String, DrawError> {
+        let (css_w, css_h) = self.css_size();
+        let chart = svg_of(
+            self.widget.as_ref(),
+            css_w as u32,
+            css_h as u32,
+            &page_theme(1.0),
+        )?;
+        Ok(svg_document(&chart, title_of(self.name), &self.summary()))
     }
 }
 
@@ -408,6 +448,11 @@ impl WidgetHandle {
         self.state.borrow().notes.join(" ")
     }
 
+    /// The SVG document the "Download SVG" button saves: the chart as it stands now.
+    pub fn svg(&self) -> Result<String, JsError> {
+        Ok(self.state.borrow().svg()?)
+    }
+
     /// The readouts as JSON `[[label, value], ...]`.
     pub fn readouts(&self) -> String {
         let rows: Vec<(String, String)> = self
@@ -424,11 +469,13 @@ impl WidgetHandle {
 
 static NEXT_ID: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
 
+/// The catalogue entry called `name`.
+fn entry(name: &str) -> Option<&'static crate::widgets::Entry> {
+    CATALOG.iter().find(|e| e.name == name)
+}
+
 fn title_of(name: &str) -> &'static str {
-    CATALOG
-        .iter()
-        .find(|e| e.name == name)
-        .map_or("", |e| e.title)
+    entry(name).map_or("", |e| e.title)
 }
 
 /// What a reader's change of a control does (and what [`WidgetHandle::set`] does): apply the
@@ -453,33 +500,52 @@ fn act(state: &Rc<RefCell<Mounted>>, id: &str) {
 /// Ids of the sharing buttons every widget has.
 const EDGE_LINK: &str = "copy-link";
 const EDGE_PNG: &str = "png";
+const EDGE_SVG: &str = "svg";
 /// Device pixels per CSS pixel of the downloaded PNG.
 const PNG_SCALE: f64 = 2.0;
 
-/// What a sharing button does; the outcome is shown in the widget's status line.
+/// What a sharing button does. The outcome is shown in the widget's status line; a failure
+/// also becomes a note, which stays until the reader changes something.
 fn share(state: &Rc<RefCell<Mounted>>, id: &str) {
-    let Ok(m) = state.try_borrow() else {
+    let Ok(mut m) = state.try_borrow_mut() else {
         return;
     };
-    let name = m.root.get_attribute("data-widget").unwrap_or_default();
+    let name = m.name;
     let outcome = match id {
         EDGE_LINK => {
             let link = m.state_link();
-            if copy_to_clipboard(&link) {
+            Ok(if copy_to_clipboard(&link) {
                 "Link copied.".to_string()
             } else {
                 format!("Link: {link}")
-            }
+            })
         }
-        _ => match m
+        EDGE_SVG => match m.svg() {
+            Ok(svg) => download(&svg_data_url(&svg), &format!("{name}.svg"))
+                .map(|()| "SVG saved.".to_string())
+                .map_err(|_| "The SVG could not be saved in this browser.".to_string()),
+            Err(e) => Err(format!("The SVG could not be made ({e}).")),
+        },
+        _ => m
             .png(PNG_SCALE)
             .and_then(|url| download(&url, &format!("{name}.png")))
-        {
-            Ok(()) => "PNG saved.".to_string(),
-            Err(_) => "The PNG could not be made in this browser.".to_string(),
-        },
+            .map(|()| "PNG saved.".to_string())
+            .map_err(|_| "The PNG could not be made in this browser.".to_string()),
     };
-    m.dom.status.set_text_content(Some(&outcome));
+    match outcome {
+        Ok(text) => m.dom.status.set_text_content(Some(&text)),
+        Err(text) => {
+            m.dom.status.set_text_content(Some(&text));
+            m.notes.push(text);
+            m.refresh_text();
+        }
+    }
+}
+
+/// `svg` as a `data:` URL (percent-encoded, so any text in it survives).
+fn svg_data_url(svg: &str) -> String {
+    let encoded: String = js_sys::encode_uri_component(svg).into();
+    format!("data:image/svg+xml;charset=utf-8,{encoded}")
 }
 
 /// The elements of a mounted widget that its code updates later.
@@ -489,7 +555,7 @@ struct Dom {
     controls: Vec<(ParamSpec, Element, Element)>,
     /// Each action's id and its button.
     buttons: Vec<(&'static str, Element)>,
-    /// The sharing buttons (copy link, PNG), by id.
+    /// The sharing buttons (copy link, PNG, SVG), by id.
     edge: Vec<(&'static str, Element)>,
     readouts: Element,
     caption: Element,
@@ -504,7 +570,8 @@ pub(super) fn mount(
     sync_url: bool,
     hide: &str,
 ) -> Result<WidgetHandle, JsError> {
-    let Some(mut widget) = create::<CanvasBackend>(name) else {
+    let made = entry(name).and_then(|e| Some((e.name, create(e.name)?)));
+    let Some((name, mut widget)) = made else {
         let known: Vec<&str> = CATALOG.iter().map(|e| e.name).collect();
         return Err(JsError::new(&format!(
             "There is no widget called \"{}\". Available: {}.",
@@ -527,6 +594,7 @@ pub(super) fn mount(
 
     let dom = build_dom(&root, widget.as_ref(), title_of(name), hide)?;
     let state = Rc::new(RefCell::new(Mounted {
+        name,
         widget,
         root,
         dom,
@@ -556,7 +624,7 @@ pub(super) fn mount(
 /// `hide` is the comma-separated list of parts left hidden (see [`super::mount`]).
 fn build_dom(
     root: &HtmlElement,
-    widget: &dyn Widget<CanvasBackend>,
+    widget: &Held,
     title_text: &str,
     hide: &str,
 ) -> Result<Dom, JsError> {
@@ -630,6 +698,7 @@ fn build_dom(
     for (id, label) in [
         (EDGE_LINK, "Copy link to this state"),
         (EDGE_PNG, "Download PNG"),
+        (EDGE_SVG, "Download SVG"),
     ] {
         let b = child(&share, "button", "gae-button gae-share-button")?;
         attr(&b, "type", "button")?;

@@ -78,23 +78,77 @@ pub const CATALOG: &[Entry] = &[
     },
 ];
 
+/// Evaluates `$make` with the type alias `$w` naming the concrete type of the widget called
+/// `$name` (a `&str`), as `Some(..)`; `None` for a name not in the catalogue.
+///
+/// The one table from names to types: [`create`] boxes a widget for one backend with it, and
+/// the browser edge boxes one for its canvas and SVG at once (which no single `DB` can name).
+macro_rules! with_widget {
+    ($name:expr, $w:ident => $make:expr) => {{
+        use $crate::widgets::*;
+        match $name {
+            "lambda-bars" => {
+                type $w = lambda_bars::LambdaBars;
+                Some($make)
+            }
+            "chain" => {
+                type $w = chain::ChainView;
+                Some($make)
+            }
+            "weighted-average" => {
+                type $w = weighted_average::WeightedAverage;
+                Some($make)
+            }
+            "psi-choices" => {
+                type $w = psi_choices::PsiChoices;
+                Some($make)
+            }
+            "td-vs-mc" => {
+                type $w = td_vs_mc::TdVsMc;
+                Some($make)
+            }
+            "k-step" => {
+                type $w = k_step::KStep;
+                Some($make)
+            }
+            "k-triangle" => {
+                type $w = k_triangle::KTriangle;
+                Some($make)
+            }
+            "lambda-sweep" => {
+                type $w = lambda_sweep::LambdaSweep;
+                Some($make)
+            }
+            "gamma-vs-lambda" => {
+                type $w = gamma_vs_lambda::GammaVsLambda;
+                Some($make)
+            }
+            "value-trust-region" => {
+                type $w = value_trust_region::ValueTrustRegion;
+                Some($make)
+            }
+            "trust-ball" => {
+                type $w = trust_ball::TrustBall;
+                Some($make)
+            }
+            "lambda-learning" => {
+                type $w = lambda_learning::LambdaLearning;
+                Some($make)
+            }
+            _ => None,
+        }
+    }};
+}
+// Used by the widgets' browser edge (src/web/), which native and walker-only builds leave out.
+#[cfg_attr(
+    not(all(target_arch = "wasm32", feature = "widgets")),
+    allow(unused_imports)
+)]
+pub(crate) use with_widget;
+
 /// A fresh widget called `name` with its default parameters, or `None` for an unknown name.
 pub fn create<DB: DrawingBackend>(name: &str) -> Option<Box<dyn Widget<DB>>> {
-    match name {
-        "lambda-bars" => Some(Box::new(lambda_bars::LambdaBars::default())),
-        "chain" => Some(Box::new(chain::ChainView::default())),
-        "weighted-average" => Some(Box::new(weighted_average::WeightedAverage::default())),
-        "psi-choices" => Some(Box::new(psi_choices::PsiChoices::default())),
-        "td-vs-mc" => Some(Box::new(td_vs_mc::TdVsMc::default())),
-        "k-step" => Some(Box::new(k_step::KStep::default())),
-        "k-triangle" => Some(Box::new(k_triangle::KTriangle::default())),
-        "lambda-sweep" => Some(Box::new(lambda_sweep::LambdaSweep::default())),
-        "gamma-vs-lambda" => Some(Box::new(gamma_vs_lambda::GammaVsLambda::default())),
-        "value-trust-region" => Some(Box::new(value_trust_region::ValueTrustRegion::default())),
-        "trust-ball" => Some(Box::new(trust_ball::TrustBall::default())),
-        "lambda-learning" => Some(Box::new(lambda_learning::LambdaLearning::default())),
-        _ => None,
-    }
+    with_widget!(name, W => Box::new(W::default()) as Box<dyn Widget<DB>>)
 }
 
 #[cfg(test)]
@@ -117,6 +171,61 @@ mod tests {
             assert!(svg.len() > 1000, "{} drew almost nothing", e.name);
         }
         assert!(create::<SVGBackend>("no-such-widget").is_none());
+    }
+
+    /// A widget held for a screen and SVG at once ([`crate::render::OrSvg`]; here the screen is
+    /// a bitmap, in the browser a canvas) renders its current state as SVG exactly as its twin,
+    /// put through the same steps, draws through [`crate::render::svg_with`], including state
+    /// no parameter holds: trust-ball's steps, lambda-learning's trained curves, chain's episode.
+    #[test]
+    fn a_widget_held_for_a_screen_draws_its_current_state_as_svg() {
+        use crate::charts::Theme;
+        use crate::render::{ScreenOrSvg, svg_of, svg_with};
+        use plotters::prelude::BitMapBackend;
+        /// Small runs, the first button, then a few slices of background work: enough to change
+        /// the picture, cheap in a debug build.
+        fn steps<DB: DrawingBackend>(w: &mut dyn Widget<DB>, name: &str) {
+            if name == "lambda-learning" {
+                w.set("seeds", 1.0);
+                w.set("iterations", 2.0);
+            }
+            if let Some(a) = w.actions().first() {
+                w.act(a.id);
+            }
+            for _ in 0..12 {
+                if !(w.pending() && w.tick()) {
+                    break;
+                }
+            }
+        }
+        type Held = Box<ScreenOrSvg<BitMapBackend<'static>>>;
+        for theme in [Theme::default(), Theme::new(2.0).dark()] {
+            for e in CATALOG {
+                let mut w: Held = with_widget!(e.name, W => Box::new(W::default()) as Held)
+                    .expect("in the catalogue");
+                let fresh = svg_of(w.as_ref(), 480, 300, &theme).expect("draws");
+                steps(w.as_mut(), e.name);
+                let svg = svg_of(w.as_ref(), 480, 300, &theme).expect("draws");
+                let same = svg_with(480, 300, |a| {
+                    let mut twin = create(e.name).expect("in the catalogue");
+                    steps(twin.as_mut(), e.name);
+                    twin.draw(a, &theme)
+                });
+                assert_eq!(svg, same.expect("draws"), "{}", e.name);
+                assert!(
+                    svg.starts_with("<svg width=\"480\" height=\"300\""),
+                    "{}",
+                    e.name
+                );
+                if ["chain", "trust-ball", "lambda-learning"].contains(&e.name) {
+                    assert_ne!(
+                        svg, fresh,
+                        "{}: the SVG shows the state after acting",
+                        e.name
+                    );
+                }
+            }
+        }
     }
 
     /// Every parameter of every widget keeps a clamped value it is given: the page's controls
