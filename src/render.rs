@@ -106,6 +106,46 @@ pub fn svg_of<B: DrawingBackend>(
     Ok(out)
 }
 
+/// How many text sizes [`remembered_size`] keeps before it starts afresh.
+const REMEMBERED: usize = 4096;
+
+thread_local! {
+    /// Text sizes measured on the screen, by font family, style, size and text.
+    static SIZES: std::cell::RefCell<std::collections::HashMap<String, (u32, u32)>> =
+        std::cell::RefCell::new(std::collections::HashMap::new());
+}
+
+/// The size of `text` in `style` as `measure` gives it, measured once per font and text.
+///
+/// In the browser plotters measures text by laying out a `<span>` in the page and reading its
+/// size, which forces a layout of the page every time; a chart measures the same legend entries
+/// and tick labels on every redraw (13 times per redraw of the weighted average). A text's size
+/// depends on nothing but its font and its characters, so it is measured once.
+fn remembered_size<S: BackendTextStyle, E: std::error::Error + Send + Sync>(
+    text: &str,
+    style: &S,
+    measure: impl FnOnce() -> Result<(u32, u32), DrawingErrorKind<E>>,
+) -> Result<(u32, u32), DrawingErrorKind<E>> {
+    let key = format!(
+        "{}\u{0}{}\u{0}{}\u{0}{text}",
+        style.family().as_str(),
+        style.style().as_str(),
+        style.size()
+    );
+    if let Some(size) = SIZES.with(|m| m.borrow().get(&key).copied()) {
+        return Ok(size);
+    }
+    let size = measure()?;
+    SIZES.with(|m| {
+        let mut m = m.borrow_mut();
+        if m.len() >= REMEMBERED {
+            m.clear();
+        }
+        m.insert(key, size);
+    });
+    Ok(size)
+}
+
 /// The error of either side of an [`OrSvg`], as text.
 #[derive(Debug)]
 pub struct OrSvgError(String);
@@ -220,12 +260,19 @@ impl<B: DrawingBackend> DrawingBackend for OrSvg<'_, B> {
         either!(self, b => b.draw_text(text, style, pos))
     }
 
+    /// The screen's measurements are remembered (see [`remembered_size`]); SVG's, made only
+    /// when a reader saves a file, are not.
     fn estimate_text_size<S: BackendTextStyle>(
         &self,
         text: &str,
         style: &S,
     ) -> Result<(u32, u32), DrawingErrorKind<OrSvgError>> {
-        either!(self, b => b.estimate_text_size(text, style))
+        match self {
+            OrSvg::Screen(b) => {
+                remembered_size(text, style, || b.estimate_text_size(text, style)).map_err(side)
+            }
+            OrSvg::Svg(b) => b.estimate_text_size(text, style).map_err(side),
+        }
     }
 
     fn blit_bitmap(
