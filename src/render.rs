@@ -284,3 +284,47 @@ impl<B: DrawingBackend> DrawingBackend for OrSvg<'_, B> {
         either!(self, b => b.blit_bitmap(pos, size, src))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters_backend::DrawingErrorKind;
+
+    #[test]
+    fn a_text_is_measured_once_per_font() {
+        let calls = std::cell::Cell::new(0);
+        let measure = |size: (u32, u32)| {
+            calls.set(calls.get() + 1);
+            Ok::<_, DrawingErrorKind<OrSvgError>>(size)
+        };
+        let small = ("sans-serif", 11.0).into_font().color(&BLACK);
+        let large = ("sans-serif", 22.0).into_font().color(&BLACK);
+        let label = "remembered λ";
+        assert_eq!(
+            remembered_size(label, &small, || measure((40, 13))).unwrap(),
+            (40, 13)
+        );
+        assert_eq!(
+            remembered_size(label, &small, || measure((0, 0))).unwrap(),
+            (40, 13)
+        );
+        assert_eq!(calls.get(), 1, "the second call was answered from memory");
+        assert_eq!(
+            remembered_size(label, &large, || measure((80, 26))).unwrap(),
+            (80, 26)
+        );
+        assert_eq!(
+            remembered_size("other", &small, || measure((25, 13))).unwrap(),
+            (25, 13)
+        );
+        assert_eq!(calls.get(), 3, "another size or text is measured");
+        let failed = remembered_size("fails", &small, || {
+            Err::<(u32, u32), _>(DrawingErrorKind::DrawingError(OrSvgError("no".into())))
+        });
+        assert!(failed.is_err());
+        assert_eq!(
+            remembered_size("fails", &small, || measure((9, 9))).unwrap(),
+            (9, 9)
+        );
+    }
+}
