@@ -11,8 +11,8 @@
 //   and navy themes; fails on any serious or critical violation.
 // - svg: "Download SVG" saves the widget's current state (a moved slider, the trust-ball's
 //   steps) as a well-formed SVG described by its caption and readouts; a failure shows a note.
-// - touch: a 360 px phone with touch (DPR 2) opens "More controls", moves a slider and presses a
-//   guided step by tap on chapter 1; the readouts follow and nothing scrolls sideways.
+// - touch: a 360 px phone with touch (DPR 2) on chapter 1: a tap opens "More controls", a finger
+//   drags a slider, a tap presses a guided step; the readouts follow and nothing scrolls sideways.
 import { createServer } from "node:http";
 import { readFile } from "node:fs/promises";
 import { extname, join, normalize } from "node:path";
@@ -376,18 +376,28 @@ async function touch(browser, base) {
   await summary.scrollIntoViewIfNeeded();
   await summary.tap();
   const open = await page.locator(`${w} .gae-more`).evaluate((d) => d.open);
-  // A tap on the γ slider's track, a fifth of the way along, moves the thumb there.
+  // The γ slider's thumb dragged by a finger from its place (γ = 0.99, the right end) to a fifth
+  // of the way along: touch events through the browser's input pipeline (Playwright's
+  // touchscreen only taps).
   const slider = page.locator(`${w} input[data-key="gamma"]`);
   await slider.scrollIntoViewIfNeeded();
   const box = await slider.boundingBox();
-  await page.touchscreen.tap(box.x + box.width * 0.2, box.y + box.height / 2);
+  const y = box.y + box.height / 2;
+  const [from, to] = [box.x + box.width * 0.985, box.x + box.width * 0.2];
+  const cdp = await ctx.newCDPSession(page);
+  const finger = (type, x) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: x === undefined ? [] : [{ x, y }] });
+  await finger("touchStart", from);
+  for (let i = 1; i <= 12; i++) await finger("touchMove", from + (to - from) * i / 12);
+  await finger("touchEnd");
   await page.waitForTimeout(100);
-  const tapped = { readouts: await read(), gamma: await gamma() };
+  const dragged = { readouts: await read(), gamma: await gamma() };
   console.log(`  ${open ? "ok  " : "FAIL"} "More controls" opened by tap`);
-  console.log(`  ${tapped.gamma !== start.gamma ? "ok  " : "FAIL"} slider tap: γ ${start.gamma} → ${tapped.gamma}`);
+  console.log(`  ${Math.abs(dragged.gamma - 0.2) <= 0.1 ? "ok  " : "FAIL"} slider dragged by touch: γ ${start.gamma} → ${dragged.gamma}`);
   if (!open) fail("a tap did not open More controls");
-  if (tapped.gamma === start.gamma || Math.abs(tapped.gamma - 0.2) > 0.1) fail(`a tap on the γ slider gave γ = ${tapped.gamma}`);
-  if (JSON.stringify(tapped.readouts) === JSON.stringify(start.readouts)) fail("the readouts did not follow the tapped slider");
+  if (Math.abs(dragged.gamma - 0.2) > 0.1) fail(`a touch drag on the γ slider gave γ = ${dragged.gamma}`);
+  if (JSON.stringify(dragged.readouts) === JSON.stringify(start.readouts)) fail("the readouts did not follow the dragged slider");
+  const scrolled = await page.evaluate(() => scrollX);
+  if (scrolled !== 0) fail(`the drag scrolled the page sideways by ${scrolled} px`);
   // A guided step's preset, pressed by tap.
   const step = page.locator("ol.steps .step-go", { hasText: "Set λ = 0" }).first();
   await step.scrollIntoViewIfNeeded();
@@ -395,11 +405,21 @@ async function touch(browser, base) {
   await page.waitForTimeout(100);
   const tail = (rows) => rows.find((r) => r[0].startsWith("tail weight"))[1];
   const stepped = await read();
-  console.log(`  ${tail(stepped) === "0.0000" ? "ok  " : "FAIL"} guided step by tap: tail weight ${tail(tapped.readouts)} → ${tail(stepped)}`);
+  console.log(`  ${tail(stepped) === "0.0000" ? "ok  " : "FAIL"} guided step by tap: tail weight ${tail(dragged.readouts)} → ${tail(stepped)}`);
   if (tail(stepped) !== "0.0000") fail(`the tapped "Set λ = 0" step left the tail weight at ${tail(stepped)}`);
   const o = await overflow(page);
   console.log(`  ${o.scroll <= o.view ? "ok  " : "FAIL"} page width ${o.scroll} px in a ${o.view} px viewport${o.wide.length ? " (wide: " + o.wide.join(", ") + ")" : ""}`);
   if (o.scroll > o.view) fail(`ch01 at 360 px scrolls sideways: ${o.scroll} px (${o.wide.join(", ")})`);
+  // Every other page of the site, on the same phone.
+  const wide = [];
+  for (const p of await sitePages(root)) {
+    await page.goto(base + p, { waitUntil: "load" });
+    await page.evaluate(() => (window.gaeWidgets ? window.gaeWidgets.ready : null));
+    const q = await overflow(page);
+    if (q.scroll > q.view) wide.push(`${p}: ${q.scroll} px (${q.wide.join(", ")})`);
+  }
+  console.log(`  ${wide.length ? "FAIL" : "ok  "} no page of the site scrolls sideways at 360 px${wide.length ? ": " + wide.join("; ") : ""}`);
+  if (wide.length) fail("pages scroll sideways at 360 px: " + wide.join("; "));
   if (errors.length) fail("touch page errors: " + errors.join(" | "));
   await ctx.close();
 }
