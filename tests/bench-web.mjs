@@ -5,6 +5,8 @@ import { loadavg } from "node:os";
 import { serve, launch } from "./smoke.mjs";
 
 const root = process.argv[2] || "site";
+// `node tests/bench-web.mjs site [NAME ...]`: only those widgets (default: every one).
+const only = process.argv.slice(3);
 const server = await serve(root);
 const base = `http://127.0.0.1:${server.address().port}/`;
 const browser = await launch();
@@ -18,7 +20,7 @@ try {
   await page.goto(base + "embed.html?widget=lambda-bars");
   const names = await page.evaluate(async () => JSON.parse((await window.gaeWidgets.load()).catalog()).map((e) => e.name));
   await page.close();
-  for (const name of names) {
+  for (const name of names.filter((n) => only.length === 0 || only.includes(n))) {
     const p = await ctx.newPage();
     await p.goto(`${base}embed.html?widget=${name}`);
     await p.evaluate(() => window.gaeWidgets.ready);
