@@ -106,13 +106,16 @@ pub fn svg_of<B: DrawingBackend>(
     Ok(out)
 }
 
-/// How many text sizes [`remembered_size`] keeps before it starts afresh.
-const REMEMBERED: usize = 4096;
+/// How many text sizes [`remembered_size`] keeps before it starts afresh (a chapter's widgets
+/// measure a few hundred different texts).
+const REMEMBERED: usize = 1024;
 
 thread_local! {
-    /// Text sizes measured on the screen, by font family, style, size and text.
-    static SIZES: std::cell::RefCell<std::collections::HashMap<String, (u32, u32)>> =
-        std::cell::RefCell::new(std::collections::HashMap::new());
+    /// Text sizes measured on the screen, each keyed by its text, font family, style and size.
+    /// A list, not a hash map: the lookups are few and cheap, and a map keyed by strings cost
+    /// the wasm module more bytes.
+    static SIZES: std::cell::RefCell<Vec<(String, (u32, u32))>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The size of `text` in `style` as `measure` gives it, measured once per font and text.
@@ -126,13 +129,15 @@ fn remembered_size<S: BackendTextStyle, E: std::error::Error + Send + Sync>(
     style: &S,
     measure: impl FnOnce() -> Result<(u32, u32), DrawingErrorKind<E>>,
 ) -> Result<(u32, u32), DrawingErrorKind<E>> {
+    // The text first, so that comparisons of different keys stop early.
     let key = format!(
-        "{}\u{0}{}\u{0}{}\u{0}{text}",
+        "{text}\u{0}{}\u{0}{}\u{0}{}",
         style.family().as_str(),
         style.style().as_str(),
         style.size()
     );
-    if let Some(size) = SIZES.with(|m| m.borrow().get(&key).copied()) {
+    let known = SIZES.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|e| e.1));
+    if let Some(size) = known {
         return Ok(size);
     }
     let size = measure()?;
@@ -141,7 +146,7 @@ fn remembered_size<S: BackendTextStyle, E: std::error::Error + Send + Sync>(
         if m.len() >= REMEMBERED {
             m.clear();
         }
-        m.insert(key, size);
+        m.push((key, size));
     });
     Ok(size)
 }
