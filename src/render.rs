@@ -1,14 +1,21 @@
-//! Native rendering of any widget or chart to SVG text or a PNG file (tests, figures, print).
+//! Rendering any widget or chart to SVG text (natively and in the browser) or to a PNG file
+//! (natively), and [`OrSvg`]: one backend type for a widget that draws on a screen and, on
+//! demand, to SVG.
 
 use crate::charts::{DrawError, Theme};
 use crate::widget::Widget;
 use plotters::prelude::*;
-use std::sync::Once;
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
+};
 
-static FONTS: Once = Once::new();
+#[cfg(not(target_arch = "wasm32"))]
+static FONTS: std::sync::Once = std::sync::Once::new();
 
 /// Registers the bundled DejaVu Sans as plotters' "sans-serif" so text can be measured natively.
+/// (The browser measures text with its own fonts: there this does nothing.)
 pub fn ensure_fonts() {
+    #[cfg(not(target_arch = "wasm32"))]
     FONTS.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
         for style in [
@@ -40,6 +47,7 @@ pub fn svg_with(
 }
 
 /// Renders `draw` into a PNG file at `path`, `width`×`height` device pixels.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn png_with(
     path: &std::path::Path,
     width: u32,
@@ -60,4 +68,268 @@ where
 {
     let height = (width as f64 * widget.aspect()).round() as u32;
     svg_with(width, height, |area| widget.draw(area, &Theme::default()))
+}
+
+/// A drawing backend that is either the screen backend `B` (the browser's canvas, a bitmap) or
+/// an SVG string.
+///
+/// A widget held as a [`ScreenOrSvg<B>`] draws on the screen and, when the reader asks, its
+/// current state to SVG, with one copy of its drawing code. A widget held for `B` that can also
+/// draw for `SVGBackend` has every widget's drawing compiled twice: the widgets module grew from
+/// 230 to 269 KB gzipped that way, and to 239 KB this way (2026-12-16, plotters 0.3.7). Each
+/// primitive is dispatched by one `match`.
+pub enum OrSvg<'a, B> {
+    /// Drawing on the screen backend.
+    Screen(B),
+    /// Writing SVG into a string.
+    Svg(SVGBackend<'a>),
+}
+
+/// A widget that draws on the screen backend `B` and to SVG strings of any lifetime.
+pub type ScreenOrSvg<B> = dyn for<'a> Widget<OrSvg<'a, B>>;
+
+/// `widget`'s chart in its current state as SVG text of `width`×`height` pixels.
+pub fn svg_of<B: DrawingBackend>(
+    widget: &ScreenOrSvg<B>,
+    width: u32,
+    height: u32,
+    theme: &Theme,
+) -> Result<String, DrawError> {
+    ensure_fonts();
+    let mut out = String::new();
+    {
+        let svg = SVGBackend::with_string(&mut out, (width, height));
+        let area = OrSvg::<B>::Svg(svg).into_drawing_area();
+        widget.draw(&area, theme)?;
+        area.present()?;
+    }
+    Ok(out)
+}
+
+/// How many text sizes [`remembered_size`] keeps before it starts afresh (a chapter's widgets
+/// measure a few hundred different texts).
+const REMEMBERED: usize = 1024;
+
+thread_local! {
+    /// Text sizes measured on the screen, each keyed by its text, font family, style and size.
+    /// A list, not a hash map: the lookups are few and cheap, and a map keyed by strings cost
+    /// the wasm module more bytes.
+    static SIZES: std::cell::RefCell<Vec<(String, (u32, u32))>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The size of `text` in `style` as `measure` gives it, measured once per font and text.
+///
+/// In the browser plotters measures text by laying out a `<span>` in the page and reading its
+/// size, which forces a layout of the page every time; a chart measures the same legend entries
+/// and tick labels on every redraw (13 times per redraw of the weighted average). A text's size
+/// depends on nothing but its font and its characters, so it is measured once.
+fn remembered_size<S: BackendTextStyle, E: std::error::Error + Send + Sync>(
+    text: &str,
+    style: &S,
+    measure: impl FnOnce() -> Result<(u32, u32), DrawingErrorKind<E>>,
+) -> Result<(u32, u32), DrawingErrorKind<E>> {
+    // The text first, so that comparisons of different keys stop early.
+    let key = format!(
+        "{text}\u{0}{}\u{0}{}\u{0}{}",
+        style.family().as_str(),
+        style.style().as_str(),
+        style.size()
+    );
+    let known = SIZES.with(|m| m.borrow().iter().find(|(k, _)| *k == key).map(|e| e.1));
+    if let Some(size) = known {
+        return Ok(size);
+    }
+    let size = measure()?;
+    SIZES.with(|m| {
+        let mut m = m.borrow_mut();
+        if m.len() >= REMEMBERED {
+            m.clear();
+        }
+        m.push((key, size));
+    });
+    Ok(size)
+}
+
+/// The error of either side of an [`OrSvg`], as text.
+#[derive(Debug)]
+pub struct OrSvgError(String);
+
+impl std::fmt::Display for OrSvgError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for OrSvgError {}
+
+/// One side's error as the adapter's.
+fn side<E: std::error::Error + Send + Sync>(
+    e: DrawingErrorKind<E>,
+) -> DrawingErrorKind<OrSvgError> {
+    match e {
+        DrawingErrorKind::DrawingError(e) => {
+            DrawingErrorKind::DrawingError(OrSvgError(e.to_string()))
+        }
+        DrawingErrorKind::FontError(e) => DrawingErrorKind::FontError(e),
+    }
+}
+
+/// Runs the same call on whichever backend `self` is, converting its error.
+macro_rules! either {
+    ($self:expr, $b:ident => $call:expr) => {
+        match $self {
+            OrSvg::Screen($b) => $call.map_err(side),
+            OrSvg::Svg($b) => $call.map_err(side),
+        }
+    };
+}
+
+impl<B: DrawingBackend> DrawingBackend for OrSvg<'_, B> {
+    type ErrorType = OrSvgError;
+
+    fn get_size(&self) -> (u32, u32) {
+        match self {
+            OrSvg::Screen(b) => b.get_size(),
+            OrSvg::Svg(b) => b.get_size(),
+        }
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.ensure_prepared())
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.present())
+    }
+
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_pixel(point, color))
+    }
+
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_line(from, to, style))
+    }
+
+    fn draw_rect<S: BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_rect(upper_left, bottom_right, style, fill))
+    }
+
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_path(path, style))
+    }
+
+    fn draw_circle<S: BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_circle(center, radius, style, fill))
+    }
+
+    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.fill_polygon(vert, style))
+    }
+
+    fn draw_text<S: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &S,
+        pos: BackendCoord,
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.draw_text(text, style, pos))
+    }
+
+    /// The screen's measurements are remembered (see [`remembered_size`]); SVG's, made only
+    /// when a reader saves a file, are not.
+    fn estimate_text_size<S: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &S,
+    ) -> Result<(u32, u32), DrawingErrorKind<OrSvgError>> {
+        match self {
+            OrSvg::Screen(b) => {
+                remembered_size(text, style, || b.estimate_text_size(text, style)).map_err(side)
+            }
+            OrSvg::Svg(b) => b.estimate_text_size(text, style).map_err(side),
+        }
+    }
+
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), DrawingErrorKind<OrSvgError>> {
+        either!(self, b => b.blit_bitmap(pos, size, src))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters_backend::DrawingErrorKind;
+
+    #[test]
+    fn a_text_is_measured_once_per_font() {
+        let calls = std::cell::Cell::new(0);
+        let measure = |size: (u32, u32)| {
+            calls.set(calls.get() + 1);
+            Ok::<_, DrawingErrorKind<OrSvgError>>(size)
+        };
+        let small = ("sans-serif", 11.0).into_font().color(&BLACK);
+        let large = ("sans-serif", 22.0).into_font().color(&BLACK);
+        let label = "remembered λ";
+        assert_eq!(
+            remembered_size(label, &small, || measure((40, 13))).unwrap(),
+            (40, 13)
+        );
+        assert_eq!(
+            remembered_size(label, &small, || measure((0, 0))).unwrap(),
+            (40, 13)
+        );
+        assert_eq!(calls.get(), 1, "the second call was answered from memory");
+        assert_eq!(
+            remembered_size(label, &large, || measure((80, 26))).unwrap(),
+            (80, 26)
+        );
+        assert_eq!(
+            remembered_size("other", &small, || measure((25, 13))).unwrap(),
+            (25, 13)
+        );
+        assert_eq!(calls.get(), 3, "another size or text is measured");
+        let failed = remembered_size("fails", &small, || {
+            Err::<(u32, u32), _>(DrawingErrorKind::DrawingError(OrSvgError("no".into())))
+        });
+        assert!(failed.is_err());
+        assert_eq!(
+            remembered_size("fails", &small, || measure((9, 9))).unwrap(),
+            (9, 9)
+        );
+    }
 }
