@@ -82,6 +82,24 @@ async function pageBytes(browser, url, settle) {
   return { total, wasm: wasm.reduce((s, r) => s + r.gz, 0), fetches, rows };
 }
 
+/// Chapter 5 includes the estimator's Rust source: its highlighter (hljs-full.js, 46 KB gzipped)
+/// must wait until the code block comes near the screen, then colour it.
+async function lazyHighlighter(browser, base) {
+  const ctx = await browser.newContext({ viewport: { width: 1100, height: 900 } });
+  const page = await ctx.newPage();
+  const fetched = [];
+  page.on("request", (r) => { if (r.url().endsWith("hljs-full.js")) fetched.push(Date.now()); });
+  await page.goto(base + "ch05.html", { waitUntil: "load" });
+  await page.waitForLoadState("networkidle");
+  const atLoad = fetched.length;
+  await page.locator("pre code").first().scrollIntoViewIfNeeded();
+  const coloured = await page.waitForFunction(() => document.querySelector("pre code .hljs-keyword"), null, { timeout: 15000 }).then(() => true, () => false);
+  await ctx.close();
+  console.log(`  ${atLoad === 0 && coloured ? "ok  " : "FAIL"} ch05.html code highlighter: fetched at load ${atLoad}×, coloured after scrolling to the code: ${coloured}`);
+  if (atLoad !== 0) fail("ch05.html fetched the code highlighter before its code block was near the screen");
+  if (!coloured) fail("ch05.html: the code block was not highlighted after scrolling to it");
+}
+
 async function bytes(browser, base) {
   console.log("\n== bytes per page (gzip -9 of every response, fresh cache)");
   const pages = await sitePages(root);
@@ -97,6 +115,7 @@ async function bytes(browser, base) {
     if (over) fail(`${name}: ${kb(r.total)} (wasm ${kb(r.wasm)}) is over budget`);
   };
   for (const p of chapters) line(p, await pageBytes(browser, base + p), BUDGET.chapter, BUDGET.chapterWasm);
+  await lazyHighlighter(browser, base);
   const names = JSON.parse(await (async () => {
     const ctx = await browser.newContext();
     const page = await ctx.newPage();
