@@ -35,17 +35,17 @@ TOOLS_TARGET=${TMPDIR:-/tmp}/gae-explained-tools-target
 export CARGO_TARGET_DIR="$TOOLS_TARGET"
 WB_VERSION=$(lock_version wasm-bindgen)
 if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WB_VERSION" ]; then
-  log "installing wasm-bindgen-cli $WB_VERSION (about 5 minutes, once)"
+  log "installing wasm-bindgen-cli $WB_VERSION (about 2 minutes, once)"
   # Without its default rustls feature (rustls and ring, whose C and assembly are slow to build):
   # the test runner only speaks plain HTTP to the local chromedriver.
   cargo install wasm-bindgen-cli --version "$WB_VERSION" --force --no-default-features
 fi
 if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERSION" ]; then
-  log "installing wasm-pack $WASM_PACK_VERSION (about 3 minutes, once)"
+  log "installing wasm-pack $WASM_PACK_VERSION (about 1.5 minutes, once)"
   cargo install wasm-pack --version "$WASM_PACK_VERSION" --force
 fi
 if [ "$(mdbook --version 2>/dev/null | awk '{print $2}')" != "v$MDBOOK_VERSION" ]; then
-  log "installing mdbook $MDBOOK_VERSION (about 2 minutes, once)"
+  log "installing mdbook $MDBOOK_VERSION (about 1 minute, once)"
   # Without its default "serve" and "watch" features (an HTTP server and a file watcher, tokio and
   # axum among them): the site is served by scripts/serve.py, so only the search index is kept.
   cargo install mdbook --version "$MDBOOK_VERSION" --force --no-default-features --features search
