@@ -256,70 +256,6 @@ pub trait Widget<DB: DrawingBackend> {
     fn draw(&self, area: &DrawingArea<DB, Shift>, theme: &Theme) -> DrawResult;
 }
 
-/// `svg` (a document as plotters' SVG backend writes it) made into a file to hand a reader:
-/// `title` and `desc` become the root's first children, so the file says what it shows wherever
-/// it is opened, and its text gets the size the chart was laid out for.
-///
-/// plotters lays text out at the font size it is given, and the canvas draws it at that size,
-/// but its SVG backend writes `font-size` divided by [`SVG_FONT_SHRINK`]: 11 px tick labels
-/// would come out at 8.9 px, smaller than on screen and than their laid-out room.
-pub fn svg_document(svg: &str, title: &str, desc: &str) -> String {
-    let at = svg
-        .find("<svg")
-        .and_then(|start| svg[start..].find('>').map(|end| start + end + 1));
-    let Some(at) = at else {
-        return svg.to_string();
-    };
-    format!(
-        "{}\n<title>{}</title>\n<desc>{}</desc>{}",
-        &svg[..at],
-        escape_xml(title),
-        escape_xml(desc),
-        unshrink_fonts(&svg[at..])
-    )
-}
-
-/// The factor plotters' SVG backend divides every font size by (plotters-svg 0.3).
-pub const SVG_FONT_SHRINK: f64 = 1.24;
-
-/// Every `font-size="x"` in `svg` multiplied back by [`SVG_FONT_SHRINK`] (to 0.01 px).
-fn unshrink_fonts(svg: &str) -> String {
-    const KEY: &str = "font-size=\"";
-    let mut out = String::with_capacity(svg.len());
-    let mut rest = svg;
-    while let Some(i) = rest.find(KEY) {
-        let (head, tail) = rest.split_at(i + KEY.len());
-        out.push_str(head);
-        let end = tail.find('"').unwrap_or(tail.len());
-        match tail[..end].parse::<f64>() {
-            Ok(size) => {
-                let restored = (size * SVG_FONT_SHRINK * 100.0).round() / 100.0;
-                out.push_str(&restored.to_string());
-            }
-            Err(_) => out.push_str(&tail[..end]),
-        }
-        rest = &tail[end..];
-    }
-    out.push_str(rest);
-    out
-}
-
-/// `text` with XML's five special characters escaped, for element content and attributes.
-fn escape_xml(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '&' => out.push_str("&amp;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
 /// Applies raw `(key, text)` pairs to a widget, clamping each; returns the notes for the reader.
 ///
 /// Unknown keys are ignored: a page may carry parameters meant for other widgets.
@@ -367,38 +303,6 @@ mod tests {
         assert!(note.unwrap().contains("<script>alert(1)</script…"));
         let (v, _) = LAMBDA.parse("");
         assert_eq!(v, 0.95);
-    }
-
-    #[test]
-    fn svg_documents_carry_an_escaped_title_and_description() {
-        let chart =
-            "<svg width=\"10\" height=\"5\" xmlns=\"http://www.w3.org/2000/svg\">\n<rect/></svg>\n";
-        let doc = svg_document(chart, "λ & γ", "a <b> \"c\" 'd'");
-        assert_eq!(
-            doc,
-            "<svg width=\"10\" height=\"5\" xmlns=\"http://www.w3.org/2000/svg\">\n\
-             <title>λ &amp; γ</title>\n<desc>a &lt;b&gt; &quot;c&quot; &apos;d&apos;</desc>\n\
-             <rect/></svg>\n"
-        );
-        assert_eq!(svg_document("not svg", "t", "d"), "not svg");
-    }
-
-    #[test]
-    fn svg_documents_get_back_the_laid_out_font_sizes() {
-        let chart = format!(
-            "<svg a=\"1\">\n<text font-size=\"{}\">x</text><text font-size=\"{}\">y</text>\
-             <text font-size=\"odd\">z</text></svg>",
-            11.0 / SVG_FONT_SHRINK,
-            26.0 / SVG_FONT_SHRINK
-        );
-        let doc = svg_document(&chart, "", "");
-        assert!(
-            doc.ends_with(
-                "<text font-size=\"11\">x</text><text font-size=\"26\">y</text>\
-                 <text font-size=\"odd\">z</text></svg>"
-            ),
-            "{doc}"
-        );
     }
 
     #[test]

@@ -202,8 +202,8 @@ fn a_button_click_does_what_act_does() {
 #[wasm_bindgen_test]
 fn the_svg_download_shows_the_current_state() {
     use gae_explained::charts::Theme;
+    use gae_explained::render::svg_document;
     use gae_explained::render::svg_with;
-    use gae_explained::widget::svg_document;
     use plotters::prelude::SVGBackend;
     let root = host(&[]);
     let h = mount_plain(&root, "trust-ball");

@@ -34,6 +34,10 @@ function fit(canvas) {
   return dpr;
 }
 
+// Writes `text` only when it changed: the gait line is rebuilt every frame, and an unchanged
+// write still costs the page a layout.
+function setText(el, text) { if (el.textContent !== text) el.textContent = text; }
+
 function say(el, text) { el.textContent = text || ""; el.hidden = !text; }
 
 const TASK_ABOUT = {
@@ -339,9 +343,9 @@ async function main() {
     if (playing) main_.advance(dt * Number($("speed").value));
     try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
     const g = JSON.parse(main_.player.gait());
-    $("gait").textContent = `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
+    setText($("gait"), `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
       `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? Math.round(100 * g.alternation) + " % alternating (left, right, left…)" : "no steps yet"}; ` +
-      `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : "");
+      `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : ""));
     for (const [i, k] of ["a", "b"].entries()) {
       if (!race[i] || !race[i].history.length) continue;
       if (playing) race[i].advance(dt);

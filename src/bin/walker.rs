@@ -554,12 +554,9 @@ fn render(a: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Trains every (λ, seed) run of `plan` on `threads` threads; the runs in (λ, seed) order, the
-/// wall-clock seconds and the thread count.
-fn train_study(
-    plan: &study::Plan,
-    threads: usize,
-) -> Result<(Vec<study::Run>, f64, usize), String> {
+/// Trains every (λ, seed) run of `plan` on `threads` threads; the runs in (λ, seed) order and
+/// the wall-clock seconds.
+fn train_study(plan: &study::Plan, threads: usize) -> Result<(Vec<study::Run>, f64), String> {
     let start = Instant::now();
     let jobs = plan.jobs();
     let next = std::sync::atomic::AtomicUsize::new(0);
@@ -590,7 +587,7 @@ fn train_study(
             .partial_cmp(&(y.lambda, y.seed))
             .expect("finite")
     });
-    Ok((runs, start.elapsed().as_secs_f64(), threads))
+    Ok((runs, start.elapsed().as_secs_f64()))
 }
 
 fn lambda_study(a: &StudyArgs) -> Result<(), String> {
@@ -647,7 +644,8 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
             )
         }
         None => {
-            let (runs, wall, threads) = train_study(&plan, a.threads.max(1))?;
+            let threads = a.threads.max(1);
+            let (runs, wall) = train_study(&plan, threads)?;
             std::fs::write(a.out.join(format!("{name}.csv")), study::csv(&runs))
                 .map_err(|e| e.to_string())?;
             (plan, runs, Some((wall, threads)))

@@ -3,8 +3,8 @@
 use super::dom::{self, attr, child, js_err, typed_child};
 use crate::charts::DrawError;
 use crate::charts::Theme;
-use crate::render::{ScreenOrSvg, svg_of};
-use crate::widget::{Control, ParamSpec, Readout, apply_raw, svg_document};
+use crate::render::{ScreenOrSvg, svg_document, svg_of};
+use crate::widget::{Control, ParamSpec, Readout, apply_raw};
 use crate::widgets::{CATALOG, with_widget};
 use plotters_canvas::CanvasBackend;
 use std::cell::RefCell;
