@@ -41,7 +41,7 @@ step "guided steps and quizzes: every preset moves its readout as the prose says
 node tests/guided.mjs site
 
 step "walker page: shipped policy, refused file, training in the worker matches the native run"
-node tests/walker_page.mjs site 15
+node tests/walker_page.mjs site
 
 step "reach: byte budgets, embeds from another origin, gallery snippets, axe-core audit"
 node tests/reach.mjs site

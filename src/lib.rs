@@ -10,6 +10,7 @@ pub mod env;
 pub mod envs;
 pub mod estimators;
 pub mod mdp;
+pub mod normal;
 pub mod pg;
 pub mod rl;
 pub mod rng;

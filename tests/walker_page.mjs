@@ -3,12 +3,15 @@
 // policy files are refused, Pause→Train cannot start a second loop, a push is applied, the λ
 // race runs two workers, worker failures show an error, frame times are measured, and with
 // prefers-reduced-motion the replay starts paused until Play is pressed.
-// Usage: node tests/walker_page.mjs SITE_DIR [SECONDS_OF_TRAINING]
+// Usage: node tests/walker_page.mjs SITE_DIR
+//
+// The browser trains until it has as many iterations as the native seed-1 record has rows, however
+// long that takes here: a timed wait compared only what a slow machine reached, and a difference
+// at iteration 41 went unseen on machines that stopped at 35.
 import { serve, launch } from "./smoke.mjs";
 import { readFile } from "node:fs/promises";
 
 const dir = process.argv[2] || "site";
-const trainSeconds = Number(process.argv[3] || 60);
 const server = await serve(dir);
 const url = `http://127.0.0.1:${server.address().port}/walker.html`;
 const browser = await launch();
@@ -87,12 +90,17 @@ await page.waitForTimeout(3000);
 const idle = await page.textContent("#measured");
 console.log("idle:", idle);
 
+// The native seed-1 record (`walker train --seed 1`, which stops when the walker walks).
+const csv = (await readFile(new URL("../www/assets/walker-train-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
+const cols = csv[0].split(",");
+const native = csv.slice(1).map((l) => Number(l.split(",")[cols.indexOf("mean_return")]));
 await page.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
 await page.click("#train");
 const t0 = Date.now();
 const its = [];
 page.on("console", (m) => { if (m.type() === "log" && m.text().startsWith("iteration")) its.push(m.text()); });
-await page.waitForTimeout(trainSeconds * 1000);
+await page.waitForFunction((n) => window.walkerHistory.length >= n, native.length, { timeout: 300000, polling: 250 })
+  .catch(() => problems.push(`the browser did not reach ${native.length} training iterations within 300 s`));
 const how = await page.textContent("#how");
 const update = await page.textContent("#update");
 const measured = await page.textContent("#measured");
@@ -102,14 +110,11 @@ console.log(measured);
 // Seed 1 in the browser must retrace the native seed-1 run bit for bit (same code, same seeds):
 // compare the mean return of every iteration with the native CSV.
 const browser_returns = await page.evaluate(() => window.walkerHistory.map((s) => s.mean_return));
-const csv = (await readFile(new URL("../www/assets/walker-train-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
-const cols = csv[0].split(",");
-const native = csv.slice(1).map((l) => Number(l.split(",")[cols.indexOf("mean_return")]));
 const n = Math.min(native.length, browser_returns.length);
 let same = 0;
 for (let i = 0; i < n; i++) if (native[i] === browser_returns[i]) same++; else { problems.push(`iteration ${i + 1}: native mean return ${native[i]} vs browser ${browser_returns[i]}`); break; }
 console.log(`native vs browser: ${same}/${n} iterations with identical mean return`);
-if (n < 3) problems.push(`only ${n} training iterations to compare with the native run`);
+if (n < native.length) problems.push(`only ${n} of the native record's ${native.length} iterations compared`);
 // A NaN injected into the next batch: that batch is discarded, counted on screen, and
 // training goes on (after the comparison above, since it changes the run from here on).
 {
@@ -168,6 +173,28 @@ if (n < 3) problems.push(`only ${n} training iterations to compare with the nati
     .catch(() => problems.push("a worker that fails to load did not show an error"));
   console.log("broken worker:", (await p2.textContent("#note")).slice(0, 160));
   await p2.close();
+}
+// Race workers that cannot load: the race says so and Start race works again, and once the
+// worker script is back a second press starts a race that trains.
+{
+  const p4 = await browser.newPage();
+  p4.on("pageerror", (e) => problems.push("race fault page exception: " + e.message));
+  let served = 0;
+  // Interception turns the HTTP cache off, so every worker's script passes through here: the
+  // main trainer's (the first) loads, the two racers' fail.
+  await p4.route("**/walker-worker.js", (r) => (++served === 1 || served > 3 ? r.continue()
+    : r.fulfill({ status: 200, contentType: "text/javascript", body: "throw new Error('broken race worker');" })));
+  await p4.goto(url, { waitUntil: "load" });
+  await p4.waitForFunction(() => !document.getElementById("race-start").disabled, null, { timeout: 30000 });
+  await p4.click("#race-start");
+  await p4.waitForFunction(() => /race stopped/.test(document.getElementById("race-note").textContent) && !document.getElementById("race-start").disabled, null, { timeout: 20000 })
+    .catch(() => problems.push("a race worker that fails to load left no message or a dead Start race button"));
+  console.log("broken race worker:", (await p4.textContent("#race-note")).slice(0, 160));
+  await p4.click("#race-start");
+  await p4.waitForFunction(() => window.walkerProbe.race().every((l) => l.history.length >= 1), null, { timeout: 60000 })
+    .catch(() => problems.push("after a failed start, Start race did not start a race that trains"));
+  console.log("race after the failed start:", await p4.textContent("#race-status-a"), `(${served} worker scripts requested)`);
+  await p4.close();
 }
 // prefers-reduced-motion: the replay starts paused, says why, and plays only when asked.
 {

@@ -237,3 +237,12 @@ fn the_svg_download_shows_the_current_state() {
         .collect();
     assert!(stepped.contains(&format!("<desc>{opening}")), "described");
 }
+
+/// The Gaussian policy's normal draws give the native bits in wasm: the hash of 200,000
+/// ziggurat draws equals the constant the native unit test pins. rand_distr's own sampler
+/// calls the platform's `exp`/`ln`, and its rare draws differed between the two.
+#[wasm_bindgen_test]
+fn normal_draws_match_the_native_bits() {
+    use gae_explained::normal::{FINGERPRINT, fingerprint};
+    assert_eq!(fingerprint(), FINGERPRINT);
+}

@@ -51,7 +51,10 @@ function makeLane(ctx, opts) {
     worker: null, player: null, history: [], snapshots: new Map(), lastPolicy: null, generations: [],
     training: false, ready: false, started: 0, walkedAt: null, onIteration: opts.onIteration, onSettings: opts.onSettings,
   };
-  lane.whenReady = new Promise((ok) => { lane.nowReady = ok; });
+  // Settles once: resolved by the worker's "ready", rejected if it fails before that, so a
+  // caller waiting on it (the race's Start button) learns of the failure instead of hanging.
+  lane.whenReady = new Promise((ok, fail) => { lane.nowReady = ok; lane.nowFailed = fail; });
+  lane.whenReady.catch(() => {}); // the rejection is reported through onError, not unhandled
   lane.newPlayer = (task) => {
     if (lane.player) lane.player.free();
     lane.player = new ctx.glue.WalkerPlayer(task);
@@ -60,7 +63,9 @@ function makeLane(ctx, opts) {
   lane.newPlayer(opts.task);
   const w = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
   lane.worker = w;
-  const broken = (msg) => { lane.ready = false; lane.training = false; opts.onError(msg, true); };
+  const broken = (msg) => {
+    lane.ready = false; lane.training = false; lane.nowFailed(new Error(msg)); opts.onError(msg, true);
+  };
   w.onerror = (e) => { e.preventDefault(); broken("the training worker failed to load or crashed (" + (e.message || "no details") + ")"); };
   w.onmessageerror = () => broken("a message from the training worker could not be read");
   w.onmessage = (e) => {
@@ -292,7 +297,7 @@ async function main() {
     if (!race.length) {
       race.push(...["a", "b"].map((k) => makeLane(ctx, {
         task, curves: $("race-curves-" + k), race: true, ghost: false,
-        onReady: () => {}, onError: (msg) => say($("race-note"), msg),
+        onReady: () => {}, onError: (msg, fatal) => (fatal ? raceBroken(msg) : say($("race-note"), msg)),
         onSettings: (m) => {
           if (m.notes) say($("race-note"), (k === "a" ? "Left" : "Right") + " racer: " + m.notes);
           race[k === "a" ? 0 : 1].lambda = m.settings.lambda;
@@ -302,6 +307,13 @@ async function main() {
       })));
     }
     return Promise.all(race.map((l) => l.whenReady));
+  };
+  // A race worker that fails to load or crashes: both lanes are dropped (their workers ended)
+  // and Start race is live again, so the next press starts two fresh workers.
+  const raceBroken = (msg) => {
+    for (const l of race.splice(0)) { l.worker.terminate(); l.player.free(); }
+    say($("race-note"), "The race stopped: " + msg + ". Press Start race to try again with new workers.");
+    $("race-start").disabled = false; $("race-stop").disabled = true;
   };
   const raceStatus = () => {
     for (const [i, k] of ["a", "b"].entries()) {
@@ -315,7 +327,7 @@ async function main() {
   $("race-start").onclick = async () => {
     $("race-start").disabled = true;
     if (!race.length || race.some((l) => !l.ready)) say($("race-note"), "Starting the two race workers…");
-    await raceLanes();
+    try { await raceLanes(); } catch (_) { return; } // raceBroken has said why and re-enabled Start
     main_.pause(); syncButtons();
     say($("race-note"), "");
     for (const [i, k] of ["a", "b"].entries()) {

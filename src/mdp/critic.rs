@@ -1,6 +1,6 @@
 //! The approximate critic V̂ = V^π + error, with the error's kind and size as parameters.
 
-use super::normal::standard_normal;
+use crate::normal::box_muller;
 
 /// The shape of a critic's error err(s) = V̂(s) − V^π(s).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -151,7 +151,7 @@ impl CriticError {
 /// z_s ~ N(0, 1) for `n` states from `seed`; the same seed always gives the same field.
 pub fn noise_field(n: usize, seed: u64) -> Vec<f64> {
     let mut rng = crate::rng::seeded(seed ^ 0x00C0_FFEE_C217_1C00);
-    (0..n).map(|_| standard_normal(&mut rng)).collect()
+    (0..n).map(|_| box_muller(&mut rng)).collect()
 }
 
 #[cfg(test)]

@@ -38,7 +38,6 @@ pub mod estimates;
 pub mod exact;
 pub mod linalg;
 pub mod model;
-pub mod normal;
 pub mod policy;
 pub mod sampler;
 pub mod stats;

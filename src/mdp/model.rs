@@ -1,6 +1,6 @@
 //! A finite MDP with stochastic transitions and Gaussian reward noise, and the bench's chain.
 
-use super::normal::standard_normal;
+use crate::normal::box_muller;
 use crate::rng::Rng;
 use rand::RngExt;
 
@@ -131,7 +131,7 @@ impl Mdp {
             .expect("every row of p has at least one successor")
             .0;
         let noise: f64 = if self.reward_sd > 0.0 {
-            standard_normal(rng)
+            box_muller(rng)
         } else {
             0.0
         };

@@ -80,7 +80,7 @@ mod tests {
         let mut rng = crate::rng::seeded(2);
         let xs: Vec<f64> = (0..20_000)
             .map(|_| {
-                let z = crate::mdp::normal::standard_normal(&mut rng);
+                let z = crate::normal::box_muller(&mut rng);
                 3.0 * z
             })
             .collect();

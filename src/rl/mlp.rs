@@ -6,7 +6,6 @@
 //! Batches are row-major too: sample `i`'s features are `x[i*dim .. (i+1)*dim]`.
 
 use crate::rng::Rng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// A fully connected network: `sizes[0]` inputs, tanh hidden layers, `sizes.last()` outputs.
@@ -134,7 +133,7 @@ impl Mlp {
             let (n_in, n_out) = (sizes[l], sizes[l + 1]);
             let scale = if l + 1 == layers { out_scale } else { 1.0 } / (n_in as f64).sqrt();
             for _ in 0..n_in * n_out {
-                let z: f64 = StandardNormal.sample(rng);
+                let z = crate::normal::standard_normal(rng);
                 params.push(scale * z);
             }
             params.extend(std::iter::repeat_n(0.0, n_out));

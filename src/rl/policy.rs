@@ -3,7 +3,6 @@
 
 use crate::rl::mlp::{Mlp, Trace};
 use crate::rng::Rng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// Version of the saved policy format; bump it when the fields change meaning.
@@ -85,7 +84,7 @@ impl GaussianPolicy {
         mu.iter()
             .zip(&self.log_std)
             .map(|(m, ls)| {
-                let z: f64 = StandardNormal.sample(rng);
+                let z = crate::normal::standard_normal(rng);
                 m + libm::exp(*ls) * z
             })
             .collect()

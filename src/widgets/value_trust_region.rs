@@ -16,7 +16,6 @@ use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rand::RngExt;
-use rand_distr::{Distribution, StandardNormal};
 
 const PARAMS: &[ParamSpec] = &[
     ParamSpec::slider("epsilon", "ε (trust region)", 0.001, 0.2, 0.001, 0.01),
@@ -140,7 +139,7 @@ impl ValueTrustRegion {
         let targets = states
             .iter()
             .map(|s| {
-                let z: f64 = StandardNormal.sample(&mut self.rng);
+                let z = crate::normal::standard_normal(&mut self.rng);
                 true_value(*s) + self.noise * z
             })
             .collect();

@@ -17,7 +17,6 @@ use crate::rng;
 use crate::widget::{Action, ParamSpec, Readout, Widget};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use rand_distr::{Distribution, StandardNormal};
 
 const PARAMS: &[ParamSpec] = &[
     ParamSpec::slider("gamma", "γ (discount)", 0.0, 1.0, 0.001, 0.99),
@@ -50,7 +49,7 @@ impl Trajectory {
     pub fn random(seed: u64, n: usize) -> Self {
         let mut r = rng::seeded(seed);
         let mut normal = |scale: f64| -> f64 {
-            let z: f64 = StandardNormal.sample(&mut r);
+            let z = crate::normal::standard_normal(&mut r);
             scale * z
         };
         let rewards = (0..n).map(|_| normal(1.0)).collect();

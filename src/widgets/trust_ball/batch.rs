@@ -3,8 +3,8 @@
 //! critic, and the discounted returns the critic is fitted to.
 
 use crate::estimators::gae::{StepEnd, discounted_returns, gae};
-use crate::mdp::normal::standard_normal;
 use crate::mdp::{ChainSpec, LEFT, Mdp, Policy, RIGHT, chain, sampler::path_seed, solve_values};
+use crate::normal::box_muller;
 use crate::rng::seeded;
 use rand::RngExt;
 
@@ -90,7 +90,7 @@ pub fn collect(mdp: &Mdp, theta: [f64; 2], phi: [f64; 2], seed: u64, index: u64)
     for _ in 0..EPISODES {
         let mut s = rng.random_range(0..goal);
         for t in 0..MAX_STEPS {
-            let push = theta[0] + sd * standard_normal(&mut rng);
+            let push = theta[0] + sd * box_muller(&mut rng);
             let action = if push > 0.0 { RIGHT } else { LEFT };
             let (next, reward) = mdp.step(s, action, &mut rng);
             b.states.push(s);
