@@ -138,6 +138,24 @@ async function main() {
       }
       await ctx.close();
     }
+    // Opening a page leaves its URL alone; only a value the URL names and the widget had to
+    // clamp is rewritten, to the value in use.
+    {
+      const { page, problems } = await check(ctx1, `${base}ch03.html`);
+      await page.evaluate(() => window.gaeWidgets.ready);
+      await page.waitForTimeout(800); // past the URL write's debounce
+      const plain = await page.evaluate(() => location.search);
+      if (plain !== "") problems.push("opening ch03.html wrote its URL: " + plain);
+      await page.goto(`${base}embed.html?widget=lambda-bars&lambda=5&gamma=0.9`);
+      await page.evaluate(() => window.gaeWidgets.ready);
+      await page.waitForFunction(() => /lambda=1(\.0*)?(&|$)/.test(location.search), null, { timeout: 3000 }).catch(() => {});
+      const fixed = await page.evaluate(() => location.search);
+      if (!/lambda=1(\.0*)?(&|$)/.test(fixed) || !/gamma=0\.9/.test(fixed)) problems.push("a clamped URL value was not rewritten to the value in use: " + fixed);
+      console.log(`URL on load: ch03.html keeps "${plain}"; lambda=5 becomes "${fixed}"`);
+      if (problems.length) failures.push("URL on load:\n  " + problems.join("\n  "));
+      await page.close();
+      checked++;
+    }
     // State in the URL: moving a control rewrites the query (debounced), and reloading that
     // URL brings the same state back.
     {

@@ -184,6 +184,32 @@ impl Mounted {
         }
     }
 
+    /// On mount: rewrites only those parameters the URL already names whose value was clamped
+    /// or normalised, so the address shows what the widget uses. A page opened without them
+    /// keeps its URL as it was: writing every parameter on every load cost a `replaceState`
+    /// per widget, and made Chromium fetch the favicon again from hosts that send no cache
+    /// headers.
+    fn correct_url(&self) {
+        if !self.sync_url {
+            return;
+        }
+        let params = dom::url_params();
+        let mut changed = false;
+        for spec in self.widget.params() {
+            let key = format!("{}{}", self.prefix, spec.key);
+            if let Some(given) = params.get(&key) {
+                let used = spec.format(self.widget.get(spec.key));
+                if given != used {
+                    params.set(&key, &used);
+                    changed = true;
+                }
+            }
+        }
+        if changed {
+            dom::replace_query(&params);
+        }
+    }
+
     /// Applies a value typed or dragged by the reader.
     fn set_from_control(&mut self, key: &str, raw: &str) {
         let Some(spec) = self.widget.params().iter().find(|s| s.key == key).copied() else {
@@ -610,7 +636,7 @@ pub(super) fn mount(
     {
         let mut m = state.borrow_mut();
         m.redraw();
-        m.write_url();
+        m.correct_url();
     }
     pump(&state);
     Ok(WidgetHandle {
