@@ -430,15 +430,26 @@ async function touch(browser, base) {
   console.log(`  ${o.scroll <= o.view ? "ok  " : "FAIL"} page width ${o.scroll} px in a ${o.view} px viewport${o.wide.length ? " (wide: " + o.wide.join(", ") + ")" : ""}`);
   if (o.scroll > o.view) fail(`ch01 at 360 px scrolls sideways: ${o.scroll} px (${o.wide.join(", ")})`);
   // Every other page of the site, on the same phone.
-  const wide = [];
+  // Tables of three columns or fewer must fit the text column (wider data tables may scroll
+  // inside their own box): book/theme/phone.css tightens mdBook's 20 px cell padding for this.
+  const wide = [], boxed = [];
+  let narrowTables = 0;
   for (const p of await sitePages(root)) {
     await page.goto(base + p, { waitUntil: "load" });
     await page.evaluate(() => (window.gaeWidgets ? window.gaeWidgets.ready : null));
     const q = await overflow(page);
     if (q.scroll > q.view) wide.push(`${p}: ${q.scroll} px (${q.wide.join(", ")})`);
+    const tables = await page.evaluate(() => [...document.querySelectorAll("main table")]
+      .filter((t) => t.rows.length && t.rows[0].cells.length <= 3)
+      .map((t) => ({ w: t.scrollWidth, box: (t.closest(".table-wrapper") || t.parentElement).clientWidth, head: t.rows[0].textContent.trim().slice(0, 40) })));
+    narrowTables += tables.length;
+    for (const t of tables) if (t.w > t.box) boxed.push(`${p} "${t.head}": ${t.w} px in ${t.box}`);
   }
   console.log(`  ${wide.length ? "FAIL" : "ok  "} no page of the site scrolls sideways at 360 px${wide.length ? ": " + wide.join("; ") : ""}`);
   if (wide.length) fail("pages scroll sideways at 360 px: " + wide.join("; "));
+  console.log(`  ${boxed.length || !narrowTables ? "FAIL" : "ok  "} ${narrowTables} tables of ≤ 3 columns fit a 360 px screen${boxed.length ? ": " + boxed.join("; ") : ""}`);
+  if (boxed.length) fail("tables of ≤ 3 columns scroll inside their box at 360 px: " + boxed.join("; "));
+  if (!narrowTables) fail("no table of ≤ 3 columns found on the site: the 360 px table check checked nothing");
   if (errors.length) fail("touch page errors: " + errors.join(" | "));
   await ctx.close();
 }
