@@ -295,8 +295,9 @@ struct StudyArgs {
     /// Folder for the Markdown summary.
     #[arg(long, default_value = "book/src/generated")]
     md: PathBuf,
-    /// Redraw the figure and table from this study CSV instead of training (the CSV's λ values
-    /// and iteration count replace --lambdas and --iters).
+    /// Redraw the figure and table from this study CSV instead of training (the CSV's λ values,
+    /// seeds, iteration count and evaluation interval replace --lambdas, --seeds, --iters and
+    /// --eval-every).
     #[arg(long)]
     from_csv: Option<PathBuf>,
 }
@@ -632,11 +633,14 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
             }
             let iterations = runs.iter().map(|r| r.returns.len()).max().unwrap_or(0);
             let seeds = runs.iter().map(|r| r.seed).max().unwrap_or(0) as usize;
+            let eval_every =
+                study::eval_interval(&runs).map_err(|e| format!("--from-csv {path:?}: {e}"))?;
             (
                 study::Plan {
                     lambdas,
                     iterations,
                     seeds,
+                    eval_every,
                     ..plan
                 },
                 runs,

@@ -164,6 +164,28 @@ pub fn parse_csv(text: &str) -> Result<Vec<Run>, String> {
     Ok(runs)
 }
 
+/// The evaluation interval the runs were recorded with: the first evaluated iteration of each
+/// run, which [`run`] makes `eval_every`. Refused if the runs disagree or none was evaluated,
+/// since the table quotes the interval in its "regenerate with" command.
+pub fn eval_interval(runs: &[Run]) -> Result<usize, String> {
+    let mut found = None;
+    for r in runs {
+        let Some(&(first, ..)) = r.evals.first() else {
+            continue;
+        };
+        match found {
+            None => found = Some(first),
+            Some(k) if k != first => {
+                return Err(format!(
+                    "runs were evaluated every {k} and every {first} iterations"
+                ));
+            }
+            _ => {}
+        }
+    }
+    found.ok_or_else(|| "no run in the CSV was ever evaluated".into())
+}
+
 fn runs_of(runs: &[Run], lambda: f64) -> Vec<&Run> {
     runs.iter().filter(|r| r.lambda == lambda).collect()
 }
@@ -463,6 +485,22 @@ mod tests {
             .map(|r| r.walked_at)
             .collect();
         assert_eq!(walked, vec![Some(4), None, Some(2)]);
+    }
+
+    #[test]
+    fn the_evaluation_interval_comes_from_the_runs() {
+        assert_eq!(eval_interval(&sample()), Ok(2));
+        let mut odd = sample();
+        odd[1].evals = vec![(3, 1.0, 0)];
+        assert!(
+            eval_interval(&odd)
+                .unwrap_err()
+                .contains("every 2 and every 3")
+        );
+        for r in &mut odd {
+            r.evals.clear();
+        }
+        assert!(eval_interval(&odd).is_err());
     }
 
     #[test]
