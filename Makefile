@@ -38,8 +38,8 @@ clean:
 	rm -rf site pkg out
 
 # The λ study on the walker's default torque task (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds × 120
-# iterations; 500 s on 2 idle cores): CSV and SVG in book/src/figures, table in book/src/generated.
-# `make walker-study-pd` runs the PD-target variant (60 iterations; 351 s).
+# iterations; 500 s on 2 idle cores, 710 s on busy ones): CSV and SVG in book/src/figures, table in book/src/generated.
+# `make walker-study-pd` runs the PD-target variant (60 iterations; 336–351 s).
 .PHONY: walker-study walker-study-pd
 walker-study:
 	cargo build --release --bin walker

@@ -30,7 +30,8 @@ pub fn ensure_fonts() {
     });
 }
 
-/// Renders `draw` onto an SVG of `width`×`height` pixels and returns the SVG text.
+/// Renders `draw` onto an SVG of `width`×`height` pixels and returns the SVG text, its text at
+/// the sizes it was laid out for (see [`SVG_FONT_SHRINK`]).
 pub fn svg_with(
     width: u32,
     height: u32,
@@ -43,7 +44,7 @@ pub fn svg_with(
         draw(&area)?;
         area.present()?;
     }
-    Ok(out)
+    Ok(unshrink_fonts(&out))
 }
 
 /// Renders `draw` into a PNG file at `path`, `width`×`height` device pixels.
@@ -88,7 +89,8 @@ pub enum OrSvg<'a, B> {
 /// A widget that draws on the screen backend `B` and to SVG strings of any lifetime.
 pub type ScreenOrSvg<B> = dyn for<'a> Widget<OrSvg<'a, B>>;
 
-/// `widget`'s chart in its current state as SVG text of `width`×`height` pixels.
+/// `widget`'s chart in its current state as SVG text of `width`×`height` pixels, its text at
+/// the sizes it was laid out for.
 pub fn svg_of<B: DrawingBackend>(
     widget: &ScreenOrSvg<B>,
     width: u32,
@@ -103,16 +105,12 @@ pub fn svg_of<B: DrawingBackend>(
         widget.draw(&area, theme)?;
         area.present()?;
     }
-    Ok(out)
+    Ok(unshrink_fonts(&out))
 }
 
-/// `svg` (a document as plotters' SVG backend writes it) made into a file to hand a reader:
-/// `title` and `desc` become the root's first children, so the file says what it shows wherever
-/// it is opened, and its text gets the size the chart was laid out for.
-///
-/// plotters lays text out at the font size it is given, and the canvas draws it at that size,
-/// but its SVG backend writes `font-size` divided by [`SVG_FONT_SHRINK`]: 11 px tick labels
-/// would come out at 8.9 px, smaller than on screen and than their laid-out room.
+/// `svg` (from [`svg_of`] or [`svg_with`]) made into a file to hand a reader: `title` and
+/// `desc` become the root's first children, so the file says what it shows wherever it is
+/// opened.
 pub fn svg_document(svg: &str, title: &str, desc: &str) -> String {
     let at = svg
         .find("<svg")
@@ -125,11 +123,16 @@ pub fn svg_document(svg: &str, title: &str, desc: &str) -> String {
         &svg[..at],
         escape_xml(title),
         escape_xml(desc),
-        unshrink_fonts(&svg[at..])
+        &svg[at..]
     )
 }
 
 /// The factor plotters' SVG backend divides every font size by (plotters-svg 0.3).
+///
+/// plotters lays text out at the font size it is given, and the canvas draws it at that size,
+/// but its SVG backend writes `font-size` divided by this: 11 px tick labels would come out at
+/// 8.9 px, smaller than on screen and than the room they were laid out in. [`svg_with`] and
+/// [`svg_of`] multiply it back.
 pub const SVG_FONT_SHRINK: f64 = 1.24;
 
 /// Every `font-size="x"` in `svg` multiplied back by [`SVG_FONT_SHRINK`] (to 0.01 px).
@@ -374,21 +377,20 @@ mod tests {
     }
 
     #[test]
-    fn svg_documents_get_back_the_laid_out_font_sizes() {
-        let chart = format!(
-            "<svg a=\"1\">\n<text font-size=\"{}\">x</text><text font-size=\"{}\">y</text>\
-             <text font-size=\"odd\">z</text></svg>",
-            11.0 / SVG_FONT_SHRINK,
-            26.0 / SVG_FONT_SHRINK
-        );
-        let doc = svg_document(&chart, "", "");
-        assert!(
-            doc.ends_with(
-                "<text font-size=\"11\">x</text><text font-size=\"26\">y</text>\
-                 <text font-size=\"odd\">z</text></svg>"
-            ),
-            "{doc}"
-        );
+    fn svg_text_has_the_size_it_was_drawn_with() {
+        use plotters::style::{IntoFont, TextStyle};
+        let svg = svg_with(200, 100, |area| {
+            for size in [11.0, 26.0] {
+                let style = TextStyle::from(("sans-serif", size).into_font());
+                area.draw_text("x", &style, (10, 50))?;
+            }
+            Ok(())
+        })
+        .expect("draws");
+        assert!(svg.contains("font-size=\"11\""), "{svg}");
+        assert!(svg.contains("font-size=\"26\""), "{svg}");
+        let odd = "<text font-size=\"odd\">z</text>";
+        assert_eq!(unshrink_fonts(odd), odd);
     }
 
     #[test]
