@@ -34,6 +34,17 @@ echo "browser tests passed: $passed"
 step "site build (release wasm, book, pages)"
 bash scripts/build-site.sh
 
+# One Chromium for the four page tests below: each connects to it rather than starting its own.
+step "one headless Chromium for the page tests"
+browser_out=$(mktemp)
+node tests/browser-server.mjs >"$browser_out" </dev/null &
+browser_pid=$!
+trap 'kill "$browser_pid" 2>/dev/null || true; rm -f "$browser_out"' EXIT
+for _ in $(seq 100); do grep -q '^ws://' "$browser_out" && break; sleep 0.1; done
+GAE_BROWSER_WS=$(grep -m1 '^ws://' "$browser_out") || { echo "Chromium did not start:"; cat "$browser_out"; exit 1; }
+export GAE_BROWSER_WS
+echo "browser at $GAE_BROWSER_WS"
+
 step "page smoke test (headless Chromium)"
 node tests/smoke.mjs site
 

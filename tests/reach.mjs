@@ -17,7 +17,7 @@ import { createServer } from "node:http";
 import { readFile } from "node:fs/promises";
 import { extname, join, normalize } from "node:path";
 import { gzipSync } from "node:zlib";
-import { launch, pages as sitePages } from "./smoke.mjs";
+import { launch, downloadText, pages as sitePages } from "./smoke.mjs";
 
 const root = process.argv[2] || "site";
 const only = process.argv.slice(3);
@@ -292,8 +292,7 @@ async function downloadSvg(page, scope) {
   await button.click();
   const d = await got;
   if (d.failed) return { error: await page.locator(`${scope} .gae-note`).textContent() };
-  const path = await d.path();
-  return { name: d.suggestedFilename(), text: await readFile(path, "utf8") };
+  return { name: d.suggestedFilename(), text: await downloadText(d) };
 }
 
 /// What a downloaded SVG holds, parsed by the browser: well-formed, its size, title, description

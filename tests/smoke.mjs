@@ -30,12 +30,27 @@ export function serve(dir) {
   return new Promise((resolve) => server.listen(0, "127.0.0.1", () => resolve(server)));
 }
 
+/// How every test and benchmark starts Chromium.
+export const CHROMIUM = {
+  executablePath: "/usr/bin/chromium",
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage", "--enable-precise-memory-info"],
+};
+
+/// The browser to test in. Under `make test`, scripts/test.sh starts one Chromium for all the
+/// page tests (tests/browser-server.mjs) and names it in GAE_BROWSER_WS: each script connects
+/// to it, and its `close()` ends only that script's contexts. Run alone, a script launches its own.
 export async function launch() {
-  return chromium.launch({
-    executablePath: "/usr/bin/chromium",
-    args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-      "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage", "--enable-precise-memory-info"],
-  });
+  const ws = process.env.GAE_BROWSER_WS;
+  return ws ? chromium.connect(ws) : chromium.launch(CHROMIUM);
+}
+
+/// A download's contents as text. Playwright keeps the file on the browser's side, so this
+/// reads it through a stream rather than a path, which a connected browser does not give.
+export async function downloadText(download) {
+  const chunks = [];
+  for await (const c of await download.createReadStream()) chunks.push(c);
+  return Buffer.concat(chunks).toString("utf8");
 }
 
 export async function pages(dir) {

@@ -8,7 +8,7 @@
 // The browser trains until it has as many iterations as the native seed-1 record has rows, however
 // long that takes here: a timed wait compared only what a slow machine reached, and a difference
 // at iteration 41 went unseen on machines that stopped at 35.
-import { serve, launch } from "./smoke.mjs";
+import { serve, launch, downloadText } from "./smoke.mjs";
 import { readFile } from "node:fs/promises";
 
 const dir = process.argv[2] || "site";
@@ -78,7 +78,7 @@ console.log("corrupt file:", refused);
 // Save and load round-trip: the downloaded file loads back and names itself.
 {
   const [download] = await Promise.all([page.waitForEvent("download"), page.click("#save")]);
-  const saved = await readFile(await download.path(), "utf8");
+  const saved = await downloadText(download);
   const kind = JSON.parse(saved).kind;
   await page.setInputFiles("#load", { name: "round-trip.json", mimeType: "application/json", buffer: Buffer.from(saved) });
   await page.waitForFunction(() => /Loaded round-trip\.json/.test(document.getElementById("how").textContent), null, { timeout: 10000 })
