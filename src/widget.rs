@@ -213,6 +213,17 @@ impl Readout {
     }
 }
 
+/// What a pointer (mouse, pen or finger) does on a chart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pointer {
+    /// Pressed at a point.
+    Press,
+    /// Moved while pressed.
+    Drag,
+    /// Let go (or the browser took the pointer away).
+    Release,
+}
+
 /// An interactive, self-contained simulation or chart.
 ///
 /// The framework owns the controls and guarantees that `set` only receives values that passed
@@ -251,6 +262,17 @@ pub trait Widget<DB: DrawingBackend> {
     /// Chart height as a fraction of its width.
     fn aspect(&self) -> f64 {
         0.5
+    }
+    /// Answers a press, drag or release at (`x`, `y`), in the device pixels of the area `draw`
+    /// was last given, and says whether the state changed (the page then redraws). Whatever
+    /// pointing does, the controls must do too, for the keyboard. Default: pointing is ignored.
+    fn point(&mut self, _phase: Pointer, _x: f64, _y: f64) -> bool {
+        false
+    }
+    /// One line under the chart telling the reader what dragging on it does (empty when
+    /// [`Widget::point`] ignores pointing).
+    fn point_hint(&self) -> &'static str {
+        ""
     }
     /// Draws the chart onto `area`, sized in device pixels; `theme` scales fonts and lines.
     fn draw(&self, area: &DrawingArea<DB, Shift>, theme: &Theme) -> DrawResult;

@@ -450,6 +450,30 @@ async function touch(browser, base) {
   console.log(`  ${boxed.length || !narrowTables ? "FAIL" : "ok  "} ${narrowTables} tables of ≤ 3 columns fit a 360 px screen${boxed.length ? ": " + boxed.join("; ") : ""}`);
   if (boxed.length) fail("tables of ≤ 3 columns scroll inside their box at 360 px: " + boxed.join("; "));
   if (!narrowTables) fail("no table of ≤ 3 columns found on the site: the 360 px table check checked nothing");
+  // A finger drag on chapter 7's trust-region ball moves the critic's start point, and the page
+  // does not scroll under it (the chart takes the drag: touch-action none).
+  {
+    await page.goto(base + "ch07.html", { waitUntil: "load" });
+    await page.evaluate(() => window.gaeWidgets.ready);
+    const ball = '.gae-widget[data-widget="trust-ball"]';
+    const canvas = page.locator(`${ball} canvas`);
+    await canvas.scrollIntoViewIfNeeded();
+    const b = await canvas.boundingBox();
+    const phi = () => page.evaluate((s) => ["phi1", "phi2"].map((k) => document.querySelector(s).gaeHandle.get(k)), ball);
+    const [before, y0] = [await phi(), await page.evaluate(() => scrollY)];
+    const cdp = await ctx.newCDPSession(page);
+    const x = b.x + b.width * 0.25, from = b.y + b.height * 0.42;
+    const touchAt = (type, y) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: y === undefined ? [] : [{ x, y }] });
+    await touchAt("touchStart", from);
+    for (let i = 1; i <= 10; i++) await touchAt("touchMove", from + 6 * i);
+    await touchAt("touchEnd");
+    await page.waitForTimeout(100);
+    const [after, y1] = [await phi(), await page.evaluate(() => scrollY)];
+    const moved = after[1] < before[1] || after[0] !== before[0];
+    console.log(`  ${moved && y1 === y0 ? "ok  " : "FAIL"} finger drag on the trust-region ball: φ ${before} → ${after}, page scroll ${y0} → ${y1} px`);
+    if (!moved) fail(`a finger drag on the trust-region ball left φ at ${after}`);
+    if (y1 !== y0) fail(`a finger drag on the trust-region ball scrolled the page by ${y1 - y0} px`);
+  }
   if (errors.length) fail("touch page errors: " + errors.join(" | "));
   await ctx.close();
 }

@@ -211,6 +211,43 @@ async function main() {
       await page.close();
       checked++;
     }
+    // Dragging on chapter 7's trust-region ball: a press in the critic's plane moves the start
+    // φ there, dragging right and up raises φ₁ and φ₂ (the view holds still meanwhile), the
+    // sliders and the URL follow; the same in the policy plane moves θ.
+    {
+      const { page, problems } = await check(ctx1, `${base}ch07.html`);
+      const scope = '.gae-widget[data-widget="trust-ball"]';
+      const get = (k) => page.evaluate(([s, k]) => document.querySelector(s).gaeHandle.get(k), [scope, k]);
+      await page.locator(`${scope} canvas`).scrollIntoViewIfNeeded();
+      const box = await page.locator(`${scope} canvas`).boundingBox();
+      const hint = await page.locator(`${scope} .gae-hint`).textContent().catch(() => "");
+      if (!/Drag in either plane/.test(hint)) problems.push("no hint says the ball's planes can be dragged: " + hint);
+      const drag = async (fx, fy, dx, dy) => {
+        const [x, y] = [box.x + fx * box.width, box.y + fy * box.height];
+        await page.mouse.move(x, y);
+        await page.mouse.down();
+        const pressed = await Promise.all(["phi1", "phi2", "mu", "logstd"].map(get));
+        for (let k = 1; k <= 8; k++) await page.mouse.move(x + (dx * k) / 8, y + (dy * k) / 8);
+        await page.mouse.up();
+        return { pressed, dragged: await Promise.all(["phi1", "phi2", "mu", "logstd"].map(get)) };
+      };
+      const start = await Promise.all(["phi1", "phi2", "mu", "logstd"].map(get));
+      const v = await drag(0.25, 0.4, 90, -50);
+      if (!(v.dragged[0] > v.pressed[0] && v.dragged[1] > v.pressed[1])) problems.push(`dragging right and up in the critic plane: φ ${v.pressed.slice(0, 2)} → ${v.dragged.slice(0, 2)}`);
+      if (v.dragged[2] !== start[2] || v.dragged[3] !== start[3]) problems.push("a drag in the critic plane moved θ");
+      const slider = Number(await page.inputValue(`${scope} [data-key="phi1"]`));
+      if (slider !== v.dragged[0]) problems.push(`the φ₁ slider shows ${slider} after the drag set ${v.dragged[0]}`);
+      await page.waitForFunction(() => new URLSearchParams(location.search).has("trust-ball.phi1"), null, { timeout: 3000 }).catch(() => {});
+      const inUrl = await page.evaluate(() => Number(new URLSearchParams(location.search).get("trust-ball.phi1")));
+      if (inUrl !== v.dragged[0]) problems.push(`the URL has φ₁ = ${inUrl} after the drag set ${v.dragged[0]}`);
+      const p = await drag(0.75, 0.4, -60, 40);
+      if (!(p.dragged[2] < p.pressed[2] && p.dragged[3] < p.pressed[3])) problems.push(`dragging left and down in the policy plane: θ ${p.pressed.slice(2)} → ${p.dragged.slice(2)}`);
+      console.log(`trust-ball drag: φ ${start.slice(0, 2)} → pressed ${v.pressed.slice(0, 2)} → ${v.dragged.slice(0, 2)}; θ ${p.pressed.slice(2)} → ${p.dragged.slice(2)}; slider φ₁ ${slider}`);
+      await page.locator(scope).screenshot({ path: `${shots}/trust-ball-dragged.png` });
+      if (problems.length) failures.push("trust-ball drag:\n  " + problems.join("\n  "));
+      await page.close();
+      checked++;
+    }
     {
       const page = await ctx1.newPage();
       await page.goto(`${base}embed.html?widget=%3Cb%3Enope`);

@@ -4,7 +4,7 @@ use super::dom::{self, attr, child, js_err, typed_child};
 use crate::charts::DrawError;
 use crate::charts::Theme;
 use crate::render::{ScreenOrSvg, svg_document, svg_of};
-use crate::widget::{Control, ParamSpec, Readout, apply_raw};
+use crate::widget::{Control, ParamSpec, Pointer, Readout, apply_raw};
 use crate::widgets::{CATALOG, with_widget};
 use plotters_canvas::CanvasBackend;
 use std::cell::RefCell;
@@ -523,6 +523,27 @@ fn act(state: &Rc<RefCell<Mounted>>, id: &str) {
     pump(state);
 }
 
+/// A press, drag or release on the chart: its CSS-pixel position is turned into the canvas's
+/// device pixels (the ones the widget drew in), and a change redraws and updates the URL.
+fn point(
+    state: &Rc<RefCell<Mounted>>,
+    canvas: &HtmlCanvasElement,
+    phase: Pointer,
+    e: &web_sys::MouseEvent,
+) {
+    let Ok(mut m) = state.try_borrow_mut() else {
+        return;
+    };
+    let sx = f64::from(canvas.width()) / f64::from(canvas.client_width().max(1));
+    let sy = f64::from(canvas.height()) / f64::from(canvas.client_height().max(1));
+    let (x, y) = (f64::from(e.offset_x()) * sx, f64::from(e.offset_y()) * sy);
+    if m.widget.point(phase, x, y) {
+        m.notes.clear();
+        m.redraw();
+        m.write_url();
+    }
+}
+
 /// Ids of the sharing buttons every widget has.
 const EDGE_LINK: &str = "copy-link";
 const EDGE_PNG: &str = "png";
@@ -665,6 +686,12 @@ fn build_dom(
     dom::set_hidden(&title, hidden("title"));
     let canvas: HtmlCanvasElement = typed_child(&figure, "canvas", "gae-canvas")?;
     attr(&canvas, "role", "img")?;
+    let hint = widget.point_hint();
+    if !hint.is_empty() {
+        // Drags on the chart are the widget's, not the page's scrolling (see widgets.css).
+        canvas.class_list().add_1("gae-pointable").map_err(js_err)?;
+        child(&figure, "p", "gae-hint")?.set_text_content(Some(hint));
+    }
     let caption = child(&figure, "figcaption", "gae-caption")?;
     dom::set_hidden(&caption, hidden("caption"));
 
@@ -753,12 +780,14 @@ fn build_dom(
 /// Listens to every control, button and window resize; the returned closures must be kept
 /// alive as long as the widget is (the handle holds them).
 fn attach_listeners(state: &Rc<RefCell<Mounted>>) -> Result<Vec<Listener>, JsError> {
-    let (controls, buttons, edge) = {
+    let (controls, buttons, edge, canvas, pointable) = {
         let m = state.borrow();
         (
             m.dom.controls.clone(),
             m.dom.buttons.clone(),
             m.dom.edge.clone(),
+            m.dom.canvas.clone(),
+            !m.widget.point_hint().is_empty(),
         )
     };
     let mut listeners = Vec::new();
@@ -791,6 +820,34 @@ fn attach_listeners(state: &Rc<RefCell<Mounted>>) -> Result<Vec<Listener>, JsErr
         let st = Rc::clone(state);
         let cb = Listener::new(move |_e: Event| share(&st, id));
         listen(&button, "click", cb)?;
+    }
+    if pointable {
+        let phases = [
+            ("pointerdown", Pointer::Press),
+            ("pointermove", Pointer::Drag),
+            ("pointerup", Pointer::Release),
+            ("pointercancel", Pointer::Release),
+        ];
+        for (event, phase) in phases {
+            let (st, el) = (Rc::clone(state), canvas.clone());
+            let cb = Listener::new(move |e: Event| {
+                let Some(pe) = e.dyn_ref::<web_sys::PointerEvent>() else {
+                    return;
+                };
+                match phase {
+                    // A pointer passing over the chart with no button down is not a drag.
+                    Pointer::Drag if pe.buttons() == 0 => return,
+                    Pointer::Press => {
+                        // Keep receiving the drag when the pointer leaves the canvas.
+                        let _ = el.set_pointer_capture(pe.pointer_id());
+                        e.prevent_default();
+                    }
+                    _ => {}
+                }
+                point(&st, &el, phase, pe);
+            });
+            listen(&canvas, event, cb)?;
+        }
     }
     if let Some(window) = web_sys::window() {
         let st = Rc::clone(state);

@@ -16,12 +16,13 @@ mod value_panel;
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::mdp::Mdp;
-use crate::widget::{Action, ParamSpec, Readout, Widget};
+use crate::widget::{Action, ParamSpec, Pointer, Readout, Widget};
 use batch::{ChainBatch, collect, error_to_truth, exact_values, the_chain};
 use geometry::{Grid, Pt};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use policy_panel::{PolicyStep, Surrogate, rejection_reasons, surrogate_grid};
+use std::cell::Cell;
 use std::collections::VecDeque;
 use value_panel::ValueStep;
 
@@ -59,6 +60,49 @@ const ACTIONS: &[Action] = &[
 const TRAIL: usize = 40;
 /// Trail points the views are widened to include.
 const TRAIL_IN_VIEW: usize = 6;
+
+/// A plane's view: ((x range), (y range)) in parameter units.
+pub type View = ((f64, f64), (f64, f64));
+
+/// Where a plane was drawn: its plotting rectangle in device pixels (left→right, top→bottom)
+/// and the view it showed, so a point on the screen can be read back as parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneMap {
+    /// Pixel columns of the view's left and right edges.
+    pub x: (f64, f64),
+    /// Pixel rows of the view's top and bottom edges.
+    pub y: (f64, f64),
+    /// The parameters shown.
+    pub view: View,
+}
+
+impl PlaneMap {
+    fn contains(&self, x: f64, y: f64) -> bool {
+        (self.x.0..=self.x.1).contains(&x) && (self.y.0..=self.y.1).contains(&y)
+    }
+
+    /// The parameters at pixel (`x`, `y`) (the y axis grows upwards on the chart).
+    pub fn to_params(&self, x: f64, y: f64) -> Pt {
+        let ((x0, x1), (y0, y1)) = self.view;
+        [
+            x0 + (x - self.x.0) / (self.x.1 - self.x.0) * (x1 - x0),
+            y1 - (y - self.y.0) / (self.y.1 - self.y.0) * (y1 - y0),
+        ]
+    }
+
+    /// The pixel showing parameters `p`.
+    pub fn to_pixel(&self, p: Pt) -> (f64, f64) {
+        let ((x0, x1), (y0, y1)) = self.view;
+        (
+            self.x.0 + (p[0] - x0) / (x1 - x0) * (self.x.1 - self.x.0),
+            self.y.0 + (y1 - p[1]) / (y1 - y0) * (self.y.1 - self.y.0),
+        )
+    }
+}
+
+/// The planes, by their index in [`PlaneMap`] records: the critic's φ and the policy's θ.
+const VALUE_PLANE: usize = 0;
+const POLICY_PLANE: usize = 1;
 
 /// Contour lines of one function: (level, its polylines).
 pub type Contours = Vec<(f64, Vec<Vec<Pt>>)>;
@@ -108,6 +152,12 @@ pub struct TrustBall {
     /// Per earlier batch: (batch number, error to V^π of the trust-region fit, of the minimiser).
     history: VecDeque<(u64, f64, f64)>,
     cache: Cache,
+    /// Where each plane was last drawn (value, policy), for reading a press back.
+    planes: Cell<[Option<PlaneMap>; 2]>,
+    /// The plane being dragged and the view it had when pressed. The view is held until the
+    /// pointer lets go: views are framed around the start point, and reframing under a finger
+    /// would carry the point away from it.
+    dragging: Option<(usize, View)>,
 }
 
 impl Default for TrustBall {
@@ -134,6 +184,8 @@ impl Default for TrustBall {
             policy_trail: VecDeque::new(),
             history: VecDeque::new(),
             cache: Cache::default(),
+            planes: Cell::new([None; 2]),
+            dragging: None,
         };
         w.refresh_value();
         w.refresh_policy(true);
@@ -189,7 +241,10 @@ impl TrustBall {
     fn refresh_value(&mut self) {
         let mut extra = recent(&self.value_trail);
         extra.extend(recent(&self.free_trail));
-        let view = self.value.view(&extra);
+        let view = match self.dragging {
+            Some((VALUE_PLANE, held)) => held,
+            _ => self.value.view(&extra),
+        };
         let grid = self.value.error_grid(view);
         let floor = self.value.error_at(self.value.minimiser);
         let (_, top) = grid.range();
@@ -207,7 +262,10 @@ impl TrustBall {
 
     fn refresh_policy(&mut self, new_batch: bool) {
         if new_batch {
-            let view = self.policy.view(&recent(&self.policy_trail));
+            let view = match self.dragging {
+                Some((POLICY_PLANE, held)) => held,
+                _ => self.policy.view(&recent(&self.policy_trail)),
+            };
             let grid = surrogate_grid(&self.surrogate, view);
             let old = self.surrogate.at(self.policy.theta_old);
             let (lo, hi) = grid.range();
@@ -219,6 +277,42 @@ impl TrustBall {
         }
         self.cache.kl_exact = self.policy.exact_boundary(120);
         self.cache.kl_quadratic = self.policy.quadratic_boundary(120);
+    }
+
+    /// Notes where plane `index` was drawn (called by the drawing code).
+    fn record_plane(&self, index: usize, map: PlaneMap) {
+        let mut planes = self.planes.get();
+        planes[index] = Some(map);
+        self.planes.set(planes);
+    }
+
+    /// Where each plane (value, policy) was last drawn.
+    pub fn planes(&self) -> [Option<PlaneMap>; 2] {
+        self.planes.get()
+    }
+
+    /// Moves the dragged plane's start point to pixel (`x`, `y`), clamped and snapped like its
+    /// sliders, and starts again from batch 1 there; false if the point did not move.
+    fn drag_start_to(&mut self, x: f64, y: f64) -> bool {
+        let Some((plane, view)) = self.dragging else {
+            return false;
+        };
+        let Some(map) = self.planes.get()[plane] else {
+            return false;
+        };
+        let p = PlaneMap { view, ..map }.to_params(x, y);
+        let (specs, start) = if plane == VALUE_PLANE {
+            ((&PARAMS[4], &PARAMS[5]), &mut self.start_phi)
+        } else {
+            ((&PARAMS[2], &PARAMS[3]), &mut self.start_theta)
+        };
+        let moved = [specs.0.clamp(p[0]), specs.1.clamp(p[1])];
+        if *start == moved {
+            return false;
+        }
+        *start = moved;
+        self.reset();
+        true
     }
 
     /// The current batch.
@@ -438,6 +532,39 @@ impl<DB: DrawingBackend> Widget<DB> for TrustBall {
         0.85
     }
 
+    fn point(&mut self, phase: Pointer, x: f64, y: f64) -> bool {
+        match phase {
+            Pointer::Press => {
+                let planes = self.planes.get();
+                let hit = planes
+                    .iter()
+                    .enumerate()
+                    .find_map(|(i, m)| m.filter(|m| m.contains(x, y)).map(|m| (i, m.view)));
+                let Some(hit) = hit else {
+                    return false;
+                };
+                self.dragging = Some(hit);
+                self.drag_start_to(x, y);
+                // Pressing always changes the state: the dragged plane's view is now held.
+                true
+            }
+            Pointer::Drag => self.drag_start_to(x, y),
+            Pointer::Release => {
+                if self.dragging.take().is_none() {
+                    return false;
+                }
+                // Let go: both planes are framed around the new start again.
+                self.refresh_value();
+                self.refresh_policy(true);
+                true
+            }
+        }
+    }
+
+    fn point_hint(&self) -> &'static str {
+        "Drag in either plane to move its start point; the start sliders below do the same."
+    }
+
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
         draw::draw(self, area, t)
     }
@@ -447,6 +574,76 @@ impl<DB: DrawingBackend> Widget<DB> for TrustBall {
 mod tests {
     use super::*;
     use plotters::prelude::SVGBackend;
+
+    fn drawn(w: &TrustBall) {
+        crate::render::svg_with(800, 680, |a| {
+            Widget::<SVGBackend>::draw(w, a, &Theme::default())
+        })
+        .expect("draws");
+    }
+
+    fn point(w: &mut TrustBall, phase: Pointer, (x, y): (f64, f64)) -> bool {
+        Widget::<SVGBackend>::point(w, phase, x, y)
+    }
+
+    /// A drag in the value plane moves the start φ to the parameters under the pointer,
+    /// snapped like the sliders, with the view held still until release; a drag in the policy
+    /// plane does the same for θ; a press outside both planes does nothing.
+    #[test]
+    fn dragging_in_a_plane_moves_its_start_point() {
+        let mut w = TrustBall::default();
+        drawn(&w);
+        let [value, policy] = w.planes().map(|m| m.expect("both planes drawn"));
+        assert!(value.x.1 < policy.x.0, "the value plane is on the left");
+        // Round trip of the mapping itself.
+        let p = [0.3, -0.7];
+        let back = value.to_params(value.to_pixel(p).0, value.to_pixel(p).1);
+        assert!((back[0] - p[0]).abs() < 1e-12 && (back[1] - p[1]).abs() < 1e-12);
+
+        let ((x0, x1), (y0, y1)) = value.view;
+        let target = [x0 + 0.7 * (x1 - x0), y0 + 0.25 * (y1 - y0)];
+        let spec = (&PARAMS[4], &PARAMS[5]);
+        let want = [spec.0.clamp(target[0]), spec.1.clamp(target[1])];
+        assert_ne!(want, w.start_phi, "the target is somewhere new");
+        let from = value.to_pixel(w.start_phi);
+        assert!(point(&mut w, Pointer::Press, from));
+        let held = w.cache.value_view;
+        point(&mut w, Pointer::Drag, value.to_pixel(target));
+        assert_eq!(w.start_phi, want);
+        assert_eq!(Widget::<SVGBackend>::get(&w, "phi1"), want[0]);
+        assert_eq!(w.value.phi_old, want, "batch 1 starts from the dragged φ");
+        assert_eq!(
+            w.cache.value_view, held,
+            "the view holds still during the drag"
+        );
+        assert!(point(&mut w, Pointer::Release, value.to_pixel(target)));
+        assert_eq!(w.cache.value_view, w.value.view(&[]), "reframed on release");
+        let again = value.to_pixel(w.start_phi);
+        assert!(
+            !point(&mut w, Pointer::Drag, again),
+            "no drag after release"
+        );
+
+        drawn(&w);
+        let policy = w.planes()[1].expect("drawn");
+        let ((m0, m1), (l0, l1)) = policy.view;
+        let target = [m0 + 0.2 * (m1 - m0), l0 + 0.8 * (l1 - l0)];
+        let from = policy.to_pixel(w.start_theta);
+        point(&mut w, Pointer::Press, from);
+        point(&mut w, Pointer::Drag, policy.to_pixel(target));
+        point(&mut w, Pointer::Release, policy.to_pixel(target));
+        let want = [PARAMS[2].clamp(target[0]), PARAMS[3].clamp(target[1])];
+        assert_eq!(w.start_theta, want);
+        assert_eq!(w.policy.theta_old, want);
+
+        let before = (w.start_phi, w.start_theta);
+        assert!(
+            !point(&mut w, Pointer::Press, (1.0, 1.0)),
+            "the legend strip is not a plane"
+        );
+        assert!(!point(&mut w, Pointer::Drag, (400.0, 300.0)));
+        assert_eq!((w.start_phi, w.start_theta), before);
+    }
 
     #[test]
     fn next_batch_moves_both_panels_and_keeps_a_bounded_trail() {

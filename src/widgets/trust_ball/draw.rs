@@ -137,6 +137,16 @@ fn chart_on<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// Where `chart`'s plotting rectangle landed on the backend, with the view it shows.
+fn plane_map<DB: DrawingBackend>(chart: &Plane<'_, DB>, view: View) -> super::PlaneMap {
+    let (x, y) = chart.plotting_area().get_pixel_range();
+    super::PlaneMap {
+        x: (f64::from(x.start), f64::from(x.end - 1)),
+        y: (f64::from(y.start), f64::from(y.end - 1)),
+        view,
+    }
+}
+
 /// Enough decimals to tell a few ticks over `range` apart, and no more.
 fn decimals((lo, hi): (f64, f64)) -> usize {
     match hi - lo {
@@ -256,6 +266,7 @@ fn draw_value<DB: DrawingBackend>(
     };
     let axes = ("φ₁ (weight)", "φ₂ (bias)");
     let mut chart = chart_on(area, view, axes, Some(title), pen)?;
+    w.record_plane(super::VALUE_PLANE, plane_map(&chart, view));
     draw_contours(&mut chart, &cache.value_contours, None, pen)?;
     closed_path(&mut chart, &cache.value_ellipse, c.region, false, pen)?;
     let mut path: Vec<Pt> = w.value_trail.iter().copied().collect();
@@ -298,6 +309,7 @@ fn draw_policy<DB: DrawingBackend>(
         "policy N(μ, σ²): surrogate and KL ball"
     };
     let mut chart = chart_on(area, view, ("μ", "ln σ"), Some(title), pen)?;
+    w.record_plane(super::POLICY_PLANE, plane_map(&chart, view));
     draw_contours(
         &mut chart,
         &cache.policy_contours,
