@@ -233,10 +233,31 @@ async function main() {
       const { page, problems } = await check(ctx1, `${base}ch07.html`);
       const scope = '.gae-widget[data-widget="trust-ball"]';
       const get = (k) => page.evaluate(([s, k]) => document.querySelector(s).gaeHandle.get(k), [scope, k]);
-      await page.locator(`${scope} canvas`).scrollIntoViewIfNeeded();
-      const box = await page.locator(`${scope} canvas`).boundingBox();
+      const canvas = page.locator(`${scope} canvas`);
+      await canvas.scrollIntoViewIfNeeded();
+      let box = await canvas.boundingBox();
       const hint = await page.locator(`${scope} .gae-hint`).textContent().catch(() => "");
       if (!/Drag in either plane/.test(hint)) problems.push("no hint says the ball's planes can be dragged: " + hint);
+      // A press reads the point back through the canvas's layout, also after an export drew the
+      // chart at another size: the same press before and after a 2x PNG gives the same φ.
+      const pressAt = async (fx, fy) => {
+        await canvas.scrollIntoViewIfNeeded();
+        box = await canvas.boundingBox();
+        await page.mouse.move(box.x + fx * box.width, box.y + fy * box.height);
+        await page.mouse.down();
+        const v = await Promise.all(["phi1", "phi2"].map(get));
+        await page.mouse.up();
+        return v;
+      };
+      const home = () => page.evaluate((s) => { const h = document.querySelector(s).gaeHandle; h.set("phi1", "0"); h.set("phi2", "0"); }, scope);
+      const first = await pressAt(0.3, 0.45);
+      await home();
+      await Promise.all([page.waitForEvent("download"), page.locator(`${scope} .gae-share-button`, { hasText: "Download PNG" }).click()]);
+      const again = await pressAt(0.3, 0.45);
+      if (String(first) !== String(again)) problems.push(`the same press gave φ = ${first} before a PNG export and ${again} after it`);
+      await home();
+      await canvas.scrollIntoViewIfNeeded();
+      box = await canvas.boundingBox();
       const drag = async (fx, fy, dx, dy) => {
         const [x, y] = [box.x + fx * box.width, box.y + fy * box.height];
         await page.mouse.move(x, y);
@@ -252,11 +273,13 @@ async function main() {
       if (v.dragged[2] !== start[2] || v.dragged[3] !== start[3]) problems.push("a drag in the critic plane moved θ");
       const slider = Number(await page.inputValue(`${scope} [data-key="phi1"]`));
       if (slider !== v.dragged[0]) problems.push(`the φ₁ slider shows ${slider} after the drag set ${v.dragged[0]}`);
-      await page.waitForFunction(() => new URLSearchParams(location.search).has("trust-ball.phi1"), null, { timeout: 3000 }).catch(() => {});
+      // The URL is written once the reader pauses, so an earlier point of the drag may show first.
+      await page.waitForFunction((v) => Number(new URLSearchParams(location.search).get("trust-ball.phi1")) === v, v.dragged[0], { timeout: 3000 }).catch(() => {});
       const inUrl = await page.evaluate(() => Number(new URLSearchParams(location.search).get("trust-ball.phi1")));
       if (inUrl !== v.dragged[0]) problems.push(`the URL has φ₁ = ${inUrl} after the drag set ${v.dragged[0]}`);
       const p = await drag(0.75, 0.4, -60, 40);
       if (!(p.dragged[2] < p.pressed[2] && p.dragged[3] < p.pressed[3])) problems.push(`dragging left and down in the policy plane: θ ${p.pressed.slice(2)} → ${p.dragged.slice(2)}`);
+      console.log(`trust-ball press before/after a PNG export: φ ${first} / ${again}`);
       console.log(`trust-ball drag: φ ${start.slice(0, 2)} → pressed ${v.pressed.slice(0, 2)} → ${v.dragged.slice(0, 2)}; θ ${p.pressed.slice(2)} → ${p.dragged.slice(2)}; slider φ₁ ${slider}`);
       await page.locator(scope).screenshot({ path: `${shots}/trust-ball-dragged.png` });
       if (problems.length) failures.push("trust-ball drag:\n  " + problems.join("\n  "));

@@ -288,7 +288,7 @@ impl Mounted {
     }
 
     /// The chart drawn afresh at `scale` device pixels per CSS pixel, as a PNG data URL.
-    fn png(&self, scale: f64) -> Result<String, JsError> {
+    fn png(&mut self, scale: f64) -> Result<String, JsError> {
         let canvas: HtmlCanvasElement = dom::document()?
             .create_element("canvas")
             .map_err(js_err)?
@@ -298,21 +298,33 @@ impl Mounted {
         canvas.set_width((css_w * scale).round() as u32);
         canvas.set_height((css_h * scale).round() as u32);
         let theme = page_theme(scale);
-        dom::draw_widget_on(&canvas, |area| self.widget.draw(area, &theme))?;
+        let drawn = dom::draw_widget_on(&canvas, |area| self.widget.draw(area, &theme));
+        self.redraw_after_export();
+        drawn?;
         canvas.to_data_url().map_err(js_err)
+    }
+
+    /// Draws the screen's canvas again after an export drew the chart at another size: a widget
+    /// that reads presses back through where it last drew (the trust ball's planes) must see
+    /// the canvas's layout, not the PNG's or the SVG's.
+    fn redraw_after_export(&mut self) {
+        if !self.widget.point_hint().is_empty() {
+            self.redraw();
+        }
     }
 
     /// The chart in its current state (trained curves, trails and episodes included) as an SVG
     /// document at its CSS size, titled, and described by its caption and readouts.
-    fn svg(&self) -> Result<String, DrawError> {
+    fn svg(&mut self) -> Result<String, DrawError> {
         let (css_w, css_h) = self.css_size();
         let chart = svg_of(
             self.widget.as_ref(),
             css_w as u32,
             css_h as u32,
             &page_theme(1.0),
-        )?;
-        Ok(svg_document(&chart, title_of(self.name), &self.summary()))
+        );
+        self.redraw_after_export();
+        Ok(svg_document(&chart?, title_of(self.name), &self.summary()))
     }
 }
 
@@ -476,7 +488,7 @@ impl WidgetHandle {
 
     /// The SVG document the "Download SVG" button saves: the chart as it stands now.
     pub fn svg(&self) -> Result<String, JsError> {
-        Ok(self.state.borrow().svg()?)
+        Ok(self.state.borrow_mut().svg()?)
     }
 
     /// The readouts as JSON `[[label, value], ...]`.
