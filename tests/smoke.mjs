@@ -234,21 +234,24 @@ async function main() {
       const scope = '.gae-widget[data-widget="trust-ball"]';
       const get = (k) => page.evaluate(([s, k]) => document.querySelector(s).gaeHandle.get(k), [scope, k]);
       const canvas = page.locator(`${scope} canvas`);
-      await canvas.scrollIntoViewIfNeeded();
-      let box = await canvas.boundingBox();
       const hint = await page.locator(`${scope} .gae-hint`).textContent().catch(() => "");
       if (!/Drag in either plane/.test(hint)) problems.push("no hint says the ball's planes can be dragged: " + hint);
       // A press reads the point back through the canvas's layout, also after an export drew the
       // chart at another size: the same press before and after a 2x PNG gives the same φ.
-      const pressAt = async (fx, fy) => {
+      const keys = ["phi1", "phi2", "mu", "logstd"];
+      // Press at a fraction of the canvas, read the parameters, drag by (dx, dy) px, let go.
+      const drag = async (fx, fy, dx = 0, dy = 0) => {
         await canvas.scrollIntoViewIfNeeded();
-        box = await canvas.boundingBox();
-        await page.mouse.move(box.x + fx * box.width, box.y + fy * box.height);
+        const box = await canvas.boundingBox();
+        const [x, y] = [box.x + fx * box.width, box.y + fy * box.height];
+        await page.mouse.move(x, y);
         await page.mouse.down();
-        const v = await Promise.all(["phi1", "phi2"].map(get));
+        const pressed = await Promise.all(keys.map(get));
+        for (let k = 1; k <= 8; k++) await page.mouse.move(x + (dx * k) / 8, y + (dy * k) / 8);
         await page.mouse.up();
-        return v;
+        return { pressed, dragged: await Promise.all(keys.map(get)) };
       };
+      const pressAt = async (fx, fy) => (await drag(fx, fy)).pressed.slice(0, 2);
       const home = () => page.evaluate((s) => { const h = document.querySelector(s).gaeHandle; h.set("phi1", "0"); h.set("phi2", "0"); }, scope);
       const first = await pressAt(0.3, 0.45);
       await home();
@@ -256,18 +259,7 @@ async function main() {
       const again = await pressAt(0.3, 0.45);
       if (String(first) !== String(again)) problems.push(`the same press gave φ = ${first} before a PNG export and ${again} after it`);
       await home();
-      await canvas.scrollIntoViewIfNeeded();
-      box = await canvas.boundingBox();
-      const drag = async (fx, fy, dx, dy) => {
-        const [x, y] = [box.x + fx * box.width, box.y + fy * box.height];
-        await page.mouse.move(x, y);
-        await page.mouse.down();
-        const pressed = await Promise.all(["phi1", "phi2", "mu", "logstd"].map(get));
-        for (let k = 1; k <= 8; k++) await page.mouse.move(x + (dx * k) / 8, y + (dy * k) / 8);
-        await page.mouse.up();
-        return { pressed, dragged: await Promise.all(["phi1", "phi2", "mu", "logstd"].map(get)) };
-      };
-      const start = await Promise.all(["phi1", "phi2", "mu", "logstd"].map(get));
+      const start = await Promise.all(keys.map(get));
       const v = await drag(0.25, 0.4, 90, -50);
       if (!(v.dragged[0] > v.pressed[0] && v.dragged[1] > v.pressed[1])) problems.push(`dragging right and up in the critic plane: φ ${v.pressed.slice(0, 2)} → ${v.dragged.slice(0, 2)}`);
       if (v.dragged[2] !== start[2] || v.dragged[3] !== start[3]) problems.push("a drag in the critic plane moved θ");

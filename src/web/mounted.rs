@@ -153,15 +153,7 @@ impl Mounted {
         if !self.sync_url {
             return;
         }
-        let pairs: Vec<(String, String)> = self
-            .widget
-            .params()
-            .iter()
-            .map(|spec| {
-                let key = format!("{}{}", self.prefix, spec.key);
-                (key, spec.format(self.widget.get(spec.key)))
-            })
-            .collect();
+        let pairs = self.url_pairs();
         let scheduled = self.url_pending.borrow_mut().replace(pairs).is_some();
         if scheduled {
             return;
@@ -184,6 +176,18 @@ impl Mounted {
         }
     }
 
+    /// Every parameter as the URL carries it: (key under this widget's prefix, formatted value).
+    fn url_pairs(&self) -> Vec<(String, String)> {
+        self.widget
+            .params()
+            .iter()
+            .map(|spec| {
+                let key = format!("{}{}", self.prefix, spec.key);
+                (key, spec.format(self.widget.get(spec.key)))
+            })
+            .collect()
+    }
+
     /// On mount: rewrites only those parameters the URL already names whose value was clamped
     /// or normalised, so the address shows what the widget uses. A page opened without them
     /// keeps its URL as it was: writing every parameter on every load cost a `replaceState`
@@ -195,14 +199,10 @@ impl Mounted {
         }
         let params = dom::url_params();
         let mut changed = false;
-        for spec in self.widget.params() {
-            let key = format!("{}{}", self.prefix, spec.key);
-            if let Some(given) = params.get(&key) {
-                let used = spec.format(self.widget.get(spec.key));
-                if given != used {
-                    params.set(&key, &used);
-                    changed = true;
-                }
+        for (key, used) in self.url_pairs() {
+            if params.get(&key).is_some_and(|given| given != used) {
+                params.set(&key, &used);
+                changed = true;
             }
         }
         if changed {
@@ -263,11 +263,8 @@ impl Mounted {
         };
         let location = window.location();
         let params = dom::url_params();
-        for spec in self.widget.params() {
-            params.set(
-                &format!("{}{}", self.prefix, spec.key),
-                &spec.format(self.widget.get(spec.key)),
-            );
+        for (key, value) in self.url_pairs() {
+            params.set(&key, &value);
         }
         let query: String = params.to_string().into();
         let origin = location.origin().unwrap_or_default();
