@@ -45,6 +45,7 @@ fn corrupt_truncated_and_wrong_files_are_refused_with_a_reason() {
     let other = {
         let mut t = default_train_config();
         t.policy_hidden = vec![4];
+        t.symmetric_policy = None; // the walker's mirror map does not fit cart-pole
         let env = gae_explained::envs::cartpole::CartPole::new(10);
         Trainer::new(env, t, 1).agent().clone()
     };
@@ -52,6 +53,15 @@ fn corrupt_truncated_and_wrong_files_are_refused_with_a_reason() {
     f.agent = other;
     let err = PolicyFile::from_json(&f.to_json()).unwrap_err();
     assert!(err.contains("the walker needs"), "{err}");
+
+    // A mirror map that is not a swap of the policy's inputs would index past them.
+    let mut f = untrained_file();
+    f.agent.policy.symmetry = Some(gae_explained::rl::mirror::Mirror {
+        obs: vec![(40, 1.0)],
+        act: vec![(0, 1.0)],
+    });
+    let err = PolicyFile::from_json(&f.to_json()).unwrap_err();
+    assert!(err.contains("mirror map"), "{err}");
 }
 
 #[test]

@@ -153,6 +153,10 @@ struct Tuning {
     /// Mirrored samples in every policy batch (`true` or `false`).
     #[arg(long)]
     mirror: Option<bool>,
+    /// A mirror-symmetric policy: its mean respects the left-right swap by construction
+    /// (`true` or `false`).
+    #[arg(long)]
+    symmetric: Option<bool>,
     /// Period of the gait clock in the observation, s (0: no clock).
     #[arg(long)]
     clock_period: Option<f64>,
@@ -182,6 +186,19 @@ impl Tuning {
                 // The default map must match the (possibly changed) observation layout.
                 if c.mirror.is_some() {
                     c.mirror = Some(gae_explained::walker::env::mirror_map(&self.env_config()));
+                }
+            }
+        }
+        match self.symmetric {
+            Some(false) => c.symmetric_policy = None,
+            Some(true) => {
+                c.symmetric_policy =
+                    Some(gae_explained::walker::env::mirror_map(&self.env_config()))
+            }
+            None => {
+                if c.symmetric_policy.is_some() {
+                    c.symmetric_policy =
+                        Some(gae_explained::walker::env::mirror_map(&self.env_config()));
                 }
             }
         }

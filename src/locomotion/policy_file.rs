@@ -132,6 +132,15 @@ impl PolicyFile {
                 env.action_dim()
             ));
         }
+        if let Some(m) = &p.symmetry
+            && !m.is_involution(p.obs_dim(), p.act_dim())
+        {
+            return Err(format!(
+                "the policy's mirror map is not a left-right swap of its {} inputs and {} outputs",
+                p.obs_dim(),
+                p.act_dim()
+            ));
+        }
         let sizes = &p.mean.sizes;
         let expected: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
         if p.mean.params.len() != expected || p.log_std.len() != p.act_dim() {

@@ -67,6 +67,11 @@ pub struct TrainConfig {
     /// mirror image (same advantage; see [`crate::rl::mirror`]). Default none (the paper's).
     #[serde(default)]
     pub mirror: Option<Mirror>,
+    /// A symmetry the policy's mean is built to respect: μ(M s) = M μ(s) for every weight
+    /// setting (see [`crate::rl::policy`]); the observation statistics are then kept symmetric
+    /// too. Default none (the paper's plain network).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetric_policy: Option<Mirror>,
 }
 
 impl Default for TrainConfig {
@@ -84,6 +89,7 @@ impl Default for TrainConfig {
             trpo: TrpoConfig::default(),
             value: ValueConfig::default(),
             mirror: None,
+            symmetric_policy: None,
         }
     }
 }
@@ -170,13 +176,20 @@ impl<E: Env> Trainer<E> {
     pub fn new(env: E, config: TrainConfig, seed: u64) -> Self {
         let mut init = seeded(seed);
         let (od, ad) = (env.observation_dim(), env.action_dim());
-        let policy = GaussianPolicy::new(
+        let mut policy = GaussianPolicy::new(
             od,
             &config.policy_hidden,
             ad,
             config.init_log_std,
             &mut init,
         );
+        if let Some(m) = &config.symmetric_policy {
+            assert!(
+                m.is_involution(od, ad),
+                "the symmetric policy's mirror map must swap {od} observations and {ad} actions"
+            );
+        }
+        policy.symmetry = config.symmetric_policy.clone();
         let value = (config.baseline == Baseline::ValueFunction)
             .then(|| ValueFunction::new(od, &config.value_hidden, &mut init));
         let obs_norm = config.normalize_observations.then(|| RunningNorm::new(od));
@@ -274,7 +287,17 @@ impl<E: Env> Trainer<E> {
             _ => None,
         };
         if let Some(norm) = self.agent.obs_norm.as_mut() {
-            norm.update(&batch.raw_obs, batch.n);
+            match &self.agent.policy.symmetry {
+                None => norm.update(&batch.raw_obs, batch.n),
+                // The statistics of the batch and its mirror image, made exactly symmetric, so
+                // that normalising commutes with the mirror and the policy stays equivariant
+                // in the raw states.
+                Some(m) => {
+                    let both = [batch.raw_obs.as_slice(), &m.observations(&batch.raw_obs)].concat();
+                    norm.update(&both, 2 * batch.n);
+                    norm.symmetrize(&m.obs);
+                }
+            }
         }
         self.iteration += 1;
         self.total_steps += batch.n;
@@ -392,6 +415,43 @@ mod tests {
             if r.trpo.accepted {
                 assert!(r.trpo.kl <= 0.01);
             }
+        }
+    }
+
+    #[test]
+    fn a_symmetric_policy_stays_equivariant_through_training_with_normalised_inputs() {
+        // Cart-pole seen from behind: every state entry and the force change sign.
+        let flip = Mirror {
+            obs: (0..4).map(|i| (i, -1.0)).collect(),
+            act: vec![(0, -1.0)],
+        };
+        let cfg = TrainConfig {
+            policy_hidden: vec![8],
+            batch: BatchSize::Steps(400),
+            normalize_observations: true,
+            symmetric_policy: Some(flip.clone()),
+            ..Default::default()
+        };
+        let mut t = Trainer::new(CartPole::new(100), cfg.clone(), 4);
+        let plain = TrainConfig {
+            symmetric_policy: None,
+            ..cfg
+        };
+        let mut u = Trainer::new(CartPole::new(100), plain, 4);
+        for _ in 0..3 {
+            t.iterate();
+            u.iterate();
+        }
+        let norm = t.agent().obs_norm.as_ref().expect("normalises");
+        assert!(norm.mean.iter().all(|m| *m == 0.0), "{:?}", norm.mean);
+        for s in [[0.1, -0.2, 0.03, 0.4], [1.0, 0.5, -0.1, -0.3]] {
+            let ms = flip.observations(&s);
+            assert_eq!(t.act(&ms), flip.actions(&t.act(&s)));
+            assert_ne!(
+                u.act(&ms),
+                flip.actions(&u.act(&s)),
+                "the plain policy is not"
+            );
         }
     }
 

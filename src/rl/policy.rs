@@ -1,6 +1,15 @@
 //! A diagonal Gaussian policy: the mean comes from an MLP, the log standard deviation is a
 //! learned vector independent of the state, and both are one parameter vector for TRPO.
+//!
+//! # Symmetric policies
+//! Given a task's mirror map M (a signed permutation of observations and actions that is its own
+//! inverse, [`Mirror`]), a policy can be made mirror-equivariant by construction: its mean is
+//! μ(s) = ½·(f(s) + M f(M s)) with f the network, so μ(M s) = M μ(s) exactly, whatever the
+//! weights (the "NET" architecture of Abdolhosseini et al., 2019, "On learning symmetric
+//! locomotion"). Each leg is then driven by the same function of its own and the other leg's
+//! state, so a learned gait cannot favour one leg by having learned the legs separately.
 
+use crate::rl::mirror::Mirror;
 use crate::rl::mlp::{Mlp, Trace};
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
@@ -20,6 +29,53 @@ pub struct GaussianPolicy {
     pub mean: Mlp,
     /// ln σ for each action dimension (σ in action units).
     pub log_std: Vec<f64>,
+    /// The mirror map the mean is made equivariant to (see the module docs), in the units the
+    /// network sees; none for a plain policy. Absent from the JSON of a plain policy.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetry: Option<Mirror>,
+}
+
+/// The activations of one forward pass of a policy's mean over a batch, kept for the gradient
+/// and the Fisher-vector products.
+#[derive(Clone, Debug)]
+pub struct PolicyTrace {
+    /// Samples in the batch.
+    pub n: usize,
+    /// The network's pass: `n` rows, or `2n` for a symmetric policy (the states, then their
+    /// mirror images).
+    net: Trace,
+    /// The symmetric policy's means ½(f(s) + M f(M s)), `n × act_dim`; none for a plain one
+    /// (its means are the network's output).
+    means: Option<Vec<f64>>,
+}
+
+impl PolicyTrace {
+    /// The policy's means for the batch, row-major `n × act_dim`.
+    pub fn output(&self) -> &[f64] {
+        self.means.as_deref().unwrap_or_else(|| self.net.output())
+    }
+}
+
+/// ½(f(s_i) + M f(M s_i)) for each i, from the network's outputs on the `n` states and then
+/// their `n` mirror images (`f`, `2n × d`).
+fn symmetric_means(mirror: &Mirror, f: &[f64], n: usize) -> Vec<f64> {
+    let d = mirror.act.len();
+    let (direct, mirrored) = f.split_at(n * d);
+    let back = mirror.actions(mirrored);
+    direct
+        .iter()
+        .zip(&back)
+        .map(|(a, b)| 0.5 * (a + b))
+        .collect()
+}
+
+/// The cotangent of the network's `2n` outputs for a cotangent `g` of the `n` symmetric means:
+/// ½g for the direct rows, ½Mᵀg = ½Mg (M is a signed permutation and its own inverse) for the
+/// mirrored ones.
+fn split_cotangent(mirror: &Mirror, g: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = g.iter().map(|x| 0.5 * x).collect();
+    out.extend(mirror.actions(g).iter().map(|x| 0.5 * x));
+    out
 }
 
 impl GaussianPolicy {
@@ -40,6 +96,18 @@ impl GaussianPolicy {
             format: POLICY_FORMAT,
             mean: Mlp::new(&sizes, 0.01, rng),
             log_std: vec![init_log_std; act_dim],
+            symmetry: None,
+        }
+    }
+
+    /// The means μ(s) for `n` observations (row-major), `n × act_dim`.
+    pub fn means(&self, obs: &[f64], n: usize) -> Vec<f64> {
+        match &self.symmetry {
+            None => self.mean.forward(obs, n),
+            Some(m) => {
+                let both = [obs, &m.observations(obs)].concat();
+                symmetric_means(m, &self.mean.forward(&both, 2 * n), n)
+            }
         }
     }
 
@@ -75,7 +143,7 @@ impl GaussianPolicy {
 
     /// The deterministic action μ_θ(s) for one observation (for evaluation and display).
     pub fn mean_action(&self, obs: &[f64]) -> Vec<f64> {
-        self.mean.forward(obs, 1)
+        self.means(obs, 1)
     }
 
     /// Samples a ~ N(μ_θ(s), σ²) for one observation.
@@ -112,7 +180,7 @@ impl GaussianPolicy {
 
     /// ln π(a | s) for `n` observations and actions (both row-major).
     pub fn log_prob(&self, obs: &[f64], actions: &[f64], n: usize) -> Vec<f64> {
-        self.log_prob_from_means(&self.mean.forward(obs, n), actions)
+        self.log_prob_from_means(&self.means(obs, n), actions)
     }
 
     /// Entropy of π(· | s) in nats (the same for every state): Σ_j (ln σ_j + ½ ln 2πe).
@@ -132,9 +200,46 @@ impl GaussianPolicy {
         total / n as f64
     }
 
-    /// Forward pass of the mean network, with the trace the gradient and JVP need.
-    pub fn trace(&self, obs: &[f64], n: usize) -> Trace {
-        self.mean.forward_trace(obs, n)
+    /// Forward pass of the mean, with the trace the gradient and the Fisher products need.
+    pub fn trace(&self, obs: &[f64], n: usize) -> PolicyTrace {
+        match &self.symmetry {
+            None => PolicyTrace {
+                n,
+                net: self.mean.forward_trace(obs, n),
+                means: None,
+            },
+            Some(m) => {
+                let both = [obs, &m.observations(obs)].concat();
+                let net = self.mean.forward_trace(&both, 2 * n);
+                let means = Some(symmetric_means(m, net.output(), n));
+                PolicyTrace { n, net, means }
+            }
+        }
+    }
+
+    /// Σ_i (dL/dμ_i)·∂μ_i/∂θ over the mean's parameters, given `dmean` = dL/dμ for every sample
+    /// of `trace` (row-major `n × act_dim`).
+    pub fn mean_backward(&self, trace: &PolicyTrace, dmean: &[f64]) -> Vec<f64> {
+        match &self.symmetry {
+            None => self.mean.backward(&trace.net, dmean),
+            Some(m) => self.mean.backward(&trace.net, &split_cotangent(m, dmean)),
+        }
+    }
+
+    /// Σ_i J_iᵀ diag(w) J_i v with J_i = ∂μ_i/∂θ (the mean's parameters only), at `trace`.
+    pub fn mean_jtwj_vp(&self, trace: &PolicyTrace, v: &[f64], w: &[f64]) -> Vec<f64> {
+        match &self.symmetry {
+            None => self.mean.jtwj_vp(&trace.net, v, w),
+            Some(m) => {
+                // J v for the symmetric means, weighted, then pulled back through the same map.
+                let jv = self.mean.jvp(&trace.net, v);
+                let mut u = symmetric_means(m, &jv, trace.n);
+                for (k, x) in u.iter_mut().enumerate() {
+                    *x *= w[k % w.len()];
+                }
+                self.mean.backward(&trace.net, &split_cotangent(m, &u))
+            }
+        }
     }
 }
 
@@ -196,6 +301,44 @@ mod tests {
         // Standard errors: 0.5/√20000 ≈ 0.0035 for the mean; ≈ 0.0025 for the variance.
         assert!((m - 2.0).abs() < 0.02, "mean {m}");
         assert!((v - 0.25).abs() < 0.015, "variance {v}");
+    }
+
+    #[test]
+    fn a_symmetric_mean_is_exactly_equivariant_and_a_plain_one_is_not() {
+        // Observations: the first changes sign, the next two swap; the two actions swap.
+        let mirror = Mirror {
+            obs: vec![(0, -1.0), (2, 1.0), (1, 1.0)],
+            act: vec![(1, 1.0), (0, 1.0)],
+        };
+        let plain = GaussianPolicy::new(3, &[6, 5], 2, 0.0, &mut seeded(8));
+        let mut p = plain.clone();
+        // Weights far from the small initial scale, so the network is clearly not symmetric.
+        let mut r = seeded(9);
+        let theta: Vec<f64> = (0..p.num_params())
+            .map(|_| r.random_range(-1.0..1.0))
+            .collect();
+        p.set_params(&theta);
+        let asym = p.clone();
+        p.symmetry = Some(mirror.clone());
+        for _ in 0..20 {
+            let s: Vec<f64> = (0..3).map(|_| r.random_range(-2.0..2.0)).collect();
+            let ms = mirror.observations(&s);
+            assert_eq!(p.mean_action(&ms), mirror.actions(&p.mean_action(&s)));
+            // The batch path agrees with the one-state path up to rounding.
+            let both = p.means(&[s.as_slice(), &ms].concat(), 2);
+            let one = p.mean_action(&s);
+            assert!((both[0] - one[0]).abs() < 1e-12 && (both[1] - one[1]).abs() < 1e-12);
+        }
+        let s = [0.7, -0.3, 1.1];
+        let gap = (asym.mean_action(&mirror.observations(&s))[0] - asym.mean_action(&s)[1]).abs();
+        assert!(
+            gap > 1e-3,
+            "the plain network is not symmetric by accident: {gap}"
+        );
+        // A plain policy's JSON does not mention the field; a symmetric one's round-trips.
+        assert!(!serde_json::to_string(&plain).unwrap().contains("symmetry"));
+        let text = serde_json::to_string(&p).unwrap();
+        assert_eq!(serde_json::from_str::<GaussianPolicy>(&text).unwrap(), p);
     }
 
     #[test]

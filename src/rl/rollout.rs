@@ -72,6 +72,20 @@ impl RunningNorm {
             .collect()
     }
 
+    /// Makes the statistics symmetric under a signed permutation `map` (one `(source, sign)`
+    /// per component, its own inverse): each component's mean and spread become the average of
+    /// its own and its image's, so normalising a mirrored observation gives exactly the mirror
+    /// of the normalised one. A component mapped to minus itself gets mean 0.
+    pub fn symmetrize(&mut self, map: &[(usize, f64)]) {
+        let (mean, m2) = (self.mean.clone(), self.m2.clone());
+        for (i, &(src, sign)) in map.iter().enumerate() {
+            if i < mean.len() && src < mean.len() {
+                self.mean[i] = 0.5 * (mean[i] + sign * mean[src]);
+                self.m2[i] = 0.5 * (m2[i] + m2[src]);
+            }
+        }
+    }
+
     /// Folds `n` observations (row-major) into the statistics.
     pub fn update(&mut self, obs: &[f64], n: usize) {
         if n == 0 {
@@ -307,6 +321,31 @@ mod tests {
         let mut v = ValueFunction::new(1, &[], &mut r);
         v.net.params = vec![2.0, 1.0]; // V(s) = 2 s + 1
         (p, v)
+    }
+
+    #[test]
+    fn symmetrized_statistics_make_normalising_commute_with_the_mirror() {
+        use crate::rl::mirror::Mirror;
+        let m = Mirror {
+            obs: vec![(0, -1.0), (2, 1.0), (1, 1.0)],
+            act: vec![],
+        };
+        let mut norm = RunningNorm::new(3);
+        let obs = [
+            0.5, 2.0, -1.0, 1.5, 0.25, 3.0, -0.7, 1.0, 1.0, 2.2, -3.0, 0.1,
+        ];
+        norm.update(&obs, 4);
+        norm.symmetrize(&m.obs);
+        assert_eq!(norm.mean[0], 0.0);
+        assert_eq!(norm.mean[1], norm.mean[2]);
+        assert_eq!(norm.m2[1], norm.m2[2]);
+        for row in obs.chunks_exact(3) {
+            let mirrored = m.observations(row);
+            assert_eq!(
+                norm.normalize(&mirrored),
+                m.observations(&norm.normalize(row))
+            );
+        }
     }
 
     #[test]

@@ -3,8 +3,7 @@
 //! checks both the improvement and the KL, restoring the old parameters when nothing passes.
 
 use crate::rl::cg::{conjugate_gradient_observed, dot};
-use crate::rl::mlp::Trace;
-use crate::rl::policy::GaussianPolicy;
+use crate::rl::policy::{GaussianPolicy, PolicyTrace};
 use serde::{Deserialize, Serialize};
 
 /// Settings of one TRPO update. Defaults follow the paper's sources (see each field).
@@ -119,7 +118,7 @@ pub fn surrogate_and_grad(
             dlog_std[j] += w * (diff * diff * inv_var[j] - 1.0);
         }
     }
-    let mut grad = policy.mean.backward(&trace, &dmean);
+    let mut grad = policy.mean_backward(&trace, &dmean);
     grad.extend(dlog_std);
     (value, grad)
 }
@@ -132,7 +131,7 @@ pub fn surrogate_and_grad(
 /// one JVP gives J v, one reverse pass gives Jᵀ(·).
 pub fn fisher_vector_product(
     policy: &GaussianPolicy,
-    trace: &Trace,
+    trace: &PolicyTrace,
     v: &[f64],
     damping: f64,
 ) -> Vec<f64> {
@@ -143,7 +142,7 @@ pub fn fisher_vector_product(
         .iter()
         .map(|l| libm::exp(-2.0 * l) * scale)
         .collect();
-    let mut out = policy.mean.jtwj_vp(trace, &v[..m], &w);
+    let mut out = policy.mean_jtwj_vp(trace, &v[..m], &w);
     out.extend(v[m..].iter().map(|x| 2.0 * x));
     out.iter_mut().zip(v).for_each(|(o, x)| *o += damping * x);
     out
@@ -268,7 +267,7 @@ pub fn trpo_step_recorded(
         return reject(diag, "non-finite values in the batch", policy);
     }
     let theta_old = policy.params();
-    let old_means = policy.mean.forward(batch.obs, batch.n);
+    let old_means = policy.means(batch.obs, batch.n);
     let old = OldPolicy {
         log_probs: policy.log_prob_from_means(&old_means, batch.actions),
         means: old_means,
@@ -318,7 +317,7 @@ pub fn trpo_step_recorded(
             .map(|(a, b)| a + frac * b)
             .collect();
         policy.set_params(&theta);
-        let new_means = policy.mean.forward(batch.obs, batch.n);
+        let new_means = policy.means(batch.obs, batch.n);
         let new_logp = policy.log_prob_from_means(&new_means, batch.actions);
         let surr: f64 = (0..batch.n)
             .map(|i| libm::exp(new_logp[i] - old.log_probs[i]) * batch.advantages[i])
@@ -365,6 +364,7 @@ pub fn trpo_step_recorded(
 #[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
+    use crate::rl::mirror::Mirror;
     use crate::rng::seeded;
     use rand::RngExt;
 
@@ -385,7 +385,7 @@ mod tests {
             actions.extend(policy.sample(row, &mut r));
         }
         // Advantages that reward actions above the mean in the first dimension: a learnable signal.
-        let means = policy.mean.forward(&obs, n);
+        let means = policy.means(&obs, n);
         let d = policy.act_dim();
         let advantages = (0..n)
             .map(|i| actions[i * d] - means[i * d] + r.random_range(-0.1..0.1))
@@ -419,9 +419,30 @@ mod tests {
         q
     }
 
+    /// A small symmetry of 3 observations and 2 actions: the first observation changes sign,
+    /// the other two swap, and so do the actions.
+    fn small_mirror() -> Mirror {
+        Mirror {
+            obs: vec![(0, -1.0), (2, 1.0), (1, 1.0)],
+            act: vec![(1, 1.0), (0, 1.0)],
+        }
+    }
+
+    /// The policy as made, and the same weights made mirror-symmetric.
+    fn both_kinds(p: GaussianPolicy) -> [GaussianPolicy; 2] {
+        let mut s = p.clone();
+        s.symmetry = Some(small_mirror());
+        [p, s]
+    }
+
     #[test]
     fn surrogate_gradient_matches_finite_differences() {
-        let base = GaussianPolicy::new(3, &[4], 2, -0.3, &mut seeded(1));
+        for base in both_kinds(GaussianPolicy::new(3, &[4], 2, -0.3, &mut seeded(1))) {
+            surrogate_gradient_check(base);
+        }
+    }
+
+    fn surrogate_gradient_check(base: GaussianPolicy) {
         let dat = data(&base, 12, 2);
         let old_logp = base.log_prob(&dat.obs, &dat.actions, dat.n);
         let p = perturbed(&base, 3, 0.1); // away from θ_old, so the ratio is not 1
@@ -448,7 +469,7 @@ mod tests {
     /// ∇_θ' mean KL(π_θ ‖ π_θ') in closed form, for the finite-difference Fisher check.
     fn kl_grad(old: &GaussianPolicy, new: &GaussianPolicy, obs: &[f64], n: usize) -> Vec<f64> {
         let d = new.act_dim();
-        let mo = old.mean.forward(obs, n);
+        let mo = old.means(obs, n);
         let tr = new.trace(obs, n);
         let mn = tr.output().to_vec();
         let mut dmean = vec![0.0; mn.len()];
@@ -462,17 +483,22 @@ mod tests {
                 dls[j] += (1.0 - (var0 + diff * diff) / var1) / n as f64;
             }
         }
-        let mut g = new.mean.backward(&tr, &dmean);
+        let mut g = new.mean_backward(&tr, &dmean);
         g.extend(dls);
         g
     }
 
     #[test]
     fn kl_gradient_formula_matches_finite_differences_of_the_kl() {
-        let old = GaussianPolicy::new(3, &[5], 2, -0.2, &mut seeded(30));
+        for old in both_kinds(GaussianPolicy::new(3, &[5], 2, -0.2, &mut seeded(30))) {
+            kl_gradient_check(old);
+        }
+    }
+
+    fn kl_gradient_check(old: GaussianPolicy) {
         let new = perturbed(&old, 31, 0.2);
         let dat = data(&old, 6, 32);
-        let mo = old.mean.forward(&dat.obs, dat.n);
+        let mo = old.means(&dat.obs, dat.n);
         let g = kl_grad(&old, &new, &dat.obs, dat.n);
         let theta = new.params();
         for k in 0..theta.len() {
@@ -481,7 +507,7 @@ mod tests {
                 let mut t = theta.clone();
                 t[k] += dx;
                 q.set_params(&t);
-                q.mean_kl_from(&mo, &old.log_std, &q.mean.forward(&dat.obs, dat.n))
+                q.mean_kl_from(&mo, &old.log_std, &q.means(&dat.obs, dat.n))
             };
             let fd = (at(1e-6) - at(-1e-6)) / 2e-6;
             assert!(
@@ -495,8 +521,11 @@ mod tests {
     #[test]
     fn fisher_vector_product_matches_finite_difference_of_the_kl_gradient() {
         // The Fisher matrix is the Hessian of θ' ↦ KL(π_θ ‖ π_θ') at θ' = θ.
-        for hidden in [vec![], vec![5], vec![4, 3]] {
-            let p = GaussianPolicy::new(3, &hidden, 2, -0.4, &mut seeded(10));
+        let kinds = [vec![], vec![5], vec![4, 3]]
+            .into_iter()
+            .flat_map(|h| both_kinds(GaussianPolicy::new(3, &h, 2, -0.4, &mut seeded(10))));
+        for p in kinds {
+            let hidden = (p.mean.sizes.clone(), p.symmetry.is_some());
             let p = perturbed(&p, 11, 0.3);
             let dat = data(&p, 9, 12);
             let mut r = seeded(13);
@@ -544,9 +573,9 @@ mod tests {
                 assert!(diag.kl <= cfg.max_kl, "KL {} > {}", diag.kl, cfg.max_kl);
                 assert!(diag.actual_improvement > 0.0);
                 let kl = p.mean_kl_from(
-                    &before.mean.forward(&dat.obs, dat.n),
+                    &before.means(&dat.obs, dat.n),
                     &before.log_std,
-                    &p.mean.forward(&dat.obs, dat.n),
+                    &p.means(&dat.obs, dat.n),
                 );
                 assert!((kl - diag.kl).abs() < 1e-15 && kl <= cfg.max_kl);
                 assert!(
