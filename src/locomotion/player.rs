@@ -61,13 +61,13 @@ pub struct Player {
 const CAMERA_FOLLOW: f64 = 0.12;
 
 /// Impulse per metre dragged, N·s/m: a firm shove for a drag across the body.
-const PUSH_PER_M: f64 = 120.0;
+pub const PUSH_PER_M: f64 = 120.0;
 /// Largest impulse along each axis, N·s: a shove, not a launch.
-const PUSH_MAX: f64 = 90.0;
+pub const PUSH_MAX: f64 = 90.0;
 /// A drag shorter than this, m, is a click.
-const CLICK_M: f64 = 0.05;
+pub const CLICK_M: f64 = 0.05;
 /// The drag a click stands for, m: it pushes away from the side it landed on.
-const CLICK_DRAG_M: f64 = 0.4;
+pub const CLICK_DRAG_M: f64 = 0.4;
 
 /// The impulse (N·s) of a drag on the walker from `press` to `release`, both in metres with x
 /// measured from the camera (the frame's centre, which follows the torso) and y up:

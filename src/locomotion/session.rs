@@ -8,7 +8,7 @@ use super::policy_file::{PolicyFile, TrainingRecord};
 use super::study::RACE_LAMBDAS;
 use crate::rl::agent::{Agent, IterationReport, TrainConfig, Trainer};
 use crate::rl::rollout::BatchSize;
-use crate::walker::walk_test::{self, EVAL_EPISODES, Evaluation, eval_seeds, walked};
+use crate::walker::walk_test::{self, EVAL_EPISODES, Evaluation, WALK_TEST, eval_seeds, walked};
 use crate::walker::{Task, WalkerConfig, WalkerEnv, about};
 use serde::{Deserialize, Serialize};
 
@@ -93,6 +93,44 @@ pub fn page_schema() -> serde_json::Value {
         "about": per_task(&|t| about::describe(t).into()),
         "walk_test": per_task(&|t| words(t).into()),
         "race_lambdas": RACE_LAMBDAS,
+    })
+}
+
+/// The facts the page's prose quotes about the body, the tasks and the training set-up, so that
+/// walker.html holds none of these numbers itself: `parts` (torso, thigh, shin, foot: `name`,
+/// `width` and `height` in m, `mass` in kg), `mass` (kg), `peak_torques` (hip, knee, ankle,
+/// N·m), `obs_dim`, per task its environment settings (`tasks.<name>`, with `control_hz`) and
+/// hidden layer sizes (`hidden.<name>`), the walk test's bounds (`walk_test`: [`WALK_TEST`]'s
+/// fields plus `episodes`), and the push a drag gives (`push`: `per_m` N·s per metre dragged,
+/// `max` N·s per axis, `click_m` the shortest drag, `click_drag_m` the drag a click stands for).
+pub fn page_facts() -> serde_json::Value {
+    use crate::locomotion::player::{CLICK_DRAG_M, CLICK_M, PUSH_MAX, PUSH_PER_M};
+    use crate::walker::OBS_DIM;
+    use crate::walker::body::{JOINTS, PARTS, total_mass};
+    let mut tasks = serde_json::Map::new();
+    let mut hidden = serde_json::Map::new();
+    for t in TASKS {
+        let c = WalkerConfig::for_task(t);
+        let mut v = serde_json::to_value(&c).unwrap_or_default();
+        v["control_hz"] = (1.0 / c.control_dt()).round().into();
+        tasks.insert(t.name().into(), v);
+        hidden.insert(t.name().into(), train_config_for(t).policy_hidden.into());
+    }
+    let mut walk = serde_json::to_value(WALK_TEST).unwrap_or_default();
+    walk["episodes"] = EVAL_EPISODES.into();
+    serde_json::json!({
+        "parts": PARTS[..4].iter().map(|p| serde_json::json!({
+            "name": p.name, "width": p.width, "height": p.height, "mass": p.mass,
+        })).collect::<Vec<_>>(),
+        "mass": total_mass(),
+        "peak_torques": JOINTS[..3].iter().map(|j| j.max_torque).collect::<Vec<_>>(),
+        "obs_dim": OBS_DIM,
+        "tasks": tasks,
+        "hidden": hidden,
+        "walk_test": walk,
+        "push": {
+            "per_m": PUSH_PER_M, "max": PUSH_MAX, "click_m": CLICK_M, "click_drag_m": CLICK_DRAG_M,
+        },
     })
 }
 
@@ -405,5 +443,112 @@ impl Session {
             training,
             self.trainer.agent().clone(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::locomotion::player::{CLICK_DRAG_M, CLICK_M, PUSH_MAX, PUSH_PER_M, drag_impulse};
+    use serde_json::json;
+
+    #[test]
+    fn the_facts_give_the_body_as_built() {
+        let f = page_facts();
+        assert_eq!(
+            f["parts"],
+            json!([
+                {"name": "torso", "width": 0.30, "height": 0.80, "mass": 46.0},
+                {"name": "thigh", "width": 0.14, "height": 0.45, "mass": 7.0},
+                {"name": "shin", "width": 0.10, "height": 0.43, "mass": 3.5},
+                {"name": "foot", "width": 0.26, "height": 0.06, "mass": 1.5},
+            ])
+        );
+        // Torso plus two legs of thigh, shin and foot.
+        assert_eq!(f["mass"], json!(46.0 + 2.0 * (7.0 + 3.5 + 1.5)));
+        assert_eq!(f["peak_torques"], json!([225.0, 225.0, 120.0]));
+        assert_eq!(f["obs_dim"], json!(19));
+    }
+
+    #[test]
+    fn the_facts_give_each_task_its_settings_and_network() {
+        let f = page_facts();
+        for t in TASKS {
+            let c = WalkerConfig::for_task(t);
+            let task = &f["tasks"][t.name()];
+            assert_eq!(task["task"], json!(t.name()));
+            assert_eq!(task["physics_hz"], json!(c.physics_hz));
+            assert_eq!(task["time_limit"], json!(20.0));
+            assert_eq!(task["fall_height"], json!(0.9));
+            assert_eq!(task["fall_tilt"], json!(1.0));
+            // 30 Hz either way: one 30 Hz step, or two 60 Hz steps per action.
+            assert_eq!(task["control_hz"], json!(30.0));
+            assert_eq!(f["hidden"][t.name()], json!([32, 32]));
+            assert_eq!(
+                f["hidden"][t.name()],
+                json!(train_config_for(t).policy_hidden)
+            );
+        }
+        assert_eq!(f["tasks"]["torque"]["joint_damping"], json!(5.0));
+        assert_eq!(f["tasks"]["pd-target"]["action_repeat"], json!(2));
+        assert_eq!(f["tasks"]["torque"]["solver_iterations"], json!(12));
+    }
+
+    #[test]
+    fn the_facts_give_the_walk_test_the_trainer_applies() {
+        let w = &page_facts()["walk_test"];
+        assert_eq!(w["min_distance"], json!(10.0));
+        assert_eq!(w["min_distance"], json!(walk_test::TARGET_M));
+        assert_eq!(w["episodes"], json!(5));
+        assert_eq!(w["episodes"], json!(EVAL_EPISODES));
+        assert_eq!(w["min_ahead"], json!(0.8));
+        assert_eq!(w["min_lead_change"], json!(0.8));
+        assert_eq!(w["front_share"], json!([0.35, 0.65]));
+        // The same bounds the page's words state.
+        let words = &page_schema()["walk_test"]["torque"];
+        assert_eq!(
+            words,
+            "5 × 20 s ≥ 10 m, no fall; landing foot ahead ≥ 80 % of touchdowns, leading foot \
+             changing ≥ 80 %, each foot in front 35–65 % of the time"
+        );
+    }
+
+    #[test]
+    fn the_facts_give_the_push_the_player_applies() {
+        let p = &page_facts()["push"];
+        assert_eq!(p["per_m"], json!(120.0));
+        assert_eq!(p["max"], json!(90.0));
+        assert_eq!(p["click_m"], json!(0.05));
+        assert_eq!(p["click_drag_m"], json!(0.4));
+        assert_eq!(
+            (p["per_m"].as_f64(), p["max"].as_f64()),
+            (Some(PUSH_PER_M), Some(PUSH_MAX))
+        );
+        assert_eq!(
+            (p["click_m"].as_f64(), p["click_drag_m"].as_f64()),
+            (Some(CLICK_M), Some(CLICK_DRAG_M))
+        );
+        // And the player pushes by them: half a metre is 60 N·s, two metres hit the cap, and a
+        // click on the left pushes right by the click's stand-in drag.
+        assert_eq!(drag_impulse([0.0, 0.0], [0.5, 0.0]), [60.0, 0.0]);
+        assert_eq!(drag_impulse([0.0, 0.0], [0.0, -2.0]), [0.0, -90.0]);
+        assert_eq!(drag_impulse([-0.1, 1.0], [-0.1, 1.0]), [0.4 * 120.0, 0.0]);
+    }
+
+    #[test]
+    fn the_task_words_quote_the_measured_iterations() {
+        let s = page_schema();
+        let about = |t: &str| s["about"][t].as_str().unwrap_or_default().to_string();
+        assert!(about("torque").contains("68–86"), "{}", about("torque"));
+        assert!(
+            about("torque").contains("225, 225, 120 N·m"),
+            "{}",
+            about("torque")
+        );
+        assert!(
+            about("pd-target").contains("about 40"),
+            "{}",
+            about("pd-target")
+        );
     }
 }

@@ -5,7 +5,7 @@ use super::canvas::draw_on;
 use crate::charts::Theme;
 use crate::charts::walker::curves::{draw_curves, draw_race_curves};
 use crate::charts::walker::{Frame, View, draw_frame};
-use crate::locomotion::session::{IterationStats, Session, Settings, page_schema};
+use crate::locomotion::session::{IterationStats, Session, Settings, page_facts, page_schema};
 use crate::locomotion::{Player, PolicyFile, StepOutcome, evaluate, train_config_for};
 use crate::walker::{Task, WalkerConfig};
 use wasm_bindgen::prelude::*;
@@ -33,35 +33,11 @@ pub fn walker_settings_schema() -> String {
     page_schema().to_string()
 }
 
-/// The facts the page's prose quotes about the body, the tasks and the training set-up, as
-/// JSON, so that walker.html holds none of these numbers itself: `parts` (torso, thigh, shin,
-/// foot: width and height in m, mass in kg), `mass` (kg), `peak_torques` (hip, knee, ankle,
-/// N·m), `obs_dim`, and per task its environment settings (`tasks.<name>`, with `control_hz`)
-/// and hidden layer sizes (`hidden.<name>`).
+/// The facts the page's prose quotes, as JSON (see
+/// [`crate::locomotion::session::page_facts`]).
 #[wasm_bindgen]
 pub fn walker_facts() -> String {
-    use crate::walker::OBS_DIM;
-    use crate::walker::body::{JOINTS, PARTS, total_mass};
-    let mut tasks = serde_json::Map::new();
-    let mut hidden = serde_json::Map::new();
-    for t in crate::locomotion::session::TASKS {
-        let c = WalkerConfig::for_task(t);
-        let mut v = serde_json::to_value(&c).unwrap_or_default();
-        v["control_hz"] = (1.0 / c.control_dt()).round().into();
-        tasks.insert(t.name().into(), v);
-        hidden.insert(t.name().into(), train_config_for(t).policy_hidden.into());
-    }
-    serde_json::json!({
-        "parts": PARTS[..4].iter().map(|p| serde_json::json!({
-            "name": p.name, "width": p.width, "height": p.height, "mass": p.mass,
-        })).collect::<Vec<_>>(),
-        "mass": total_mass(),
-        "peak_torques": JOINTS[..3].iter().map(|j| j.max_torque).collect::<Vec<_>>(),
-        "obs_dim": OBS_DIM,
-        "tasks": tasks,
-        "hidden": hidden,
-    })
-    .to_string()
+    page_facts().to_string()
 }
 
 /// Runs in the Web Worker: one training iteration per call.
