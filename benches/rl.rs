@@ -2,7 +2,7 @@
 //! and cart-pole steps. Run with `cargo bench --bench rl`.
 
 use criterion::{Criterion, Throughput, black_box, criterion_group, criterion_main};
-use gae_explained::env::Env;
+use gae_explained::envs::Env;
 use gae_explained::envs::cartpole::CartPole;
 use gae_explained::estimators::gae::{StepEnd, gae};
 use gae_explained::rl::agent::{TrainConfig, Trainer};

@@ -6,7 +6,6 @@
 #![cfg(not(all(test, target_arch = "wasm32")))]
 #![warn(missing_docs)]
 
-pub mod env;
 pub mod envs;
 pub mod estimators;
 #[cfg(feature = "walker")]

@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use gae_explained::charts::walker::{Frame, draw_frame};
-use gae_explained::env::Env;
+use gae_explained::envs::Env;
 use gae_explained::rng;
 use gae_explained::walker::body::{JOINTS, PARTS, total_mass};
 use gae_explained::walker::env::action_to_target;

@@ -164,7 +164,7 @@ fn the_old_shipped_pd_policy_skips_and_fails_the_walk_test() {
 /// map swaps the legs and moves the clock half a period on.
 #[test]
 fn the_clock_reads_its_phase_and_the_mirror_swaps_the_legs() {
-    use gae_explained::env::Env;
+    use gae_explained::envs::Env;
     use gae_explained::walker::env::mirror_map;
     use gae_explained::walker::{ACT_DIM, OBS_DIM, WalkerConfig, WalkerEnv};
     let config = WalkerConfig {
@@ -237,7 +237,7 @@ fn a_walk_takes_a_step_at_every_touchdown_and_a_skip_only_once() {
 /// In the real environment the step reward is paid (or taken) exactly as the counter counts.
 #[test]
 fn the_environment_pays_the_step_reward_at_each_step() {
-    use gae_explained::env::Env;
+    use gae_explained::envs::Env;
     use gae_explained::walker::env::STEP_REWARD;
     use gae_explained::walker::gait::StepCounter;
     use gae_explained::walker::{WalkerConfig, WalkerEnv};

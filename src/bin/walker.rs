@@ -7,7 +7,7 @@ use gae_explained::charts::Theme;
 use gae_explained::charts::walker::Frame;
 #[cfg(not(target_arch = "wasm32"))]
 use gae_explained::charts::walker::draw_frame;
-use gae_explained::env::Env;
+use gae_explained::envs::Env;
 use gae_explained::locomotion::train_log::TrainRow;
 use gae_explained::locomotion::{
     PolicyFile, TrainingRecord, evaluate, study, throughput, train_config_for,

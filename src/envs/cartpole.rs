@@ -6,7 +6,7 @@
 //! its length. The episode terminates when |x| > 2.4 m or |θ| > 12°, and is truncated (cut by the
 //! time limit, not failed) after `max_steps` steps.
 
-use crate::env::{Env, Step};
+use super::{Env, Step};
 use crate::rng::seeded;
 use rand::RngExt;
 

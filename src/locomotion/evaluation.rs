@@ -1,7 +1,7 @@
 //! Running the walk test: the deterministic policy (the mean action) on the fixed evaluation
 //! episodes of [`crate::walker::walk_test`], in the real environment.
 
-use crate::env::Env;
+use crate::envs::Env;
 use crate::rl::agent::Agent;
 use crate::walker::gait::GaitStats;
 use crate::walker::walk_test::{EpisodeResult, Evaluation, eval_seeds};

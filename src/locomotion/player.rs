@@ -3,7 +3,7 @@
 //! page runs is tested natively; the wasm type only wraps it.
 
 use super::policy_file::PolicyFile;
-use crate::env::Env;
+use crate::envs::Env;
 use crate::rl::agent::Agent;
 use crate::walker::body::FEET;
 use crate::walker::gait::GaitStats;

@@ -2,7 +2,7 @@
 //! training record and its evaluation), read back with every check a loaded file needs.
 
 use super::config::train_config_for;
-use crate::env::Env;
+use crate::envs::Env;
 use crate::rl::agent::{Agent, TrainConfig, Trainer};
 use crate::walker::walk_test::Evaluation;
 use crate::walker::{Task, WalkerConfig, WalkerEnv};

@@ -1,6 +1,6 @@
 //! How fast the walker runs: the environment alone and a rollout as training collects it.
 
-use crate::env::Env;
+use crate::envs::Env;
 use crate::rl::agent::{TrainConfig, Trainer};
 use crate::rl::rollout::BatchSize;
 use crate::walker::{WalkerConfig, WalkerEnv};

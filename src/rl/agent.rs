@@ -15,7 +15,7 @@
 //! assert_eq!(action.len(), 1);
 //! ```
 
-use crate::env::Env;
+use crate::envs::Env;
 use crate::rl::mirror::Mirror;
 use crate::rl::policy::GaussianPolicy;
 use crate::rl::rollout::{self, Batch, BatchSize, RunningNorm};

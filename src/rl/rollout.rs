@@ -5,7 +5,7 @@
 //! the time limit bootstraps from V of its final observation ([`StepEnd::Truncated`]); a batch
 //! cut mid-episode (in [`BatchSize::Steps`] mode) bootstraps from `last_value`.
 
-use crate::env::Env;
+use crate::envs::Env;
 use crate::estimators::gae::{StepEnd, discounted_returns, gae};
 use crate::rl::policy::GaussianPolicy;
 use crate::rl::value::ValueFunction;
@@ -267,7 +267,7 @@ pub fn standardize(xs: &[f64]) -> Vec<f64> {
 #[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
     use super::*;
-    use crate::env::Step;
+    use crate::envs::Step;
     use crate::rng::seeded;
 
     /// A 1-D walk: the observation is the step count; terminates at `die`, truncates at `cut`.

@@ -56,7 +56,7 @@
 
 use super::body::{Actuation, JOINTS, MotorGains, PartPose, Ragdoll};
 use super::gait::StepCounter;
-use crate::env::{Env, Step};
+use crate::envs::{Env, Step};
 use crate::rl::mirror::Mirror;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
