@@ -7,7 +7,7 @@
 //! forms they equal), [`critic`] (V̂ = V^π + error), [`sampler`] (seeded continuations),
 //! [`estimates`] (TD, k-step, Monte Carlo and GAE on those continuations, through
 //! [`crate::estimators`]), [`stats`] (bias, variance, MSE and their standard errors), and
-//! [`bench`] (all of it cached behind one object for the widgets).
+//! [`experiment_cache`] (all of it cached behind one object, [`Bench`], for the widgets).
 //!
 //! Typical use (a widget's model):
 //!
@@ -33,10 +33,10 @@
 //! `[(s·A + a)·S + s']`); terminal states are absorbing with V = Q = 0 and V̂ = 0; rewards
 //! are in arbitrary "reward units"; every random draw takes a seed.
 
-pub mod bench;
 pub mod critic;
 pub mod estimates;
 pub mod exact;
+pub mod experiment_cache;
 pub mod gae_moments;
 pub mod linalg;
 pub mod model;
@@ -44,10 +44,10 @@ pub mod policy;
 pub mod sampler;
 pub mod stats;
 
-pub use bench::{Bench, BenchConfig, Reference, chain_policy};
 pub use critic::{CriticError, CriticKnob, ErrorKind};
 pub use estimates::{Estimator, EstimatorSet, EstimatorValues, path_inputs, path_inputs_into};
 pub use exact::{ExactBias, ExactValues, solve_values};
+pub use experiment_cache::{Bench, BenchConfig, Reference, chain_policy};
 pub use model::{ChainSpec, LEFT, Mdp, RIGHT, chain};
 pub use policy::Policy;
 pub use sampler::{Path, Start, Trajectories, sample_into};
