@@ -74,7 +74,7 @@ where
 /// A drawing backend that is either the screen backend `B` (the browser's canvas, a bitmap) or
 /// an SVG string.
 ///
-/// A widget held as a [`ScreenOrSvg<B>`] draws on the screen and, when the reader asks, its
+/// A widget held as a [`ExportableWidget<B>`] draws on the screen and, when the reader asks, its
 /// current state to SVG, with one copy of its drawing code. A widget held for `B` that can also
 /// draw for `SVGBackend` has every widget's drawing compiled twice: the widgets module grew from
 /// 230 to 269 KB gzipped that way, and to 239 KB this way (2026-12-16, plotters 0.3.7). Each
@@ -86,13 +86,14 @@ pub enum OrSvg<'a, B> {
     Svg(SVGBackend<'a>),
 }
 
-/// A widget that draws on the screen backend `B` and to SVG strings of any lifetime.
-pub type ScreenOrSvg<B> = dyn for<'a> Widget<OrSvg<'a, B>>;
+/// A widget (not a backend) that draws on the screen backend `B` and, for export, to SVG strings
+/// of any lifetime: the type every mounted and snapshotted widget is held as.
+pub type ExportableWidget<B> = dyn for<'a> Widget<OrSvg<'a, B>>;
 
 /// `widget`'s chart in its current state as SVG text of `width`×`height` pixels, its text at
 /// the sizes it was laid out for.
 pub fn svg_of<B: DrawingBackend>(
-    widget: &ScreenOrSvg<B>,
+    widget: &ExportableWidget<B>,
     width: u32,
     height: u32,
     theme: &Theme,

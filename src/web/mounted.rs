@@ -7,7 +7,7 @@ use super::dom::{self, child};
 use crate::charts::Theme;
 use crate::page::size::ChartSize;
 use crate::page::{catalog, summary, url};
-use crate::render::ScreenOrSvg;
+use crate::render::ExportableWidget;
 use crate::widget::{Pointer, apply_raw};
 use crate::widgets::with_widget;
 use plotters_canvas::CanvasBackend;
@@ -23,7 +23,7 @@ const TICK_BUDGET_MS: f64 = 10.0;
 const URL_THROTTLE_MS: i32 = 200;
 
 /// A mounted widget: drawn on its canvas, and to SVG when the reader asks for the file.
-pub(super) type Held = ScreenOrSvg<CanvasBackend>;
+pub(super) type Held = ExportableWidget<CanvasBackend>;
 
 /// A fresh widget called `name` held for the canvas and SVG ([`crate::widgets::create`]'s
 /// table; one backend type, so the wasm module carries each widget's drawing code once).

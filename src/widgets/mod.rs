@@ -189,7 +189,7 @@ mod tests {
     #[test]
     fn a_widget_held_for_a_screen_draws_its_current_state_as_svg() {
         use crate::charts::Theme;
-        use crate::render::{ScreenOrSvg, svg_of, svg_with};
+        use crate::render::{ExportableWidget, svg_of, svg_with};
         use plotters::prelude::BitMapBackend;
         /// Small runs, the first button, then a few slices of background work: enough to change
         /// the picture, cheap in a debug build.
@@ -207,7 +207,7 @@ mod tests {
                 }
             }
         }
-        type Held = Box<ScreenOrSvg<BitMapBackend<'static>>>;
+        type Held = Box<ExportableWidget<BitMapBackend<'static>>>;
         for theme in [Theme::default(), Theme::new(2.0).dark()] {
             for e in CATALOG {
                 let mut w: Held = with_widget!(e.name, W => Box::new(W::default()) as Held)

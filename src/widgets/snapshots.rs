@@ -8,12 +8,12 @@
 
 use super::{CATALOG, with_widget};
 use crate::charts::Theme;
-use crate::render::{ScreenOrSvg, svg_of};
+use crate::render::{ExportableWidget, svg_of};
 use crate::widget::Pointer;
 use plotters::prelude::BitMapBackend;
 
 /// A widget as the page holds it: for a screen, and to SVG on demand.
-type W = Box<ScreenOrSvg<BitMapBackend<'static>>>;
+type W = Box<ExportableWidget<BitMapBackend<'static>>>;
 
 fn create(name: &str) -> Option<W> {
     with_widget!(name, X => Box::new(X::default()) as W)
