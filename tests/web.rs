@@ -56,6 +56,18 @@ fn set(h: &WidgetHandle, key: &str, value: &str) {
     assert!(h.set(key, value).is_ok(), "{key} is a parameter");
 }
 
+/// The widget's note about corrected input, which must be in view.
+fn visible_note(root: &HtmlElement) -> HtmlElement {
+    let note: HtmlElement = root
+        .query_selector(".gae-note")
+        .unwrap()
+        .expect("a note element")
+        .dyn_into()
+        .unwrap();
+    assert!(!note.hidden(), "the note is visible");
+    note
+}
+
 fn mount_plain(root: &HtmlElement, name: &str) -> WidgetHandle {
     mount(root.clone(), name, "", false, "").unwrap_or_else(|_| panic!("{name} mounts"))
 }
@@ -114,13 +126,7 @@ fn bad_parameters_are_clamped_with_a_visible_note() {
         notes.contains("not a number") && notes.contains("outside"),
         "notes: {notes}"
     );
-    let note: HtmlElement = root
-        .query_selector(".gae-note")
-        .unwrap()
-        .unwrap()
-        .dyn_into()
-        .unwrap();
-    assert!(!note.hidden(), "the note is visible");
+    visible_note(&root);
     assert!(
         root.query_selector("script").unwrap().is_none(),
         "nothing was injected"
@@ -150,13 +156,7 @@ fn an_unknown_key_is_refused_with_a_visible_note() {
         notes.contains("no parameter \"lamda\"") && notes.contains("did you mean \"lambda\""),
         "notes: {notes}"
     );
-    let note: HtmlElement = root
-        .query_selector(".gae-note")
-        .unwrap()
-        .unwrap()
-        .dyn_into()
-        .unwrap();
-    assert!(!note.hidden(), "the note is visible");
+    let note = visible_note(&root);
     assert_eq!(note.text_content().unwrap_or_default(), notes);
 }
 

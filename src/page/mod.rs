@@ -5,6 +5,8 @@
 //! answers into the DOM, so everything here runs, and is tested, natively.
 
 pub mod catalog;
+#[cfg(test)]
+mod fixture;
 pub mod parts;
 pub mod pointer;
 pub mod size;

@@ -110,12 +110,10 @@ impl Share {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::page::fixture::PARAMS;
 
-    const P: &[ParamSpec] = &[
-        ParamSpec::slider("gamma", "γ", 0.0, 1.0, 0.01, 0.99),
-        ParamSpec::slider("lambda", "λ", 0.0, 1.0, 0.01, 0.95),
-        ParamSpec::integer("seed", "seed", 0.0, 99.0, 1.0),
-    ];
+    /// γ, λ and an integer (bars).
+    const P: &[ParamSpec] = PARAMS.split_at(3).0;
 
     #[test]
     fn a_hide_list_names_parts_share_included() {
@@ -140,9 +138,9 @@ mod tests {
     fn data_show_folds_the_other_controls() {
         assert_eq!(folded("", P), [false, false, false]);
         assert_eq!(folded("lambda", P), [true, false, true]);
-        assert_eq!(folded(" lambda , seed ", P), [true, false, false]);
+        assert_eq!(folded(" lambda , bars ", P), [true, false, false]);
         // Naming every parameter, or only unknown keys around them, folds nothing extra.
-        assert_eq!(folded("seed,gamma,lambda", P), [false, false, false]);
+        assert_eq!(folded("bars,gamma,lambda", P), [false, false, false]);
         assert_eq!(folded(",,", P), [false, false, false]);
         assert_eq!(folded("nope", P), [true, true, true]);
         assert_eq!(folded("lambda,nope", P), [true, false, true]);

@@ -49,54 +49,48 @@ impl ChartSize {
 mod tests {
     use super::*;
 
-    fn size(css_w: f64, css_h: f64, px_w: u32, px_h: u32) -> ChartSize {
-        ChartSize {
-            css_w,
-            css_h,
-            px_w,
-            px_h,
+    /// Checks `make(input, aspect, scale)` against each row's expected
+    /// `(css_w, css_h, px_w, px_h)`.
+    fn check(
+        make: fn(f64, f64, f64) -> ChartSize,
+        rows: &[((f64, f64, f64), (f64, f64, u32, u32))],
+    ) {
+        for &((input, aspect, scale), (css_w, css_h, px_w, px_h)) in rows {
+            let want = ChartSize {
+                css_w,
+                css_h,
+                px_w,
+                px_h,
+            };
+            assert_eq!(make(input, aspect, scale), want, "{input} {aspect} {scale}");
         }
     }
 
     #[test]
     fn the_page_chart_fits_its_room_between_the_limits() {
-        assert_eq!(
-            ChartSize::on_page(640.0, 0.5, 1.0),
-            size(640.0, 320.0, 640, 320)
-        );
-        assert_eq!(
-            ChartSize::on_page(640.7, 0.5, 2.0),
-            size(640.0, 320.0, 1280, 640)
-        );
-        assert_eq!(
-            ChartSize::on_page(100.0, 0.5, 1.0),
-            size(240.0, 120.0, 240, 120)
-        );
-        assert_eq!(
-            ChartSize::on_page(0.0, 0.5, 1.0),
-            size(240.0, 120.0, 240, 120)
-        );
-        assert_eq!(
-            ChartSize::on_page(2000.0, 0.6, 1.5),
-            size(760.0, 456.0, 1140, 684)
-        );
-        // A fractional ratio rounds the backing store, not the CSS size.
-        assert_eq!(
-            ChartSize::on_page(333.0, 0.55, 1.25),
-            size(333.0, 183.0, 416, 229)
+        check(
+            ChartSize::on_page,
+            &[
+                ((640.0, 0.5, 1.0), (640.0, 320.0, 640, 320)),
+                ((640.7, 0.5, 2.0), (640.0, 320.0, 1280, 640)),
+                ((100.0, 0.5, 1.0), (240.0, 120.0, 240, 120)),
+                ((0.0, 0.5, 1.0), (240.0, 120.0, 240, 120)),
+                ((2000.0, 0.6, 1.5), (760.0, 456.0, 1140, 684)),
+                // A fractional ratio rounds the backing store, not the CSS size.
+                ((333.0, 0.55, 1.25), (333.0, 183.0, 416, 229)),
+            ],
         );
         assert_eq!(ChartSize::on_page(f64::NAN, 0.5, 1.0).css_w, MIN_WIDTH);
     }
 
     #[test]
     fn an_export_keeps_the_shown_width() {
-        assert_eq!(
-            ChartSize::exported(900.0, 0.5, 2.0),
-            size(900.0, 450.0, 1800, 900)
-        );
-        assert_eq!(
-            ChartSize::exported(10.0, 0.5, 1.0),
-            size(240.0, 120.0, 240, 120)
+        check(
+            ChartSize::exported,
+            &[
+                ((900.0, 0.5, 2.0), (900.0, 450.0, 1800, 900)),
+                ((10.0, 0.5, 1.0), (240.0, 120.0, 240, 120)),
+            ],
         );
     }
 }

@@ -82,12 +82,10 @@ fn edits(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::page::fixture::PARAMS;
 
-    const P: &[ParamSpec] = &[
-        ParamSpec::slider("gamma", "γ", 0.0, 1.0, 0.01, 0.99),
-        ParamSpec::slider("lambda", "λ", 0.0, 1.0, 0.01, 0.95),
-        ParamSpec::integer("bars", "bars", 5.0, 60.0, 60.0),
-    ];
+    /// The shared table without its choice: lambda-bars' own parameters.
+    const P: &[ParamSpec] = PARAMS.split_at(3).0;
 
     #[test]
     fn the_summary_reads_caption_then_readouts() {

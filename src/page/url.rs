@@ -63,12 +63,7 @@ pub fn fragment(id: &str) -> String {
 mod tests {
     use super::*;
 
-    const P: &[ParamSpec] = &[
-        ParamSpec::slider("gamma", "γ", 0.0, 1.0, 0.01, 0.99),
-        ParamSpec::slider("lambda", "λ", 0.0, 1.0, 0.01, 0.95),
-        ParamSpec::integer("bars", "bars", 5.0, 60.0, 60.0),
-        ParamSpec::choice("kind", "error", &["noise", "offset"], 0),
-    ];
+    use crate::page::fixture::PARAMS as P;
 
     fn values(key: &str) -> f64 {
         match key {
