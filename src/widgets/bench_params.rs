@@ -26,6 +26,32 @@ pub fn describe_error(size: f64, kind: usize) -> String {
     CriticKnob::new(kind, size, 0).describe()
 }
 
+/// [`params!`](crate::widget::params) for a widget on the experiment bench: its own `first`
+/// parameters, then [`ERROR`] and [`KIND`], then its `middle` ones, then [`SEED`], with the
+/// critic's three bound to the widget's `critic: CriticControls` through its
+/// `with_critic(change)` (which applies `change` to the controls and the bench, with the number
+/// of continuations a new seed draws, then refreshes). One declaration of the three for every
+/// bench widget.
+macro_rules! critic_params {
+    ($w:ty; first { $($first:tt)* } middle { $($middle:tt)* }) => {
+        $crate::widget::params! { $w;
+            $($first)*
+            ERROR = $crate::widgets::bench_params::ERROR, help $crate::param_help::ERROR,
+                get |w| w.critic.error,
+                set |w, v| w.with_critic(|c, b, _| c.set_error(v, b));
+            KIND = $crate::widgets::bench_params::KIND, help $crate::param_help::KIND,
+                get |w| w.critic.kind as f64,
+                set |w, v| w.with_critic(|c, b, _| c.set_kind(v, b));
+            $($middle)*
+            SEED = $crate::widgets::bench_params::SEED, help $crate::param_help::SEED,
+                get |w| w.critic.seed as f64,
+                set |w, v| w.with_critic(|c, b, redraw| c.set_seed(v, b, redraw));
+        }
+    };
+}
+
+pub(crate) use critic_params;
+
 /// The values of the [`ERROR`], [`KIND`] and [`SEED`] controls of a bench widget, and what
 /// changing each does to its bench.
 #[derive(Clone, Copy, Debug, PartialEq)]

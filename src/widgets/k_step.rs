@@ -1,6 +1,6 @@
 //! "k-step estimators" (ch. 4): which rewards Â^(k) uses, and its measured bias² and variance.
 
-use super::bench_params::{self, CriticControls, bias_text, pm};
+use super::bench_params::{CriticControls, bias_text, critic_params, pm};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Frame, chart_on};
@@ -8,7 +8,7 @@ use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
 use crate::param_help;
 use crate::pg::estimator_gradient_bias;
-use crate::widget::{ParamSpec, Readout, Widget, param_methods, params};
+use crate::widget::{ParamSpec, Readout, Widget, param_methods};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -17,17 +17,14 @@ pub const MAX_K: usize = 20;
 /// Continuations sampled for the measurements (redrawn only when the seed changes).
 pub const SAMPLES: usize = 500;
 
-params! { KStep;
-    K = ParamSpec::slider("k", "k (last position: ∞)", 1.0, (MAX_K + 1) as f64, 1.0, 3.0),
-        help param_help::K, get |w| w.k as f64,
-        // Only the marker and the readouts move.
-        set |w, v| w.k = v as usize;
-    ERROR = bench_params::ERROR, help param_help::ERROR, get |w| w.critic.error,
-        set |w, v| w.with_critic(|c, b, _| c.set_error(v, b));
-    KIND = bench_params::KIND, help param_help::KIND, get |w| w.critic.kind as f64,
-        set |w, v| w.with_critic(|c, b, _| c.set_kind(v, b));
-    SEED = bench_params::SEED, help param_help::SEED, get |w| w.critic.seed as f64,
-        set |w, v| w.with_critic(|c, b, redraw| c.set_seed(v, b, redraw));
+critic_params! { KStep;
+    first {
+        K = ParamSpec::slider("k", "k (last position: ∞)", 1.0, (MAX_K + 1) as f64, 1.0, 3.0),
+            help param_help::K, get |w| w.k as f64,
+            // Only the marker and the readouts move.
+            set |w, v| w.k = v as usize;
+    }
+    middle {}
 }
 
 /// Where slider position `pos` sits on the k axis: ∞ one step beyond MAX_K + 1, so a gap

@@ -1,6 +1,6 @@
 //! "Bias–variance across λ" (ch. 5): measured bias², variance and MSE of GAE(γ, λ) over λ.
 
-use super::bench_params::{self, CriticControls, pm};
+use super::bench_params::{CriticControls, critic_params, pm};
 use super::k_step::log_range;
 use crate::charts::DrawResult;
 use crate::charts::Theme;
@@ -8,7 +8,7 @@ use crate::charts::{Frame, chart_on};
 use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
 use crate::param_help;
-use crate::widget::{ParamSpec, Readout, Widget, param_methods, params};
+use crate::widget::{ParamSpec, Readout, Widget, param_methods};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -24,17 +24,14 @@ pub const BIAS_FORMULA: &str =
 /// Readout label: the exact-critic variance formula's value at [`FORMULA_LAMBDA`].
 pub const VARIANCE_FORMULA: &str = "λ = 0.95 variance if V exact, Σ_l (γλ)^(2l) E[Var δ_(t+l)]";
 
-params! { LambdaSweep;
-    ERROR = bench_params::ERROR, help param_help::ERROR, get |w| w.critic.error,
-        set |w, v| w.with_critic(|c, b, _| c.set_error(v, b));
-    KIND = bench_params::KIND, help param_help::KIND, get |w| w.critic.kind as f64,
-        set |w, v| w.with_critic(|c, b, _| c.set_kind(v, b));
-    GAMMA = ParamSpec::slider("gamma", "γ (discount)", 0.8, 1.0, 0.005, 0.99),
-        help param_help::GAMMA, get |w| w.bench.config().gamma,
-        // Re-solves and re-scores, with no new paths.
-        set |w, v| { w.bench.set_gamma(v); w.refresh() };
-    SEED = bench_params::SEED, help param_help::SEED, get |w| w.critic.seed as f64,
-        set |w, v| w.with_critic(|c, b, redraw| c.set_seed(v, b, redraw));
+critic_params! { LambdaSweep;
+    first {}
+    middle {
+        GAMMA = ParamSpec::slider("gamma", "γ (discount)", 0.8, 1.0, 0.005, 0.99),
+            help param_help::GAMMA, get |w| w.bench.config().gamma,
+            // Re-solves and re-scores, with no new paths.
+            set |w, v| { w.bench.set_gamma(v); w.refresh() };
+    }
 }
 
 /// The model: the bench, the controls, and the statistics at every λ of the grid.

@@ -1,25 +1,17 @@
 //! "TD vs Monte Carlo" (ch. 3): sampled δ_t and Monte Carlo advantages against the true target.
 
-use super::bench_params::{self, CriticControls, bias_text, jitter, padded_range, pm};
+use super::bench_params::{CriticControls, bias_text, critic_params, jitter, padded_range, pm};
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::{Frame, chart_on};
 use crate::charts::{Swatch, legend_strip};
 use crate::mdp::{Bench, BenchConfig, Estimator, EstimatorSet, Summary};
-use crate::param_help;
 use crate::pg::estimator_gradient_bias;
-use crate::widget::{Action, Readout, Widget, param_methods, params};
+use crate::widget::{Action, Readout, Widget, param_methods};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-params! { TdVsMc;
-    ERROR = bench_params::ERROR, help param_help::ERROR, get |w| w.critic.error,
-        set |w, v| w.with_critic(|c, b, _| c.set_error(v, b));
-    KIND = bench_params::KIND, help param_help::KIND, get |w| w.critic.kind as f64,
-        set |w, v| w.with_critic(|c, b, _| c.set_kind(v, b));
-    SEED = bench_params::SEED, help param_help::SEED, get |w| w.critic.seed as f64,
-        set |w, v| w.with_critic(|c, b, redraw| c.set_seed(v, b, redraw));
-}
+critic_params! { TdVsMc; first {} middle {} }
 
 pub(crate) const ACTIONS: &[Action] = &[
     Action {
