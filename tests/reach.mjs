@@ -13,11 +13,11 @@
 //   steps) as a well-formed SVG described by its caption and readouts; a failure shows a note.
 // - touch: a 360 px phone with touch (DPR 2) on chapter 1: a tap opens "More controls", a finger
 //   drags a slider, a tap presses a guided step; the readouts follow and nothing scrolls sideways.
-import { createServer } from "node:http";
 import { readFile } from "node:fs/promises";
-import { extname, join, normalize } from "node:path";
+import { join } from "node:path";
 import { gzipSync } from "node:zlib";
 import { launch, downloadText, pages as sitePages } from "./smoke.mjs";
+import { serve } from "./serve.mjs";
 
 const root = process.argv[2] || "site";
 const only = process.argv.slice(3);
@@ -31,35 +31,9 @@ const KB = 1000;
 // handle's listener bookkeeping) and the one-declaration parameters grew the widgets module from
 // 245 to 255 KB gzipped (measured.md, "Bytes"); the page budget of 450 KB still holds.
 const BUDGET = { chapter: 450 * KB, chapterWasm: 260 * KB, embed: 300 * KB, walker: 700 * KB };
-const TYPES = { ".html": "text/html", ".js": "text/javascript", ".mjs": "text/javascript", ".css": "text/css",
-  ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png", ".svg": "image/svg+xml",
-  ".woff2": "font/woff2", ".woff": "font/woff", ".ttf": "font/ttf", ".ico": "image/x-icon" };
-
-/// A static server like `make serve`'s: wasm MIME type, and CORS open to every origin.
-/// `pages` maps extra paths to in-memory HTML (the host pages).
-function serve(dir, pages = {}) {
-  const server = createServer(async (req, res) => {
-    const path = normalize(decodeURIComponent(new URL(req.url, "http://x").pathname)).replace(/^(\.\.[/\\])+/, "");
-    const headers = { "access-control-allow-origin": "*" };
-    if (pages[path] !== undefined) {
-      res.writeHead(200, { ...headers, "content-type": "text/html" });
-      res.end(typeof pages[path] === "function" ? pages[path]() : pages[path]);
-      return;
-    }
-    if (!dir) { res.writeHead(404, headers); res.end("not found"); return; }
-    let file = join(dir, path);
-    if (file.endsWith("/")) file = join(file, "index.html");
-    try {
-      const body = await readFile(file);
-      res.writeHead(200, { ...headers, "content-type": TYPES[extname(file)] || "application/octet-stream" });
-      res.end(body);
-    } catch {
-      res.writeHead(404, headers);
-      res.end("not found");
-    }
-  });
-  return new Promise((resolve) => server.listen(0, "127.0.0.1", () => resolve(server)));
-}
+/// A static server like `make serve`'s, with CORS open to every origin (the host pages load
+/// the widgets from another origin).
+const CORS = { "access-control-allow-origin": "*" };
 
 const failures = [];
 const fail = (what) => { failures.push(what); console.log("  FAIL " + what); };
@@ -165,7 +139,7 @@ async function frameFits(page) {
 async function embed(browser, base) {
   console.log("\n== embed kit from another origin");
   const hostPages = {};
-  const host = await serve(null, hostPages);
+  const host = await serve(null, { pages: hostPages, headers: CORS });
   const hostBase = `http://127.0.0.1:${host.address().port}/`;
   const recorder = `<script>window.resizes = []; addEventListener("message", (e) => { if (e.data && e.data.type === "gae-explained:resize") resizes.push(e.data.height); });</script>`;
   hostPages["/host.html"] = `<!doctype html><html lang="en"><head><meta charset="utf-8"><link rel="icon" href="data:,"><title>A course page</title>${recorder}
@@ -499,7 +473,7 @@ async function touch(browser, base) {
 }
 
 async function main() {
-  const server = await serve(root);
+  const server = await serve(root, { headers: CORS });
   const base = `http://127.0.0.1:${server.address().port}/`;
   const browser = await launch();
   try {

@@ -12,16 +12,14 @@
 // Usage: node tests/scorm.mjs PACKS_DIR   (MASTERY as given to the build, default 80)
 import { execFileSync } from "node:child_process";
 import { mkdtemp, readFile, readdir, rm } from "node:fs/promises";
-import { createServer } from "node:http";
 import { tmpdir } from "node:os";
-import { extname, join, normalize } from "node:path";
+import { join } from "node:path";
 import { launch } from "./smoke.mjs";
+import { serve } from "./serve.mjs";
 
 const packs = process.argv[2];
 if (!packs) { console.error("usage: node tests/scorm.mjs PACKS_DIR"); process.exit(2); }
 const MASTERY = Number(process.env.MASTERY || 80) / 100;
-const TYPES = { ".html": "text/html", ".js": "text/javascript", ".css": "text/css", ".wasm": "application/wasm",
-  ".png": "image/png", ".svg": "image/svg+xml", ".woff2": "font/woff2", ".ico": "image/x-icon", ".xml": "text/xml" };
 
 const failures = [];
 let checks = 0;
@@ -64,21 +62,11 @@ for (const zip of zips) {
 // --- a server of the unpacked packages, which records every request -------------------------
 const lmsPages = {};
 const requests = [];
-const server = createServer(async (req, res) => {
-  const path = normalize(decodeURIComponent(new URL(req.url, "http://x").pathname));
-  requests.push(path);
-  if (lmsPages[path]) { res.writeHead(200, { "content-type": "text/html" }); res.end(lmsPages[path]); return; }
-  const file = path === "/lms/scorm-again.min.js" ? "node_modules/scorm-again/dist/scorm-again.min.js" : join(unpacked, path);
-  try {
-    const body = await readFile(file);
-    res.writeHead(200, { "content-type": TYPES[extname(file)] || "application/octet-stream" });
-    res.end(body);
-  } catch {
-    res.writeHead(404);
-    res.end("not found");
-  }
+const server = await serve(unpacked, {
+  pages: lmsPages,
+  onRequest: (path) => requests.push(path),
+  fileFor: (path) => (path === "/lms/scorm-again.min.js" ? "node_modules/scorm-again/dist/scorm-again.min.js" : null),
 });
-await new Promise((r) => server.listen(0, "127.0.0.1", r));
 const origin = `http://127.0.0.1:${server.address().port}`;
 const browser = await launch();
 

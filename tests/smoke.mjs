@@ -3,36 +3,17 @@
 // not mount, or blank widget canvas.
 // Also saves screenshots at devicePixelRatio 1 and 2 into out/screenshots/.
 import { chromium } from "playwright-core";
-import { createServer } from "node:http";
-import { readFile, readdir, mkdir } from "node:fs/promises";
-import { extname, join, normalize } from "node:path";
+import { readdir, mkdir } from "node:fs/promises";
+import { join } from "node:path";
+import { serve } from "./serve.mjs";
 
 const root = process.argv[2] || "site";
 // `node tests/smoke.mjs site [pages|url|hostile|remount|typo|drag|unknown-widget ...]` (default: all).
 const only = process.argv.slice(3);
 const want = (part) => only.length === 0 || only.includes(part);
 const shots = "out/screenshots";
-const TYPES = { ".html": "text/html", ".js": "text/javascript", ".mjs": "text/javascript", ".css": "text/css",
-  ".wasm": "application/wasm", ".json": "application/json", ".png": "image/png", ".svg": "image/svg+xml",
-  ".woff2": "font/woff2", ".woff": "font/woff", ".ttf": "font/ttf", ".ico": "image/x-icon" };
-
-export function serve(dir) {
-  const server = createServer(async (req, res) => {
-    const path = normalize(decodeURIComponent(new URL(req.url, "http://x").pathname)).replace(/^(\.\.[/\\])+/, "");
-    let file = join(dir, path);
-    if (file.endsWith("/")) file = join(file, "index.html");
-    try {
-      const body = await readFile(file);
-      res.writeHead(200, { "content-type": TYPES[extname(file)] || "application/octet-stream" });
-      res.end(body);
-    } catch {
-      res.writeHead(404);
-      res.end("not found");
-    }
-  });
-  return new Promise((resolve) => server.listen(0, "127.0.0.1", () => resolve(server)));
-}
-
+// The other scripts take the server from here too.
+export { serve };
 /// How every test and benchmark starts Chromium.
 export const CHROMIUM = {
   executablePath: "/usr/bin/chromium",
