@@ -8,6 +8,7 @@ pub mod config;
 pub mod evaluation;
 pub mod player;
 pub mod policy_file;
+pub mod replay;
 pub mod session;
 pub mod study;
 pub mod throughput;

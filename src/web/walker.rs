@@ -5,8 +5,9 @@ use super::canvas::draw_on;
 use crate::charts::Theme;
 use crate::charts::walker::curves::{draw_curves, draw_race_curves};
 use crate::charts::walker::{Frame, View, draw_frame};
+use crate::locomotion::replay::Replay;
 use crate::locomotion::session::{IterationStats, Session, Settings, page_facts, page_schema};
-use crate::locomotion::{Player, PolicyFile, StepOutcome, evaluate, train_config_for};
+use crate::locomotion::{Player, PolicyFile, evaluate, train_config_for};
 use crate::walker::{Task, WalkerConfig};
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
@@ -105,11 +106,10 @@ impl WalkerTrainer {
     }
 }
 
-/// Runs on the main thread: replays a policy and draws it ([`Player`] plus drawing).
+/// Runs on the main thread: replays a policy and draws it ([`Replay`] plus drawing).
 #[wasm_bindgen]
 pub struct WalkerPlayer {
-    player: Player,
-    ghost: Option<Player>,
+    replay: Replay,
 }
 
 fn parse_file(json: &str) -> Result<PolicyFile, JsError> {
@@ -122,122 +122,106 @@ impl WalkerPlayer {
     #[wasm_bindgen(constructor)]
     pub fn new(task_name: &str) -> Result<WalkerPlayer, JsError> {
         Ok(WalkerPlayer {
-            player: Player::new(WalkerConfig::for_task(task(task_name)?)),
-            ghost: None,
+            replay: Replay::new(WalkerConfig::for_task(task(task_name)?)),
         })
     }
 
     /// Loads a policy file; on error (corrupt, or trained on the other task) keeps the current
     /// policy and returns the reason. Returns how the loaded policy was trained.
     pub fn load(&mut self, json: &str) -> Result<String, JsError> {
-        let how = self
-            .player
+        self.replay
             .load(parse_file(json)?)
-            .map_err(|e| JsError::new(&e))?;
-        self.ghost = None;
-        Ok(how)
+            .map_err(|e| JsError::new(&e))
     }
 
     /// Replaces only the agent (a snapshot from the worker), keeping the episode running.
     pub fn update(&mut self, json: &str) -> Result<(), JsError> {
         let f = parse_file(json)?;
-        self.player.update(f).map_err(|e| JsError::new(&e))
+        self.replay.update(f).map_err(|e| JsError::new(&e))
     }
 
     /// Sets the faint ghost walking beside the walker to an older policy (or removes it when
     /// `json` is empty); the ghost's episode restarts with the walker's.
     pub fn set_ghost(&mut self, json: &str) -> Result<(), JsError> {
-        if json.is_empty() {
-            self.ghost = None;
-            return Ok(());
-        }
-        let f = parse_file(json)?;
-        let mut g = Player::new(self.player.env().config().clone());
-        g.load(f).map_err(|e| JsError::new(&e))?;
-        self.ghost = Some(g);
-        Ok(())
+        let file = if json.is_empty() {
+            None
+        } else {
+            Some(parse_file(json)?)
+        };
+        self.replay.set_ghost(file).map_err(|e| JsError::new(&e))
     }
 
     /// Starts a new episode.
     pub fn restart(&mut self) {
-        self.player.restart();
-        if let Some(g) = self.ghost.as_mut() {
-            g.restart();
-        }
+        self.replay.restart();
     }
 
     /// Advances one control step; a fall or the time limit starts a new episode. Returns 0
     /// while the episode runs, 1 after a fall, 2 at the time limit.
     pub fn step(&mut self) -> u8 {
-        let out = self.player.step();
-        if let Some(g) = self.ghost.as_mut() {
-            if out == StepOutcome::Running {
-                // The ghost's own falls restart only the ghost.
-                g.step();
-            } else {
-                g.restart();
-            }
-        }
-        out as u8
+        self.replay.step() as u8
     }
 
     /// Pushes the walker's torso for a drag from (`x0`, `y0`) to (`x1`, `y1`), metres with x
     /// from the camera and y up (see [`WalkerPlayer::view`]); returns the impulse `[x, y]`, N·s.
     pub fn push_drag(&mut self, x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<f64> {
-        self.player.push_drag([x0, y0], [x1, y1]).to_vec()
+        self.replay
+            .player_mut()
+            .push_drag([x0, y0], [x1, y1])
+            .to_vec()
     }
 
     /// Simulated seconds per call of [`WalkerPlayer::step`].
     pub fn control_dt(&self) -> f64 {
-        self.player.env().config().control_dt()
+        self.player().env().config().control_dt()
     }
 
     /// The task's name.
     pub fn task(&self) -> String {
-        self.player.env().config().task.name().into()
+        self.player().env().config().task.name().into()
     }
 
     /// Torso distance from the start of the current episode, m.
     pub fn distance(&self) -> f64 {
-        self.player.env().distance()
+        self.player().env().distance()
     }
 
     /// Time in the current episode, s.
     pub fn time(&self) -> f64 {
-        self.player.env().time()
+        self.player().env().time()
     }
 
     /// Episodes finished.
     pub fn episodes(&self) -> u32 {
-        self.player.episodes()
+        self.player().episodes()
     }
 
     /// Episodes that ended in a fall.
     pub fn falls(&self) -> u32 {
-        self.player.falls()
+        self.player().falls()
     }
 
     /// The gait measures of the current episode as JSON ([`crate::walker::gait::GaitStats`]).
     pub fn gait(&self) -> String {
-        serde_json::to_string(&self.player.gait()).unwrap_or_default()
+        serde_json::to_string(&self.player().gait()).unwrap_or_default()
     }
 
     /// The world → pixel mapping of a `width × height` frame drawn now, from the current
     /// camera, for turning a click into a push: `[camera x on screen, ground y on screen,
     /// pixels per metre]` in canvas pixels.
     pub fn view(&self, width: f64, height: f64) -> Vec<f64> {
-        let v = View::new(width, height, self.camera());
+        let v = View::new(width, height, self.player().camera());
         vec![v.centre_px, v.ground_px, v.scale]
     }
 
-    fn camera(&self) -> f64 {
-        self.player.camera()
+    fn player(&self) -> &Player {
+        self.replay.player()
     }
 
     /// Draws the current frame on `canvas` (its backing size is set by the page).
     pub fn draw(&self, canvas: HtmlCanvasElement, dpr: f64) -> Result<(), JsError> {
-        let ghost = self.ghost.as_ref().map(|g| Frame::of(g.env()));
-        let frame = Frame::of_player(&self.player);
+        let ghost = self.replay.ghost().map(|g| Frame::of(g.env()));
+        let frame = Frame::of_player(self.player());
         draw_on(&canvas, |area| {
             draw_frame(area, &frame, ghost.as_ref(), &Theme::new(dpr))
         })?;
