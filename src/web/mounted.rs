@@ -6,7 +6,7 @@ use super::controls::{self, Dom};
 use super::dom::{self, child};
 use crate::charts::Theme;
 use crate::page::size::ChartSize;
-use crate::page::{catalog, summary, url};
+use crate::page::{catalog, frame, input, summary, url};
 use crate::render::ExportableWidget;
 use crate::widget::{Pointer, apply_raw};
 use crate::widgets::with_widget;
@@ -16,8 +16,6 @@ use std::rc::Rc;
 use wasm_bindgen::prelude::*;
 use web_sys::{HtmlElement, HtmlInputElement};
 
-/// Milliseconds of background work per animation frame: leaves room to draw at 60 fps.
-const TICK_BUDGET_MS: f64 = 10.0;
 /// The URL is written at most once per this many milliseconds while a control moves: the
 /// first change starts the timer and the write carries the latest state (a throttle).
 const URL_THROTTLE_MS: i32 = 200;
@@ -202,16 +200,14 @@ impl Mounted {
     /// Applies a value typed or dragged by the reader, or set by a page script. A key the
     /// widget does not have changes nothing: its note joins the others and is returned.
     fn set_from_control(&mut self, key: &str, raw: &str) -> Result<(), String> {
-        let params = self.widget.params();
-        let Some(spec) = params.iter().find(|s| s.key == key).copied() else {
-            let note = summary::unknown_key(self.name, key, params);
-            if !self.notes.contains(&note) {
-                self.notes.push(note.clone());
+        let (v, note) = match input::parse_for(self.name, self.widget.params(), key, raw) {
+            Ok(parsed) => parsed,
+            Err(note) => {
+                input::note_once(&mut self.notes, &note);
+                self.refresh_text();
+                return Err(note);
             }
-            self.refresh_text();
-            return Err(note);
         };
-        let (v, note) = spec.parse(raw);
         self.notes.clear();
         self.notes.extend(note);
         self.widget.set(key, v);
@@ -230,7 +226,7 @@ fn page_is_dark() -> bool {
         return false;
     };
     let classes = html.class_list();
-    ["navy", "coal", "ayu"].iter().any(|c| classes.contains(c))
+    crate::page::dark::is_dark(|c| classes.contains(c))
 }
 
 /// The chart theme for the page at `dpr` device pixels per CSS pixel.
@@ -355,11 +351,9 @@ pub(super) fn pump(state: &Rc<RefCell<Mounted>>) {
         let more = {
             let mut m = st.borrow_mut();
             let start = dom::now_ms();
-            let mut more = !m.detached && m.widget.tick();
             let paced = m.widget.one_tick_per_frame();
-            while more && !paced && dom::now_ms() - start < TICK_BUDGET_MS {
-                more = m.widget.tick();
-            }
+            let more = !m.detached
+                && frame::run_frame(|| m.widget.tick(), paced, || dom::now_ms() - start);
             if !m.detached {
                 m.redraw();
             }
