@@ -49,12 +49,11 @@ impl ChartSize {
 mod tests {
     use super::*;
 
-    /// Checks `make(input, aspect, scale)` against each row's expected
-    /// `(css_w, css_h, px_w, px_h)`.
-    fn check(
-        make: fn(f64, f64, f64) -> ChartSize,
-        rows: &[((f64, f64, f64), (f64, f64, u32, u32))],
-    ) {
+    /// A row: `(input width, aspect, scale)` and the expected `(css_w, css_h, px_w, px_h)`.
+    type Row = ((f64, f64, f64), (f64, f64, u32, u32));
+
+    /// Checks `make(input, aspect, scale)` against each row.
+    fn check(make: fn(f64, f64, f64) -> ChartSize, rows: &[Row]) {
         for &((input, aspect, scale), (css_w, css_h, px_w, px_h)) in rows {
             let want = ChartSize {
                 css_w,
