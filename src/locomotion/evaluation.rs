@@ -1,6 +1,7 @@
 //! Running the walk test: the deterministic policy (the mean action) on the fixed evaluation
 //! episodes of [`crate::walker::walk_test`], in the real environment.
 
+use super::policy_file::PolicyFile;
 use crate::envs::Env;
 use crate::rl::agent::Agent;
 use crate::walker::gait::GaitStats;
@@ -48,4 +49,36 @@ pub fn evaluate(agent: &Agent, config: &WalkerConfig, episodes: usize) -> Evalua
             .map(|s| run_episode(agent, config, s))
             .collect(),
     )
+}
+
+/// Most episodes a page may ask [`evaluate_file`] for: each is up to 20 simulated seconds.
+pub const MAX_PAGE_EPISODES: usize = 20;
+
+/// Evaluates a policy file's agent in the environment it was trained for (see [`evaluate`]),
+/// on `episodes` fixed episodes brought into 1..=[`MAX_PAGE_EPISODES`].
+pub fn evaluate_file(file: &PolicyFile, episodes: usize) -> Evaluation {
+    evaluate(&file.agent, &file.env, episodes.clamp(1, MAX_PAGE_EPISODES))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::walker::Task;
+
+    #[test]
+    fn a_file_is_evaluated_on_between_one_and_twenty_episodes() {
+        // An untrained policy falls within a second or so: cheap episodes.
+        let f = PolicyFile::untrained(Task::Torque, 4);
+        let count = |n| evaluate_file(&f, n).episodes.len();
+        assert_eq!((count(0), count(3), count(500)), (1, 3, MAX_PAGE_EPISODES));
+        assert_eq!(evaluate_file(&f, 3), evaluate(&f.agent, &f.env, 3));
+        assert_eq!(
+            evaluate_file(&f, 2)
+                .episodes
+                .iter()
+                .map(|e| e.seed)
+                .collect::<Vec<_>>(),
+            eval_seeds(2)
+        );
+    }
 }

@@ -5,9 +5,10 @@ use super::canvas::draw_on;
 use crate::charts::Theme;
 use crate::charts::walker::curves::{draw_curves, draw_race_curves};
 use crate::charts::walker::{Frame, View, draw_frame};
+use crate::locomotion::evaluation::evaluate_file;
 use crate::locomotion::replay::Replay;
 use crate::locomotion::session::{IterationStats, Session, Settings, page_facts, page_schema};
-use crate::locomotion::{Player, PolicyFile, evaluate, train_config_for};
+use crate::locomotion::{Player, PolicyFile, train_config_for};
 use crate::walker::{Task, WalkerConfig};
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
@@ -257,12 +258,12 @@ pub fn walker_fingerprint(seed: u32, steps: u32) -> String {
     crate::walker::env::trajectory_fingerprint(u64::from(seed), steps as usize).join(" ")
 }
 
-/// Evaluates a policy file on `episodes` fixed 20 s episodes (the walking target's protocol):
+/// Evaluates a policy file on `episodes` (1 to 20) fixed 20 s episodes (the walk test's protocol):
 /// JSON of [`crate::walker::walk_test::Evaluation`], or the reason the file was refused.
 #[wasm_bindgen]
 pub fn walker_evaluate(policy: &str, episodes: u32) -> Result<String, JsError> {
-    let f = PolicyFile::from_json(policy).map_err(|e| JsError::new(&e))?;
-    let ev = evaluate(&f.agent, &f.env, episodes.clamp(1, 20) as usize);
+    let f = parse_file(policy)?;
+    let ev = evaluate_file(&f, episodes as usize);
     serde_json::to_string(&ev).map_err(|e| JsError::new(&e.to_string()))
 }
 
