@@ -37,12 +37,17 @@ fn body_is_human_scale() {
 
 #[test]
 fn dimensions_match_the_trait() {
+    // The torque task carries the gait clock's two numbers after the body's 19.
     let mut env = WalkerEnv::new(WalkerConfig::default());
-    assert_eq!(env.observation_dim(), OBS_DIM);
+    assert_eq!(env.observation_dim(), OBS_DIM + 2);
     assert_eq!(env.action_dim(), ACT_DIM);
-    assert_eq!(env.reset(3).len(), OBS_DIM);
+    assert_eq!(env.reset(3).len(), OBS_DIM + 2);
     let s = env.step(&[0.0; ACT_DIM]);
-    assert_eq!(s.observation.len(), OBS_DIM, "step observation length");
+    assert_eq!(s.observation.len(), OBS_DIM + 2, "step observation length");
+    let plain = WalkerEnv::new(WalkerConfig::for_task(
+        gae_explained::walker::Task::PdTarget,
+    ));
+    assert_eq!(plain.observation_dim(), OBS_DIM);
     // A gait clock adds two observations (sin φ, cos φ).
     let clock = WalkerEnv::new(WalkerConfig {
         clock_period: 0.8,
@@ -245,7 +250,7 @@ fn observations_are_finite_and_contacts_binary() {
             "{:?}",
             s.observation
         );
-        assert!(s.observation[17..].iter().all(|&c| c == 0.0 || c == 1.0));
+        assert!(s.observation[17..19].iter().all(|&c| c == 0.0 || c == 1.0));
         if s.terminated {
             env.reset(1);
         }

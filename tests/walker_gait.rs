@@ -210,7 +210,12 @@ fn the_clock_reads_its_phase_and_the_mirror_swaps_the_legs() {
         m.actions(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]),
         vec![4.0, 5.0, 6.0, 1.0, 2.0, 3.0]
     );
-    assert!(mirror_map(&WalkerConfig::default()).is_involution(OBS_DIM, ACT_DIM));
+    assert!(mirror_map(&WalkerConfig::default()).is_involution(OBS_DIM + 2, ACT_DIM));
+    let plain = WalkerConfig {
+        clock_period: 0.0,
+        ..WalkerConfig::default()
+    };
+    assert!(mirror_map(&plain).is_involution(OBS_DIM, ACT_DIM));
 }
 
 /// The step reward's counter on the two sequences above: every front-foot touchdown of the
@@ -241,14 +246,11 @@ fn the_environment_pays_the_step_reward_at_each_step() {
     use gae_explained::walker::env::STEP_REWARD;
     use gae_explained::walker::gait::StepCounter;
     use gae_explained::walker::{WalkerConfig, WalkerEnv};
-    let without = WalkerConfig::default();
-    assert_eq!(
-        without.step_reward, 0.0,
-        "the default keeps the paper's reward"
-    );
-    let with = WalkerConfig {
-        step_reward: STEP_REWARD,
-        ..without.clone()
+    let with = WalkerConfig::default();
+    assert_eq!(with.step_reward, STEP_REWARD, "the torque task's default");
+    let without = WalkerConfig {
+        step_reward: 0.0,
+        ..with.clone()
     };
     let (mut a, mut b) = (WalkerEnv::new(with.clone()), WalkerEnv::new(without));
     a.reset(2);
@@ -303,4 +305,27 @@ fn the_step_reward_candidate_takes_turns_but_limps() {
     let why = failures(&ev);
     assert_eq!(why.len(), 2, "{why:?}");
     assert!(why[0].starts_with("left foot in front 72 %"), "{why:?}");
+}
+
+/// The shipped torque policy (seed 2, 276 iterations of the torque task's defaults: the
+/// symmetric policy, the gait clock and the step reward) walks: its legs take turns in front.
+#[test]
+fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/assets/walker-policy.json");
+    let f = PolicyFile::from_json(&std::fs::read_to_string(path).expect("the shipped policy"))
+        .expect("the shipped policy reads");
+    assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
+    assert_eq!(f.training.iterations, 276);
+    let ev = evaluate(&f.agent, &f.env, 5);
+    assert!(walked(&ev), "{:?}", failures(&ev));
+    let g = &ev.gait;
+    assert_eq!(ev.falls, 0);
+    assert!(ev.mean_distance >= 15.0, "{}", ev.mean_distance);
+    assert!(g.ahead_fraction >= 0.9, "{g:?}");
+    assert!((0.4..=0.6).contains(&g.front_share[0]), "{g:?}");
+    assert!(g.mean_tilt_deg <= 15.0, "{g:?}");
+    // 296 touchdowns: the landing foot ahead at 287 (97.0 %); of those, 84.0 % by the other
+    // foot than the previous one, short of the 90 % the shipped policy was meant to reach.
+    assert_eq!((g.touchdowns, g.front_touchdowns), (296, 287), "{g:?}");
+    assert!((g.lead_change_fraction - 0.84).abs() < 0.005, "{g:?}");
 }

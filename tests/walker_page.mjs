@@ -7,7 +7,7 @@
 // and the download's blob URL revoked at once.
 // Usage: node tests/walker_page.mjs SITE_DIR
 //
-// The browser trains until it has as many iterations as the native seed-1 record has rows, however
+// The browser trains until it has the first COMPARED iterations of the native seed-1 record, however
 // long that takes here: a timed wait compared only what a slow machine reached, and a difference
 // at iteration 41 went unseen on machines that stopped at 35.
 import { serve, launch, downloadText } from "./smoke.mjs";
@@ -98,10 +98,12 @@ await page.waitForTimeout(3000);
 const idle = await page.textContent("#measured");
 console.log("idle:", idle);
 
-// The native seed-1 record (`walker train --seed 1`, which stops when the walker walks).
+// The native seed-1 record (`walker train --seed 1`, run until it walks): its first COMPARED
+// iterations, about 40 s of training here.
+const COMPARED = 80;
 const csv = (await readFile(new URL("../www/assets/walker-train-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
 const cols = csv[0].split(",");
-const native = csv.slice(1).map((l) => Number(l.split(",")[cols.indexOf("mean_return")]));
+const native = csv.slice(1, 1 + COMPARED).map((l) => Number(l.split(",")[cols.indexOf("mean_return")]));
 await page.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
 await page.click("#train");
 const t0 = Date.now();

@@ -166,6 +166,9 @@ struct Tuning {
     /// Reward per step in which the legs passed each other.
     #[arg(long)]
     step_reward: Option<f64>,
+    /// Taken from the reward when the walker falls.
+    #[arg(long)]
+    fall_penalty: Option<f64>,
 }
 
 fn set<T: Copy>(slot: &mut T, v: Option<T>) {
@@ -254,6 +257,7 @@ impl Tuning {
         set(&mut e.clock_period, self.clock_period);
         set(&mut e.clock_reward, self.clock_reward);
         set(&mut e.step_reward, self.step_reward);
+        set(&mut e.fall_penalty, self.fall_penalty);
         e
     }
 }
@@ -274,8 +278,9 @@ struct TrainArgs {
     /// Stop after this many iterations.
     #[arg(long, default_value_t = usize::MAX)]
     iters: usize,
-    /// Run the walk test (5 evaluation episodes, ≥ 10 m on average, no fall) every K
-    /// iterations (0: never).
+    /// Run the walk test every K iterations (0: never): 5 evaluation episodes, ≥ 10 m on
+    /// average with no fall, the landing foot ahead at ≥ 80 % of touchdowns, the leading foot
+    /// changing at ≥ 80 %, each foot in front 35–65 % of the time.
     #[arg(long, default_value_t = 5)]
     eval_every: usize,
     /// Keep training after the walk test passes.

@@ -3,7 +3,8 @@
 
 use crate::rl::agent::TrainConfig;
 use crate::rl::rollout::BatchSize;
-use crate::walker::Task;
+use crate::walker::env::mirror_map;
+use crate::walker::{Task, WalkerConfig};
 
 /// The trainer settings the walker is trained with by default (the torque task's).
 pub fn default_train_config() -> TrainConfig {
@@ -21,6 +22,9 @@ pub fn train_config_for(task: Task) -> TrainConfig {
                 ..pd_train_config()
             };
             c.trpo.max_kl = 0.02;
+            // The policy's mean respects the body's left-right symmetry by construction, so
+            // neither leg can learn a role of its own (book chapter 8).
+            c.symmetric_policy = Some(mirror_map(&WalkerConfig::for_task(Task::Torque)));
             c
         }
     }

@@ -133,7 +133,7 @@ mod tests {
 
     #[test]
     fn a_row_is_written_as_the_shipped_logs_are() {
-        // Row 2 of www/assets/walker-train-seed1.csv, byte for byte.
+        // Row 2 of the seed-1 record shipped before the walk test (www/assets/), byte for byte.
         assert_eq!(
             row(None).csv(),
             "2,0.558,0.550,10000,14.350755468135018,17.123711340206185,291,0.016991635493959073,0,true,5.460815523655936,0.23780318169512582,NaN,-1"

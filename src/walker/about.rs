@@ -4,12 +4,11 @@
 use super::body::JOINTS;
 use super::env::{Task, WalkerConfig};
 
-/// Iterations the paper's reward needed to cover the walk test's distance (a skip), as measured (book/src/measured.md: seeds 1–5
-/// trained in the page on an idle machine for the torque task; the λ study's 0.96 row and the
-/// shipped seed-1 policy for the PD task).
+/// How training went, as measured (book/src/measured.md, "A walk, not a skip"): for the torque
+/// task, seeds 1–5 natively with the task's defaults; for the PD task, the paper's reward.
 fn measured_iterations(task: Task) -> &'static str {
     match task {
-        Task::Torque => "68–86",
+        Task::Torque => "3 of 5 seeds walked within 400 iterations, after 110, 180 and 280",
         Task::PdTarget => "about 40",
     }
 }
@@ -32,27 +31,31 @@ pub fn describe(task: Task) -> String {
             "Each action is a torque at a hip, knee or ankle (a fraction of that joint's peak \
              torque: {torques} N·m), as in the paper. Nothing holds the body up but what the \
              policy learns: at first it collapses within half a second, and it must discover \
-             balance and gravity compensation before it can discover walking (with the \
-             paper's reward alone it covered 10 m after {} iterations, but skipping, one leg \
-             always in front). Reward per step: forward speed of the torso − {}‖u‖² (u: the torques as \
-             fractions of their peaks) + {} for staying up − {} tilt² (torso tilt in rad: a \
-             term we added so the gait stays upright; the paper has no such term).",
-            measured_iterations(Task::Torque),
+             balance before it can discover walking. With the paper's reward and network alone \
+             it learns to skip, one leg always in front, so this task departs from the paper \
+             in three ways, each needed for a walk (chapter 8): the policy is mirror-symmetric \
+             (one network drives both legs, each seen from its own side), it sees a {} s gait \
+             clock, and each step in which the legs pass each other earns {} while a touchdown \
+             behind the other foot costs as much. Reward per step besides: forward speed of the \
+             torso − {}‖u‖² (u: the torques as fractions of their peaks) + {} for staying up − \
+             {} tilt² (torso tilt in rad: a term we added so the gait stays upright). Measured: \
+             {}.",
+            c.clock_period,
+            c.step_reward,
             c.ctrl_cost,
             c.alive_bonus,
-            c.upright_cost
+            c.upright_cost,
+            measured_iterations(Task::Torque),
         ),
         Task::PdTarget => format!(
             "Each action is a target angle for a stiff PD servo in each joint ({} N·m/rad, \
              capped at the same peak torques). The servos hold any posture the policy asks for, \
              so the body stands from the first iteration and even a random policy moves through \
              sensible postures: no balance or gravity compensation has to be learned, which \
-             makes this task much easier ({} iterations to cover 10 m, against {} with \
-             torques, both skipping). \
-             Reward per step: forward speed − {}‖a‖² + {}.",
+             makes this task much easier (with the paper's reward, {} iterations to cover \
+             10 m, skipping). Reward per step: forward speed − {}‖a‖² + {}.",
             c.gains.stiffness,
             measured_iterations(Task::PdTarget),
-            measured_iterations(Task::Torque),
             c.ctrl_cost,
             c.alive_bonus
         ),
@@ -68,13 +71,16 @@ mod tests {
         let t = describe(Task::Torque);
         assert!(t.contains("225, 225, 120 N·m"), "{t}");
         assert!(t.contains("− 0.01‖u‖²") && t.contains("+ 1 for") && t.contains("− 0.5 tilt²"));
-        assert!(t.contains("after 68–86 iterations, but skipping"), "{t}");
-        assert!(t.ends_with("the paper has no such term)."), "{t}");
+        assert!(
+            t.contains("a 0.8 s gait clock") && t.contains("earns 15"),
+            "{t}"
+        );
+        assert!(t.ends_with("after 110, 180 and 280."), "{t}");
         let p = describe(Task::PdTarget);
         assert!(p.contains("1500 N·m/rad"), "{p}");
         assert!(p.ends_with("− 0.01‖a‖² + 0.3."), "{p}");
         assert!(
-            p.contains("against 68–86 with torques, both skipping"),
+            p.contains("about 40 iterations to cover 10 m, skipping"),
             "{p}"
         );
     }

@@ -44,7 +44,14 @@
 //! ahead (this episode) was the other one: the legs have passed each other since the last step.
 //! The same amount is taken away at every touchdown behind the other foot. A skip (one leg
 //! always in front) earns it once per episode and loses it at every landing of its rear foot;
-//! a walk earns it at every step ([`super::gait::StepCounter`]).
+//! a walk earns it at every step ([`super::gait::StepCounter`]). With `fall_penalty`, that much
+//! is taken from the reward of the step that falls (an option; no task uses it by default).
+//!
+//! The paper's reward is the first four terms. The torque task's defaults add the clock
+//! ([`TORQUE_CLOCK_PERIOD`]) and the step reward ([`STEP_REWARD`]), and its trainer makes the
+//! policy mirror-symmetric (`locomotion::config`): with the paper's reward alone the planar body
+//! learns to skip (book chapter 8 has the ablation). The PD task keeps the paper's reward.
+//!
 //! The episode terminates when the torso's centre
 //! drops below `fall_height` or tilts beyond `fall_tilt`; it is truncated at `time_limit`
 //! seconds (bootstrapped, not a failure).
@@ -65,9 +72,9 @@ use serde::{Deserialize, Serialize};
 pub const OBS_DIM: usize = 19;
 /// The feet's x separation, m, at which the clock reward term saturates.
 pub const CLOCK_SPREAD: f64 = 0.3;
-/// The step reward of the best screened candidate (`walker train --step-reward 15`: per step in
-/// which the legs passed each other; the alive bonus is 1 per control step). Not a default: both
-/// tasks keep the paper's reward, and book chapter 8 says why and what the screening found.
+/// The torque task's step reward: paid per step in which the legs passed each other, and taken
+/// per touchdown behind the other foot (the alive bonus is 1 per control step). A departure from
+/// the paper's reward; book chapter 8 says why and what it changes.
 pub const STEP_REWARD: f64 = 15.0;
 /// Length of the action vector (one per joint).
 pub const ACT_DIM: usize = 6;
@@ -151,7 +158,13 @@ pub struct WalkerConfig {
     /// docs). 0 for none.
     #[serde(default)]
     pub step_reward: f64,
+    /// Taken from the reward of the step on which the walker falls (0 for none, the paper's).
+    #[serde(default)]
+    pub fall_penalty: f64,
 }
+
+/// The torque task's gait clock period, s: one left step and one right step per period.
+pub const TORQUE_CLOCK_PERIOD: f64 = 0.8;
 
 impl Default for WalkerConfig {
     fn default() -> Self {
@@ -175,6 +188,10 @@ impl WalkerConfig {
                 alive_bonus: 1.0,
                 joint_damping: 5.0,
                 upright_cost: 0.5,
+                // A walk, not a skip (book chapter 8): a clock for the legs to take turns by,
+                // and a reward for each step in which they pass each other.
+                clock_period: TORQUE_CLOCK_PERIOD,
+                step_reward: STEP_REWARD,
                 ..WalkerConfig::pd_target()
             },
         }
@@ -198,6 +215,7 @@ impl WalkerConfig {
             clock_period: 0.0,
             clock_reward: 0.0,
             step_reward: 0.0,
+            fall_penalty: 0.0,
         }
     }
 
@@ -436,6 +454,9 @@ impl Env for WalkerEnv {
             reward += self.config.step_reward * steps as f64;
         }
         let terminated = self.has_fallen();
+        if terminated {
+            reward -= self.config.fall_penalty;
+        }
         let truncated = !terminated && self.steps >= self.config.max_steps();
         Step {
             observation,
