@@ -362,6 +362,18 @@ struct StudyArgs {
     /// --eval-every).
     #[arg(long)]
     from_csv: Option<PathBuf>,
+    /// Run only shard K of N (0 ≤ K < N: every N-th run, starting at the K-th) and write its
+    /// runs to `--out` as `walker-lambda-TASK.part-K-of-N.csv`, for a cluster's job array.
+    #[arg(long, value_parser = shard, conflicts_with_all = ["from_csv", "merge"])]
+    shard: Option<study::Shard>,
+    /// Merge the N part CSVs that `--shard K/N` wrote to `--out` (with the same study flags)
+    /// into the study's CSV, figure and table.
+    #[arg(long, conflicts_with = "from_csv")]
+    merge: Option<usize>,
+}
+
+fn shard(text: &str) -> Result<study::Shard, String> {
+    study::Shard::parse(text)
 }
 
 /// Wall-clock and CPU seconds since a run started.
@@ -674,9 +686,12 @@ fn render(a: &RenderArgs) -> Result<(), String> {
 
 /// Trains every (λ, seed) run of `plan` on `threads` threads; the runs in (λ, seed) order and
 /// the wall-clock seconds.
-fn train_study(plan: &study::Plan, threads: usize) -> Result<(Vec<study::Run>, f64), String> {
+fn train_study(
+    plan: &study::Plan,
+    jobs: &[(f64, u64)],
+    threads: usize,
+) -> Result<(Vec<study::Run>, f64), String> {
     let start = Instant::now();
-    let jobs = plan.jobs();
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results = std::sync::Mutex::new(Vec::new());
     // On stderr, only when it is a terminal: runs done of all, each running run's iteration,
@@ -709,11 +724,7 @@ fn train_study(plan: &study::Plan, threads: usize) -> Result<(Vec<study::Run>, f
     });
     progress.finish();
     let mut runs = results.into_inner().map_err(|e| e.to_string())?;
-    runs.sort_by(|x, y| {
-        (x.lambda, x.seed)
-            .partial_cmp(&(y.lambda, y.seed))
-            .expect("finite")
-    });
+    study::sort_runs(&mut runs);
     Ok((runs, start.elapsed().as_secs_f64()))
 }
 
@@ -743,6 +754,21 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
     let name = format!("walker-lambda-{}", plan.env.task.name());
     std::fs::create_dir_all(&a.out).map_err(|e| format!("--out {:?}: {e}", a.out))?;
     std::fs::create_dir_all(&a.md).map_err(|e| format!("--md {:?}: {e}", a.md))?;
+    if let Some(shard) = a.shard {
+        let jobs = plan.shard_jobs(shard);
+        let (runs, wall) = train_study(&plan, &jobs, a.threads.max(1))?;
+        let path = a.out.join(shard.part_file(&name));
+        std::fs::write(&path, study::csv(&runs)).map_err(|e| format!("{path:?}: {e}"))?;
+        println!(
+            "shard {}/{}: {} of the study's {} runs in {wall:.0} s; wrote {}",
+            shard.index,
+            shard.count,
+            runs.len(),
+            plan.jobs().len(),
+            path.display()
+        );
+        return Ok(());
+    }
     let (plan, runs, timing) = match &a.from_csv {
         Some(path) => {
             let text =
@@ -773,9 +799,24 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
                 None,
             )
         }
+        None if a.merge.is_some() => {
+            let count = a.merge.unwrap_or(1).max(1);
+            let parts = (0..count)
+                .map(|index| {
+                    let path = a.out.join(study::Shard { index, count }.part_file(&name));
+                    let text = std::fs::read_to_string(&path)
+                        .map_err(|e| format!("--merge: part {index} of {count}: {path:?}: {e}"))?;
+                    study::parse_csv(&text).map_err(|e| format!("--merge: {path:?}: {e}"))
+                })
+                .collect::<Result<Vec<_>, String>>()?;
+            let runs = study::merge(&plan, parts).map_err(|e| format!("--merge: {e}"))?;
+            std::fs::write(a.out.join(format!("{name}.csv")), study::csv(&runs))
+                .map_err(|e| e.to_string())?;
+            (plan, runs, None)
+        }
         None => {
             let threads = a.threads.max(1);
-            let (runs, wall) = train_study(&plan, threads)?;
+            let (runs, wall) = train_study(&plan, &plan.jobs(), threads)?;
             std::fs::write(a.out.join(format!("{name}.csv")), study::csv(&runs))
                 .map_err(|e| e.to_string())?;
             (plan, runs, Some((wall, threads)))

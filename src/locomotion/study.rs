@@ -4,7 +4,10 @@
 //! [`crate::charts::walker::study`]).
 //!
 //! Runs are independent, so the CLI spreads them over threads; each run is a pure function of
-//! (settings, λ, seed).
+//! (settings, λ, seed). For the same reason a study can be cut into shards ([`Shard`]) that
+//! run on different machines (a cluster's job array, one process each), each writing its runs
+//! as a part CSV, and [`merge`] puts the parts back together: the merged CSV is byte for byte the
+//! one a single process writes.
 
 use super::evaluation::evaluate;
 use crate::rl::agent::{TrainConfig, Trainer};
@@ -49,6 +52,90 @@ impl Plan {
             .flat_map(|&l| (1..=self.seeds as u64).map(move |s| (l, s)))
             .collect()
     }
+
+    /// The (λ, seed) pairs that `shard` runs.
+    pub fn shard_jobs(&self, shard: Shard) -> Vec<(f64, u64)> {
+        self.jobs()
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % shard.count == shard.index)
+            .map(|(_, j)| j)
+            .collect()
+    }
+}
+
+/// One share of a study's runs: shard `index` of `count` (0-based, as cluster job arrays number
+/// their tasks) takes the jobs whose position in [`Plan::jobs`] is `index` modulo `count`, so
+/// every λ and every seed is spread over the shards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard's number, `0 ≤ index < count`.
+    pub index: usize,
+    /// How many shards the study is cut into.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Reads `K/N` (0 ≤ K < N); anything else is refused with the reason.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || format!("{text:?} is not a shard K/N with 0 ≤ K < N (e.g. 0/4)");
+        let (k, n) = text.trim().split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The file name of this shard's part of study `name`: `{name}.part-K-of-N.csv`.
+    pub fn part_file(&self, name: &str) -> String {
+        format!("{name}.part-{}-of-{}.csv", self.index, self.count)
+    }
+}
+
+/// Puts runs in the order the study's CSV lists them: by λ, then by seed.
+pub fn sort_runs(runs: &mut [Run]) {
+    runs.sort_by(|x, y| {
+        (x.lambda, x.seed)
+            .partial_cmp(&(y.lambda, y.seed))
+            .expect("λ and seeds are finite")
+    });
+}
+
+/// The runs of every part, checked against `plan` (each of its jobs exactly once, each run of
+/// its full length) and in the CSV's order.
+pub fn merge(plan: &Plan, parts: Vec<Vec<Run>>) -> Result<Vec<Run>, String> {
+    let mut runs: Vec<Run> = parts.into_iter().flatten().collect();
+    for (lambda, seed) in plan.jobs() {
+        let n = runs
+            .iter()
+            .filter(|r| r.lambda == lambda && r.seed == seed)
+            .count();
+        if n != 1 {
+            return Err(format!(
+                "the parts hold {n} runs of λ = {lambda}, seed {seed}, instead of one"
+            ));
+        }
+    }
+    if runs.len() != plan.jobs().len() {
+        return Err(format!(
+            "the parts hold {} runs; the study has {} (λ or seeds outside the study?)",
+            runs.len(),
+            plan.jobs().len()
+        ));
+    }
+    if let Some(r) = runs.iter().find(|r| r.returns.len() != plan.iterations) {
+        return Err(format!(
+            "λ = {}, seed {} has {} iterations; the study runs {}",
+            r.lambda,
+            r.seed,
+            r.returns.len(),
+            plan.iterations
+        ));
+    }
+    sort_runs(&mut runs);
+    Ok(runs)
 }
 
 /// One run's record.
@@ -332,6 +419,86 @@ mod tests {
                 walked_at: Some(2),
             },
         ]
+    }
+
+    /// A study small enough to train in a test: 2 λ × 2 seeds, 2 iterations of 200 steps, 0.4 s
+    /// episodes, evaluated every iteration.
+    fn tiny_plan() -> Plan {
+        let env = WalkerConfig {
+            time_limit: 0.4,
+            ..WalkerConfig::default()
+        };
+        let mut train = crate::locomotion::default_train_config();
+        train.policy_hidden = vec![4];
+        train.value_hidden = vec![4];
+        train.batch = crate::rl::rollout::BatchSize::Steps(200);
+        Plan {
+            env,
+            train,
+            lambdas: vec![0.9, 0.0],
+            seeds: 2,
+            iterations: 2,
+            eval_every: 1,
+        }
+    }
+
+    #[test]
+    fn a_study_cut_into_shards_merges_to_the_same_bytes() {
+        let plan = tiny_plan();
+        let mut whole: Vec<Run> = plan.jobs().iter().map(|&(l, s)| run(&plan, l, s)).collect();
+        sort_runs(&mut whole);
+        let want = csv(&whole);
+        for count in [1, 3, 5] {
+            // Each shard's runs as its part CSV, read back. Three shards train their own jobs
+            // from scratch; the other cuts reuse the whole study's runs (each run is a pure
+            // function of its λ and seed, which the three trained shards check).
+            let parts: Vec<Vec<Run>> = (0..count)
+                .map(|index| {
+                    let jobs = plan.shard_jobs(Shard { index, count });
+                    let runs: Vec<Run> = jobs
+                        .iter()
+                        .map(|&(l, s)| match count {
+                            3 => run(&plan, l, s),
+                            _ => whole
+                                .iter()
+                                .find(|r| (r.lambda, r.seed) == (l, s))
+                                .expect("a job of the study")
+                                .clone(),
+                        })
+                        .collect();
+                    parse_csv(&csv(&runs)).expect("a part reads back")
+                })
+                .collect();
+            let jobs: usize = parts.iter().map(Vec::len).sum();
+            assert_eq!(jobs, 4, "{count} shards cover every job once");
+            let merged = merge(&plan, parts.clone()).expect("the parts merge");
+            assert_eq!(csv(&merged), want, "{count} shards");
+            // A missing part, or one given twice, is refused.
+            let mut missing = parts.clone();
+            missing.remove(0);
+            assert!(
+                merge(&plan, missing)
+                    .unwrap_err()
+                    .contains("instead of one")
+            );
+            let mut twice = parts.clone();
+            twice.push(parts[0].clone());
+            assert!(merge(&plan, twice).unwrap_err().contains("instead of one"));
+        }
+    }
+
+    #[test]
+    fn a_shard_is_k_of_n_and_anything_else_is_refused() {
+        assert_eq!(Shard::parse("3/8"), Ok(Shard { index: 3, count: 8 }));
+        assert_eq!(Shard::parse(" 0 / 1 "), Ok(Shard { index: 0, count: 1 }));
+        for bad in ["8/8", "1/0", "-1/4", "2", "a/b", "1/2/3", ""] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+        let s = Shard { index: 2, count: 5 };
+        assert_eq!(
+            s.part_file("walker-lambda-torque"),
+            "walker-lambda-torque.part-2-of-5.csv"
+        );
     }
 
     #[test]
