@@ -37,13 +37,14 @@ bench-walker: build
 clean:
 	rm -rf site pkg out
 
-# The λ study on the walker's default torque task (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds × 120
-# iterations; 500 s on 2 idle cores, 710 s on busy ones): CSV and SVG in book/src/figures, table in book/src/generated.
+# The λ study on the walker's default torque task (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds × 400
+# iterations; 3,146 s on 2 shared cores): CSV and SVG in book/src/figures, table in book/src/generated.
+# scripts/cluster/ runs it in shards (every core, Slurm, Kubernetes): README, "The λ study on a cluster".
 # `make walker-study-pd` runs the PD-target variant (60 iterations; 336–351 s).
 .PHONY: walker-study walker-study-pd
 walker-study:
 	cargo build --release --bin walker
-	nice -n 10 target/release/walker lambda-study --task torque --iters 120 --eval-every 10
+	nice -n 10 target/release/walker lambda-study --task torque --iters 400 --eval-every 10
 
 walker-study-pd:
 	cargo build --release --bin walker

@@ -195,8 +195,8 @@ if (throughputOnly) {
     while (!result && Date.now() - t0 < budget * 1000) {
       await page.waitForTimeout(500);
       const h = await page.evaluate(() => window.walkerHistory.map((s) => [s.iteration, s.walked]));
-      // The worker runs the 5-episode check (mean >= 10 m, no fall) whenever that iteration's
-      // one evaluation episode looks like walking, and reports it as `walked`.
+      // The worker runs the walk test (5 episodes: distance, no fall, the gait's bounds) whenever
+      // that iteration's one evaluation episode looks like walking, and reports it as `walked`.
       for (; seen < h.length; seen++) {
         const [it, walkedNow] = h[seen];
         if (walkedNow) { result = { it, secs: (Date.now() - t0) / 1000 }; break; }
@@ -207,7 +207,7 @@ if (throughputOnly) {
     const f = frames.length ? `main-thread frame work p95 ${p95(frames.map((x) => x.work)).toFixed(2)} ms, frame-to-frame p95 ${p95(frames.map((x) => x.gap)).toFixed(1)} ms (${frames.length} windows of 600 frames)` : "no frame windows";
     if (result) {
       walked++;
-      console.log(`seed ${seed}: walks after iteration ${result.it}, ${result.secs.toFixed(0)} s of in-browser training (5 × 20 s: mean >= 10 m, no falls); ${f}`);
+      console.log(`seed ${seed}: walks after iteration ${result.it}, ${result.secs.toFixed(0)} s of in-browser training (the walk test, 5 × 20 s); ${f}`);
     } else {
       console.log(`seed ${seed}: not walking within ${budget} s (${h} iterations); ${f}`);
     }

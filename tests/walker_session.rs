@@ -117,7 +117,10 @@ fn the_page_schema_carries_every_fact_the_page_shows() {
              changing ≥ 80 %, each foot in front 35–65 % of the time"
         );
         let about = s["about"][task].as_str().expect("a description per task");
-        assert!(about.contains("68–86"), "{about}");
+        assert!(
+            about.contains("skipping") || about.contains("skip"),
+            "{about}"
+        );
         assert_eq!(s["tasks"][task]["task"], task);
     }
     assert_eq!(s["tasks"]["torque"]["lambda"], 0.96);

@@ -539,7 +539,11 @@ mod tests {
     fn the_task_words_quote_the_measured_iterations() {
         let s = page_schema();
         let about = |t: &str| s["about"][t].as_str().unwrap_or_default().to_string();
-        assert!(about("torque").contains("68–86"), "{}", about("torque"));
+        assert!(
+            about("torque").contains("after 110, 180 and 280"),
+            "{}",
+            about("torque")
+        );
         assert!(
             about("torque").contains("225, 225, 120 N·m"),
             "{}",

@@ -15,14 +15,14 @@ use crate::rl::experiment::{CurveStats, summarize};
 use crate::walker::walk_test::{EVAL_EPISODES, walked};
 use crate::walker::{Task, WalkerConfig, WalkerEnv};
 
-/// The λ pair the page's race starts with: the pair the torque study separates most (0.96
-/// walked with all five seeds, 1 with three; book chapter 8).
+/// The λ pair the page's race starts with: a pair the torque study separates (0.96 walked with
+/// three of five seeds, seed 1 at iteration 280; 1 with one, and not seed 1; book chapter 8).
 pub const RACE_LAMBDAS: [f64; 2] = [0.96, 1.0];
 
 /// The iteration budget the study uses for `task` unless told otherwise.
 pub fn default_budget(task: Task) -> usize {
     match task {
-        Task::Torque => 120,
+        Task::Torque => 400,
         Task::PdTarget => 60,
     }
 }
