@@ -194,7 +194,7 @@ fn footprints_mark_each_touchdown_of_each_foot_and_nothing_else() {
     );
     assert!(expected.len() > FOOTPRINTS_KEPT, "the list was bounded");
     // Walking forward, each foot's prints advance along the walk: nearly every one ahead of the
-    // same foot's last (today's skipping policy sets its rear foot back a little now and then),
+    // same foot's last (a policy may set a foot back a little now and then),
     // and together they cover the distance walked.
     for k in 0..2 {
         let xs: Vec<f64> = expected

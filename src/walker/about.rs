@@ -33,8 +33,9 @@ pub fn describe(task: Task) -> String {
              policy learns: at first it collapses within half a second, and it must discover \
              balance before it can discover walking. With the paper's reward and network alone \
              it learns to skip, one leg always in front, so this task departs from the paper \
-             in three ways, each needed for a walk (chapter 8): the policy is mirror-symmetric \
-             (one network drives both legs, each seen from its own side), it sees a {} s gait \
+             in three ways that together make it walk (chapter 8 has the ablation): the \
+             policy is mirror-symmetric (one network drives both legs, each seen from its own \
+             side), it sees a {} s gait \
              clock, and each step in which the legs pass each other earns {} while a touchdown \
              behind the other foot costs as much. Reward per step besides: forward speed of the \
              torso − {}‖u‖² (u: the torques as fractions of their peaks) + {} for staying up − \
