@@ -176,6 +176,7 @@ impl<E: Env> Trainer<E> {
     pub fn new(env: E, config: TrainConfig, seed: u64) -> Self {
         let mut init = seeded(seed);
         let (od, ad) = (env.observation_dim(), env.action_dim());
+        #[cfg_attr(not(feature = "walker"), allow(unused_mut))]
         let mut policy = GaussianPolicy::new(
             od,
             &config.policy_hidden,
@@ -183,13 +184,15 @@ impl<E: Env> Trainer<E> {
             config.init_log_std,
             &mut init,
         );
+        // Only the walker trains symmetric policies (see `GaussianPolicy::mirror`).
+        #[cfg(feature = "walker")]
         if let Some(m) = &config.symmetric_policy {
             assert!(
                 m.is_involution(od, ad),
                 "the symmetric policy's mirror map must swap {od} observations and {ad} actions"
             );
+            policy.symmetry = Some(m.clone());
         }
-        policy.symmetry = config.symmetric_policy.clone();
         let value = (config.baseline == Baseline::ValueFunction)
             .then(|| ValueFunction::new(od, &config.value_hidden, &mut init));
         let obs_norm = config.normalize_observations.then(|| RunningNorm::new(od));
@@ -244,6 +247,10 @@ impl<E: Env> Trainer<E> {
             .as_ref()
             .map(|vf| vf.net.forward_trace(&batch.obs, batch.n));
         let advantages = self.advantages(&batch, value_trace.as_ref().map(|t| t.output()));
+        // Mirrored samples are a walker option; other builds leave the code out.
+        #[cfg(not(feature = "walker"))]
+        let mirrored: Option<(Vec<f64>, Vec<f64>, Vec<f64>)> = None;
+        #[cfg(feature = "walker")]
         let mirrored = cfg.mirror.as_ref().map(|m| {
             // Mirror the raw observations, then normalise them as the policy sees states.
             let raw = m.observations(&batch.raw_obs);
@@ -287,7 +294,7 @@ impl<E: Env> Trainer<E> {
             _ => None,
         };
         if let Some(norm) = self.agent.obs_norm.as_mut() {
-            match &self.agent.policy.symmetry {
+            match self.agent.policy.mirror() {
                 None => norm.update(&batch.raw_obs, batch.n),
                 // The statistics of the batch and its mirror image, made exactly symmetric, so
                 // that normalising commutes with the mirror and the policy stays equivariant
@@ -419,6 +426,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "walker")] // symmetric policies exist only in walker builds
     fn a_symmetric_policy_stays_equivariant_through_training_with_normalised_inputs() {
         // Cart-pole seen from behind: every state entry and the force change sign.
         let flip = Mirror {

@@ -100,9 +100,23 @@ impl GaussianPolicy {
         }
     }
 
+    /// The mirror map the mean respects, if any. Only the walker trains symmetric policies, so
+    /// a build without it (the widgets' module, which every chapter page downloads) compiles the
+    /// symmetric paths out.
+    pub fn mirror(&self) -> Option<&Mirror> {
+        #[cfg(feature = "walker")]
+        {
+            self.symmetry.as_ref()
+        }
+        #[cfg(not(feature = "walker"))]
+        {
+            None
+        }
+    }
+
     /// The means μ(s) for `n` observations (row-major), `n × act_dim`.
     pub fn means(&self, obs: &[f64], n: usize) -> Vec<f64> {
-        match &self.symmetry {
+        match self.mirror() {
             None => self.mean.forward(obs, n),
             Some(m) => {
                 let both = [obs, &m.observations(obs)].concat();
@@ -202,7 +216,7 @@ impl GaussianPolicy {
 
     /// Forward pass of the mean, with the trace the gradient and the Fisher products need.
     pub fn trace(&self, obs: &[f64], n: usize) -> PolicyTrace {
-        match &self.symmetry {
+        match self.mirror() {
             None => PolicyTrace {
                 n,
                 net: self.mean.forward_trace(obs, n),
@@ -220,7 +234,7 @@ impl GaussianPolicy {
     /// Σ_i (dL/dμ_i)·∂μ_i/∂θ over the mean's parameters, given `dmean` = dL/dμ for every sample
     /// of `trace` (row-major `n × act_dim`).
     pub fn mean_backward(&self, trace: &PolicyTrace, dmean: &[f64]) -> Vec<f64> {
-        match &self.symmetry {
+        match self.mirror() {
             None => self.mean.backward(&trace.net, dmean),
             Some(m) => self.mean.backward(&trace.net, &split_cotangent(m, dmean)),
         }
@@ -228,7 +242,7 @@ impl GaussianPolicy {
 
     /// Σ_i J_iᵀ diag(w) J_i v with J_i = ∂μ_i/∂θ (the mean's parameters only), at `trace`.
     pub fn mean_jtwj_vp(&self, trace: &PolicyTrace, v: &[f64], w: &[f64]) -> Vec<f64> {
-        match &self.symmetry {
+        match self.mirror() {
             None => self.mean.jtwj_vp(&trace.net, v, w),
             Some(m) => {
                 // J v for the symmetric means, weighted, then pulled back through the same map.
@@ -304,6 +318,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "walker")] // symmetric policies exist only in walker builds
     fn a_symmetric_mean_is_exactly_equivariant_and_a_plain_one_is_not() {
         // Observations: the first changes sign, the next two swap; the two actions swap.
         let mirror = Mirror {

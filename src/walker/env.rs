@@ -47,7 +47,9 @@
 //! a walk earns it at every step ([`super::gait::StepCounter`]). With `fall_penalty`, that much
 //! is taken from the reward of the step that falls (an option; no task uses it by default).
 //!
-//! The paper's reward is the first four terms. The torque task's defaults add the clock
+//! The paper's reward is speed, control cost and alive bonus (the tilt cost is this project's,
+//! and the paper's impact cost on contact forces is left out). The torque task's defaults add
+//! the clock
 //! ([`TORQUE_CLOCK_PERIOD`]) and the step reward ([`STEP_REWARD`]), and its trainer makes the
 //! policy mirror-symmetric (`locomotion::config`): with the paper's reward alone the planar body
 //! learns to skip (book chapter 8 has the ablation). The PD task keeps the paper's reward.
