@@ -118,10 +118,15 @@ fn the_walk_test_passes_a_walk_and_fails_a_skip_a_fall_or_a_short_walk() {
     assert!(!share(34) && !share(66));
 }
 
-fn fixture(name: &str) -> PolicyFile {
-    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+/// A policy file of the repository, by its path from the crate's root.
+fn policy_file(path: &str) -> PolicyFile {
+    let path = format!("{}/{path}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     PolicyFile::from_json(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn fixture(name: &str) -> PolicyFile {
+    policy_file(&format!("tests/fixtures/{name}"))
 }
 
 /// The torque policy shipped until the walk test: it covers the distance without a fall, and
@@ -287,12 +292,7 @@ fn the_environment_pays_the_step_reward_at_each_step() {
 /// that one measure.
 #[test]
 fn the_step_reward_candidate_takes_turns_but_limps() {
-    let path = format!(
-        "{}/tests/fixtures/walker-policy-torque-step-reward.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let f = PolicyFile::from_json(&text).expect("the shipped policy reads");
+    let f = fixture("walker-policy-torque-step-reward.json");
     let ev = evaluate(&f.agent, &f.env, 5);
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
@@ -311,9 +311,7 @@ fn the_step_reward_candidate_takes_turns_but_limps() {
 /// symmetric policy, the gait clock and the step reward) walks: its legs take turns in front.
 #[test]
 fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/assets/walker-policy.json");
-    let f = PolicyFile::from_json(&std::fs::read_to_string(path).expect("the shipped policy"))
-        .expect("the shipped policy reads");
+    let f = policy_file("www/assets/walker-policy.json");
     assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
     assert_eq!(f.training.iterations, 276);
     let ev = evaluate(&f.agent, &f.env, 5);

@@ -180,29 +180,17 @@ fn set<T: Copy>(slot: &mut T, v: Option<T>) {
 impl Tuning {
     fn train_config(&self) -> TrainConfig {
         let mut c = train_config_for(self.task);
-        match self.mirror {
-            Some(false) => c.mirror = None,
-            Some(true) => {
-                c.mirror = Some(gae_explained::walker::env::mirror_map(&self.env_config()))
-            }
-            None => {
-                // The default map must match the (possibly changed) observation layout.
-                if c.mirror.is_some() {
-                    c.mirror = Some(gae_explained::walker::env::mirror_map(&self.env_config()));
-                }
-            }
-        }
-        match self.symmetric {
-            Some(false) => c.symmetric_policy = None,
-            Some(true) => {
-                c.symmetric_policy =
-                    Some(gae_explained::walker::env::mirror_map(&self.env_config()))
-            }
-            None => {
-                if c.symmetric_policy.is_some() {
-                    c.symmetric_policy =
-                        Some(gae_explained::walker::env::mirror_map(&self.env_config()));
-                }
+        // A flag turns a mirror option on or off; left unset, the task's default stays, with
+        // its map remade for the (possibly changed) observation layout.
+        let map = gae_explained::walker::env::mirror_map(&self.env_config());
+        for (flag, slot) in [
+            (self.mirror, &mut c.mirror),
+            (self.symmetric, &mut c.symmetric_policy),
+        ] {
+            if flag.unwrap_or(slot.is_some()) {
+                *slot = Some(map.clone());
+            } else {
+                *slot = None;
             }
         }
         if let Some(h) = &self.hidden {
