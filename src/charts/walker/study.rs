@@ -6,7 +6,7 @@ use crate::charts::theme::PALETTE;
 use crate::charts::{DrawResult, Theme};
 use crate::locomotion::study::{Plan, Run, distance_stats, return_stats, runs_of};
 use crate::rl::experiment::CurveStats;
-use crate::walker::walk_test::{EVAL_EPISODES, TARGET_M};
+use crate::walker::walk_test::EVAL_EPISODES;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -121,8 +121,8 @@ pub fn draw<DB: DrawingBackend>(
     // Time to walk: one dot per seed; runs that never walked sit on the "not within budget" line.
     let never = x_max * 1.08;
     let n = plan.lambdas.len();
-    let title = format!("iteration at which each seed first walked (≥ {TARGET_M} m, no fall)");
-    let frame = chart::Frame::new(10.0, 34.0, 80.0).titled(&title, 13.0);
+    let title = "iteration at which each seed first passed the walk test";
+    let frame = chart::Frame::new(10.0, 34.0, 80.0).titled(title, 13.0);
     let mut chart = chart::chart_on(
         &bottom,
         frame,
