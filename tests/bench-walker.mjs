@@ -2,6 +2,11 @@
 // the page's own Train button takes to produce a policy that walks (5 evaluation episodes of 20 s,
 // mean distance >= 10 m, no fall), with main-thread frame times and memory along the way.
 // Usage: node tests/bench-walker.mjs SITE_DIR [--task torque|pd-target] [--seeds 1,2,3,4,5] [--budget 300] [--minutes 0]
+//   [--workers 1,2] [--iterations K]
+// --workers N1,N2,… times each seed once per count of workers collecting its batches (the runs
+// are the same bits, so only the clock differs), one count after the other in this run, and
+// prints each count's median and its ratio to the first's; --iterations K times the first K
+// iterations instead of the walk (a shorter, steadier measure of the same ratio).
 // --minutes M instead trains seed 1 for M minutes and reports memory over time;
 // --race M instead runs the page's λ race (its default λ pair, seed 1) for M minutes and reports
 // main-thread frame times with two workers training, when each racer walked, and memory;
@@ -21,6 +26,8 @@ const minutes = Number(opt("minutes", 0));
 const raceMinutes = Number(opt("race", 0));
 const throughputOnly = args.includes("--throughput-only");
 const task = opt("task", "torque");
+const workerCounts = opt("workers", "").split(",").filter(Boolean).map(Number);
+const fixedIterations = Number(opt("iterations", 0));
 
 const server = await serve(dir);
 const base = `http://127.0.0.1:${server.address().port}/`;
@@ -99,10 +106,11 @@ function workerCpuSeconds() {
   await page.close();
 }
 
-async function train(page, seed) {
+async function train(page, seed, workers) {
   if (task !== "torque") { await page.selectOption("#task", task); }
   await page.waitForFunction(() => !document.getElementById("reset").disabled);
   await page.fill("#seed", String(seed));
+  if (workers) await page.fill("#collectors", String(workers));
   await page.click("#reset");
   await page.waitForFunction(() => /New run/.test(document.getElementById("update").textContent));
   await page.click("#train");
@@ -186,34 +194,52 @@ if (throughputOnly) {
   const warm = rows[Math.min(2, rows.length - 1)].total, end = rows.at(-1).total;
   console.log(`memory after warm-up (minute ${Math.min(3, rows.length)}) ${(warm / 1048576).toFixed(1)} MiB, at minute ${minutes} ${(end / 1048576).toFixed(1)} MiB: ${(100 * (end / warm - 1)).toFixed(1)} % growth over ${((Date.now() - t0) / 60000).toFixed(1)} min`);
 } else {
-  // 2a. Time to walk, seed by seed, from the page's own Train button.
+  // 2a. Time to walk (or to K iterations), seed by seed, from the page's own Train button,
+  // once per worker count asked for (the page's default when none is).
+  const counts = workerCounts.length ? workerCounts : [0];
+  const times = new Map(counts.map((n) => [n, []]));
   let walked = 0;
   for (const seed of seeds) {
-    const page = await open();
-    const t0 = await train(page, seed);
-    let seen = 0, result = null;
-    while (!result && Date.now() - t0 < budget * 1000) {
-      await page.waitForTimeout(500);
-      const h = await page.evaluate(() => window.walkerHistory.map((s) => [s.iteration, s.walked]));
-      // The worker runs the walk test (5 episodes: distance, no fall, the gait's bounds) whenever
-      // that iteration's one evaluation episode looks like walking, and reports it as `walked`.
-      for (; seen < h.length; seen++) {
-        const [it, walkedNow] = h[seen];
-        if (walkedNow) { result = { it, secs: (Date.now() - t0) / 1000 }; break; }
+    for (const workers of counts) {
+      const page = await open();
+      const t0 = await train(page, seed, workers);
+      let seen = 0, result = null;
+      while (!result && Date.now() - t0 < budget * 1000) {
+        await page.waitForTimeout(250);
+        const h = await page.evaluate(() => window.walkerHistory.map((s) => [s.iteration, s.walked]));
+        // The worker runs the walk test (5 episodes: distance, no fall, the gait's bounds) whenever
+        // that iteration's one evaluation episode looks like walking, and reports it as `walked`.
+        for (; seen < h.length; seen++) {
+          const [it, walkedNow] = h[seen];
+          if (fixedIterations ? it >= fixedIterations : walkedNow) { result = { it, secs: (Date.now() - t0) / 1000 }; break; }
+        }
       }
+      const frames = await page.evaluate(() => window.walkerProbe.frameP95.filter((f) => f.training));
+      const h = await page.evaluate(() => window.walkerHistory.length);
+      const line = await page.textContent("#workers");
+      const f = frames.length ? `main-thread frame work p95 ${p95(frames.map((x) => x.work)).toFixed(2)} ms, frame-to-frame p95 ${p95(frames.map((x) => x.gap)).toFixed(1)} ms (${frames.length} windows of 600 frames)` : "no frame windows";
+      const who = `seed ${seed}, ${line.split(" each")[0]}`;
+      if (result) {
+        if (!fixedIterations) walked++;
+        times.get(workers).push(result.secs);
+        console.log(fixedIterations
+          ? `${who}: ${result.it} iterations in ${result.secs.toFixed(1)} s of in-browser training; ${f}`
+          : `${who}: walks after iteration ${result.it}, ${result.secs.toFixed(0)} s of in-browser training (the walk test, 5 × 20 s); ${f}`);
+      } else {
+        console.log(`${who}: not ${fixedIterations ? `at ${fixedIterations} iterations` : "walking"} within ${budget} s (${h} iterations); ${f}`);
+      }
+      await page.close();
     }
-    const frames = await page.evaluate(() => window.walkerProbe.frameP95.filter((f) => f.training));
-    const h = await page.evaluate(() => window.walkerHistory.length);
-    const f = frames.length ? `main-thread frame work p95 ${p95(frames.map((x) => x.work)).toFixed(2)} ms, frame-to-frame p95 ${p95(frames.map((x) => x.gap)).toFixed(1)} ms (${frames.length} windows of 600 frames)` : "no frame windows";
-    if (result) {
-      walked++;
-      console.log(`seed ${seed}: walks after iteration ${result.it}, ${result.secs.toFixed(0)} s of in-browser training (the walk test, 5 × 20 s); ${f}`);
-    } else {
-      console.log(`seed ${seed}: not walking within ${budget} s (${h} iterations); ${f}`);
-    }
-    await page.close();
   }
-  console.log(`walked within ${budget} s: ${walked} of ${seeds.length} seeds`);
+  const median = (xs) => { const v = xs.slice().sort((a, b) => a - b); return v.length ? (v.length % 2 ? v[(v.length - 1) / 2] : (v[v.length / 2 - 1] + v[v.length / 2]) / 2) : NaN; };
+  if (counts.length > 1) {
+    const base = median(times.get(counts[0]));
+    for (const n of counts) {
+      const m = median(times.get(n));
+      console.log(`${n} worker(s): median ${m.toFixed(1)} s over ${times.get(n).length} seed(s), ${(100 * m / base).toFixed(0)} % of ${counts[0]} worker(s)'`);
+    }
+  }
+  if (!fixedIterations) console.log(`walked within ${budget} s: ${walked} of ${seeds.length * counts.length} runs`);
 }
 await browser.close();
 server.close();

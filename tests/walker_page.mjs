@@ -105,6 +105,9 @@ const csv = (await readFile(new URL("../www/assets/walker-train-seed1.csv", impo
 const cols = csv[0].split(",");
 const native = csv.slice(1, 1 + COMPARED).map((l) => Number(l.split(",")[cols.indexOf("mean_return")]));
 await page.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
+// Two workers share each batch (the learner and one collector); 1 and 3 are checked below.
+await page.fill("#collectors", "2");
+await page.dispatchEvent("#collectors", "change");
 await page.click("#train");
 const t0 = Date.now();
 const its = [];
@@ -125,6 +128,23 @@ let same = 0;
 for (let i = 0; i < n; i++) if (native[i] === browser_returns[i]) same++; else { problems.push(`iteration ${i + 1}: native mean return ${native[i]} vs browser ${browser_returns[i]}`); break; }
 console.log(`native vs browser: ${same}/${n} iterations with identical mean return`);
 if (n < native.length) problems.push(`only ${n} of the native record's ${native.length} iterations compared`);
+const workersLine = await page.textContent("#workers");
+console.log("workers:", workersLine);
+if (!/^2 workers collecting/.test(workersLine)) problems.push("the page does not say that 2 workers collect: " + workersLine);
+// The same run with 1 and with 3 collecting workers: the same bits as the native record.
+for (const workers of [1, 3]) {
+  const FIRST = 12;
+  await page.fill("#collectors", String(workers));
+  await page.dispatchEvent("#collectors", "change");
+  await page.click("#reset");
+  await page.click("#train");
+  await page.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
+    .catch(() => problems.push(`with ${workers} workers the browser did not reach ${FIRST} iterations within 120 s`));
+  const got = await page.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => s.mean_return), FIRST);
+  const same = got.filter((v, i) => v === native[i]).length;
+  console.log(`${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record (${await page.textContent("#workers")})`);
+  if (same !== FIRST) problems.push(`with ${workers} collecting workers only ${same} of the first ${FIRST} iterations match the native record`);
+}
 // A NaN injected into the next batch: that batch is discarded, counted on screen, and
 // training goes on (after the comparison above, since it changes the run from here on).
 {

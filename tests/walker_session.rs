@@ -146,3 +146,66 @@ fn a_fresh_session_reports_what_its_clamp_changed() {
     assert!(notes[0].contains("λ 1.5 is outside [0, 1]"), "{notes:?}");
     assert!(Session::start(small()).1.is_empty());
 }
+
+/// Runs `iterations` iterations of a session whose batches `workers` workers collect, as the
+/// page does: the learner collects its own order, each collector its order in a body of its own,
+/// the numbers going through the message encoding. A fault is injected before iteration 2.
+fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
+    use gae_explained::rl::segments::{decode, encode};
+    use gae_explained::walker::{WalkerConfig, WalkerEnv};
+    let mut s = Session::new(small());
+    let mut bodies: Vec<WalkerEnv> = (1..workers)
+        .map(|_| WalkerEnv::new(WalkerConfig::for_task(s.settings().task)))
+        .collect();
+    let mut stats = Vec::new();
+    for i in 0..iterations {
+        if i == 1 {
+            s.inject_fault();
+        }
+        let orders = s.plan(workers);
+        assert_eq!(orders.len(), workers.min(8), "one order per worker");
+        // Collectors first, the learner last: arrival order must not matter.
+        for (order, body) in orders[1..].iter().zip(bodies.iter_mut()) {
+            s.add(decode(&encode(&order.collect(body))).unwrap());
+        }
+        s.collect(&orders[0]);
+        stats.push(serde_json::to_string(&s.finish().unwrap()).unwrap());
+    }
+    (stats, params(&s))
+}
+
+#[test]
+fn a_run_is_the_same_bits_for_one_two_or_three_collecting_workers() {
+    let one = shared_run(1, 3);
+    // Session::iterate, the native path, is the one-worker run too.
+    let mut s = Session::new(small());
+    let native: Vec<String> = (0..3)
+        .map(|i| {
+            if i == 1 {
+                s.inject_fault();
+            }
+            serde_json::to_string(&s.iterate()).unwrap()
+        })
+        .collect();
+    assert_eq!(one.0, native);
+    assert!(
+        one.0[1].contains("\"discarded\":1"),
+        "the injected fault was discarded"
+    );
+    assert_eq!(shared_run(2, 3), one);
+    assert_eq!(shared_run(3, 3), one);
+}
+
+#[test]
+fn a_batch_missing_a_segment_is_refused_and_can_be_planned_again() {
+    let mut s = Session::new(small());
+    let orders = s.plan(2);
+    s.collect(&orders[0]);
+    let err = s.finish().unwrap_err();
+    assert!(err.contains("segments arrived"), "{err}");
+    // Nothing was learnt: the next iteration runs from the same weights.
+    let before = params(&s);
+    let stats = s.iterate();
+    assert_eq!(stats.iteration, 1);
+    assert_ne!(params(&s), before);
+}

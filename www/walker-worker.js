@@ -10,6 +10,12 @@
 // The page numbers its runs: every message from it carries `run`, and every message posted
 // here carries the run of the trainer it speaks of, so the page can drop what an older run
 // posted before this worker saw the reset.
+//
+// Parallel collection: this worker (the learner) starts `collectors` − 1 more copies of itself
+// in the collector role ({type: "init", role: "collector"}). Each iteration the learner plans
+// the batch's segments, posts each collector its order, collects its own share, adds the
+// collectors' segments as they arrive and finishes the iteration. The batch is the same bits
+// for any number of collectors, so the run is too.
 let glue = null;
 let wasm = null;
 let trainer = null;
@@ -17,6 +23,11 @@ let generation = 0;
 let running = false;
 let ready = null;
 let run = 0;
+let collector = null; // in the collector role: the WalkerCollector
+let helpers = []; // in the learner role: the collector workers
+let wanted = 1; // workers collecting, this one included
+let init = null; // the init message, passed on to the collectors
+let busy = null; // the iteration under way, while its batch is being collected
 
 function fail(e, fatal) {
   postMessage({ type: "error", run, fatal, message: String((e && e.message) || e) });
@@ -30,8 +41,54 @@ function settingsMessage() {
 async function start(m) {
   glue = await import(m.pkg);
   wasm = await glue.default({ module_or_path: m.module });
+  init = m;
+  if (m.role === "collector") collector = new glue.WalkerCollector();
   postMessage({ type: "ready" });
 }
+
+// A collector worker, ready to take orders; rejects if it cannot start.
+function spawnCollector() {
+  const w = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
+  const h = { worker: w, reply: null };
+  h.ready = new Promise((ok, no) => {
+    w.onmessage = (e) => {
+      const r = e.data;
+      if (r.type === "ready") ok();
+      else if (h.reply) { const done = h.reply; h.reply = null; done(r); }
+      else if (r.type === "error") no(new Error(r.message));
+    };
+    w.onerror = (e) => { e.preventDefault(); const msg = "a collecting worker crashed (" + (e.message || "no details") + ")"; if (h.reply) { const done = h.reply; h.reply = null; done({ type: "error", message: msg }); } no(new Error(msg)); };
+  });
+  w.postMessage({ type: "init", module: init.module, pkg: init.pkg, role: "collector" });
+  return h;
+}
+
+// Brings the collector count to `wanted` − 1 (terminating any above it).
+async function staffed() {
+  while (helpers.length > wanted - 1) helpers.pop().worker.terminate();
+  while (helpers.length < wanted - 1) helpers.push(spawnCollector());
+  await Promise.all(helpers.map((h) => h.ready));
+}
+
+// One order to one collector: resolves with its segments' numbers.
+function order(h, text) {
+  return new Promise((ok, no) => {
+    h.reply = (r) => (r.type === "segments" ? ok(r.data) : no(new Error(r.message)));
+    h.worker.postMessage({ type: "collect", order: text });
+  });
+}
+
+// One iteration with the batch shared among the collectors; its statistics as JSON.
+async function iterateShared() {
+  await staffed();
+  const orders = trainer.plan(helpers.length + 1);
+  if (orders.length === 0) return trainer.iterate(); // a one-stream batch: no segments to share
+  const pending = orders.slice(1).map((text, i) => order(helpers[i], text));
+  trainer.collect_own(orders[0]);
+  for (const data of await Promise.all(pending)) trainer.add_segments(data);
+  return trainer.finish();
+}
+
 
 function fresh(m) {
   if (trainer) trainer.free();
@@ -47,23 +104,30 @@ async function loop(mine) {
     const t0 = performance.now();
     let stats, policy;
     try {
-      stats = JSON.parse(trainer.iterate());
+      busy = iterateShared();
+      stats = JSON.parse(await busy);
       policy = trainer.policy_json();
     } catch (e) {
       running = false;
       fail(e, false);
       return;
+    } finally {
+      busy = null;
     }
     const ms = performance.now() - t0;
     // The worker's wasm memory travels with each report so the page (and its benchmark) can
     // show that long training does not grow it.
-    postMessage({ type: "iteration", run: myRun, generation: mine, stats, ms, memory: wasm.memory.buffer.byteLength, policy });
+    postMessage({ type: "iteration", run: myRun, generation: mine, stats, ms, memory: wasm.memory.buffer.byteLength, policy, collecting: Math.min(helpers.length + 1, wanted) });
     await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
   }
 }
 
-onmessage = async (e) => {
-  const m = e.data;
+// Messages are handled one at a time, in order, and a reset or a settings change first waits
+// for the iteration under way (whose batch is out with the collectors) to finish.
+let queue = Promise.resolve();
+onmessage = (e) => { queue = queue.then(() => handle(e.data)); };
+
+async function handle(m) {
   if (m.type === "init") {
     ready = start(m).catch((err) => { fail(err, true); throw err; });
     return;
@@ -74,10 +138,28 @@ onmessage = async (e) => {
   } catch (_) {
     return; // already reported
   }
+  if (collector) {
+    // The collector role: orders in, segments out (transferred, not copied).
+    if (m.type !== "collect") return;
+    try {
+      const data = collector.collect(m.order);
+      postMessage({ type: "segments", data }, [data.buffer]);
+    } catch (err) {
+      postMessage({ type: "error", message: String((err && err.message) || err) });
+    }
+    return;
+  }
+  if (m.collectors !== undefined) {
+    const n = Math.floor(Number(m.collectors));
+    wanted = Number.isFinite(n) && n >= 1 ? Math.min(n, 64) : 1;
+  }
   try {
-    if (m.type === "reset") {
+    if (m.type === "workers") {
+      // The count is taken above; the next iteration collects with it.
+    } else if (m.type === "reset") {
       generation++;
       running = false;
+      if (busy) await busy.catch(() => {});
       fresh(m);
     } else if (m.type === "train") {
       if (!trainer) fresh(m);
@@ -90,6 +172,7 @@ onmessage = async (e) => {
       generation++;
       running = false;
     } else if (m.type === "settings" && trainer) {
+      if (busy) await busy.catch(() => {});
       trainer.set_settings(m.gamma, m.lambda, m.kl, m.batch >>> 0);
       postMessage(settingsMessage());
     } else if (m.type === "fault" && trainer) {
@@ -102,4 +185,4 @@ onmessage = async (e) => {
     running = false;
     fail(err, false);
   }
-};
+}

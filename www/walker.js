@@ -182,10 +182,26 @@ async function main() {
   fill("[data-race-lambda]", (el) => fmt(schema.race_lambdas[Number(el.dataset.raceLambda)]));
   fill("[data-setting]", (el) => fmt(schema.tasks[d0][el.dataset.setting]));
   fill("[data-hidden]", (el) => (facts.hidden[el.dataset.hidden] || []).join("-") || "–");
+  // Workers collecting each batch: by default one per core, at most one per segment (the
+  // page's own drawing is light). The race's two lanes share the cores.
+  const cores = Math.max(1, Math.floor(Number(navigator.hardwareConcurrency) || 1));
+  const most = facts.segments;
+  const askedWorkers = () => {
+    const n = Math.floor(Number($("collectors").value));
+    const ok = Number.isFinite(n) ? Math.min(Math.max(n, 1), most) : Math.min(cores, most);
+    if (String(ok) !== $("collectors").value) $("collectors").value = ok;
+    return ok;
+  };
+  Object.assign($("collectors"), { max: most, value: Math.min(cores, most) });
   const settings = () => ({
     task, seed: Number($("seed").value), gamma: Number($("gamma").value), lambda: Number($("lambda").value),
-    kl: Number($("max_kl").value), batch: Number($("batch").value),
+    kl: Number($("max_kl").value), batch: Number($("batch").value), collectors: askedWorkers(),
   });
+  const showWorkers = (n) => {
+    setText($("workers"), `${n} worker${n === 1 ? "" : "s"} collecting each batch of ${most} segments ` +
+      `(this browser reports ${cores} core${cores === 1 ? "" : "s"}); the run is the same bits for any count.`);
+  };
+  showWorkers(askedWorkers());
 
   const buttons = (on) => {
     $("train").disabled = !on || main_.training; $("pause").disabled = !on || !main_.training; $("reset").disabled = !on;
@@ -206,6 +222,7 @@ async function main() {
       $("how").textContent = "Training in this browser: iteration " + m.stats.iteration + ", " + m.stats.total_steps.toLocaleString() + " steps" +
         (main_.walkedAt ? `; walked at iteration ${main_.walkedAt.iteration}, after ${main_.walkedAt.secs.toFixed(0)} s` : "");
       describe(m.stats, m.ms);
+      if (m.collecting) showWorkers(m.collecting);
       probe.workerMemory.push(m.memory);
       workerMemory = m.memory;
     },
@@ -273,6 +290,8 @@ async function main() {
     $("update").textContent = "New run (" + task + " task, seed " + $("seed").value + "): press Train.";
   };
   for (const id of ["gamma", "lambda", "max_kl", "batch"]) $(id).onchange = () => main_.post("settings", settings());
+  // A new worker count applies from the next iteration (the run's numbers do not change).
+  $("collectors").onchange = () => { const s = settings(); showWorkers(s.collectors); main_.post("workers", s); };
   $("task").onchange = async () => {
     task = $("task").value;
     applyDefaults();
@@ -378,7 +397,8 @@ async function main() {
     main_.pause(); syncButtons();
     say($("race-note"), "");
     for (const [i, k] of ["a", "b"].entries()) {
-      const s = { ...settings(), seed: Number($("race-seed").value), lambda: Number($("race-lambda-" + k).value) };
+      const s = { ...settings(), seed: Number($("race-seed").value), lambda: Number($("race-lambda-" + k).value),
+        collectors: Math.max(1, Math.min(most, Math.floor(cores / 2))) };
       race[i].lambda = s.lambda;
       race[i].reset(s);
       race[i].train(s);

@@ -169,6 +169,10 @@ struct Tuning {
     /// Taken from the reward when the walker falls.
     #[arg(long)]
     fall_penalty: Option<f64>,
+    /// Segments per batch, each from a fresh episode start (1: one stream of episodes, the
+    /// layout of the records made before parallel collection).
+    #[arg(long)]
+    segments: Option<usize>,
 }
 
 fn set<T: Copy>(slot: &mut T, v: Option<T>) {
@@ -212,6 +216,7 @@ impl Tuning {
         set(&mut c.init_log_std, self.log_std);
         set(&mut c.trpo.fvp_fraction, self.fvp);
         set(&mut c.value.epsilon, self.vf_eps);
+        set(&mut c.segments, self.segments.map(|k| k.max(1)));
         c
     }
 
@@ -280,6 +285,9 @@ struct TrainArgs {
     /// Write one CSV row per iteration here.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Threads that collect each batch's segments (the run is the same bits for any count).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
 }
 
 #[derive(Args)]
@@ -433,6 +441,11 @@ fn train(a: &TrainArgs) -> Result<(), String> {
     let (env_cfg, cfg) = (a.tuning.env_config(), a.tuning.train_config());
     let mut log = a.csv.as_ref().map(CsvLog::create).transpose()?;
     let mut trainer = Trainer::new(WalkerEnv::new(env_cfg.clone()), cfg.clone(), a.seed);
+    trainer.set_collectors(
+        (1..a.threads.max(1))
+            .map(|_| WalkerEnv::new(env_cfg.clone()))
+            .collect(),
+    );
     let clock = Clock::start();
     let mut total_steps = 0;
     // One run, its iteration out of the budget (a run that walks stops early), on stderr when
@@ -487,7 +500,11 @@ fn train(a: &TrainArgs) -> Result<(), String> {
     );
     if let Some(path) = &a.out {
         let how = format!(
-            "native `walker train` (release build, one thread), {} task, {}, seed {}: {wall:.0} s wall-clock, {cpu:.0} s CPU",
+            "native `walker train` (release build, {}), {} task, {}, seed {}: {wall:.0} s wall-clock, {cpu:.0} s CPU",
+            match a.threads.max(1) {
+                1 => "one thread".to_string(),
+                n => format!("{n} threads collecting"),
+            },
             a.tuning.task.name(),
             a.tuning.settings_words(),
             a.seed

@@ -16,8 +16,9 @@ pub struct Step {
     pub truncated: bool,
 }
 
-/// An episodic environment with continuous actions, deterministic given its seed.
-pub trait Env {
+/// An episodic environment with continuous actions, deterministic given its seed. `Send`, so
+/// that a batch's segments can be collected on threads ([`crate::rl::segments`]).
+pub trait Env: Send {
     /// Length of the observation vector.
     fn observation_dim(&self) -> usize;
     /// Length of the action vector.

@@ -6,6 +6,11 @@ use crate::rl::rollout::BatchSize;
 use crate::walker::env::mirror_map;
 use crate::walker::{Task, WalkerConfig};
 
+/// Segments per batch on every walker task: 8 of 625 steps in the default 5,000-step batch,
+/// each a little longer than one 20 s episode at 30 actions/s (600 steps), so a walking policy
+/// still finishes an episode in every segment. Up to 8 workers can share a batch.
+pub const WALKER_SEGMENTS: usize = 8;
+
 /// The trainer settings the walker is trained with by default (the torque task's).
 pub fn default_train_config() -> TrainConfig {
     train_config_for(Task::Torque)
@@ -39,6 +44,8 @@ fn pd_train_config() -> TrainConfig {
         gamma: 0.99,
         lambda: 0.95,
         normalize_observations: true,
+        // Collected in parallel workers, the same bits for any number of them.
+        segments: WALKER_SEGMENTS,
         ..TrainConfig::default()
     };
     c.trpo.max_kl = 0.03;

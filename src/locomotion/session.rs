@@ -7,7 +7,9 @@ use super::evaluation::{evaluate, run_episode};
 use super::policy_file::{PolicyFile, TrainingRecord};
 use super::study::RACE_LAMBDAS;
 use crate::rl::agent::{Agent, IterationReport, TrainConfig, Trainer};
-use crate::rl::rollout::BatchSize;
+use crate::rl::policy::GaussianPolicy;
+use crate::rl::rollout::{BatchSize, Experience, RunningNorm};
+use crate::rl::segments::{self, SegmentSpec};
 use crate::walker::walk_test::{self, EVAL_EPISODES, Evaluation, WALK_TEST, eval_seeds, walked};
 use crate::walker::{Task, WalkerConfig, WalkerEnv, about};
 use serde::{Deserialize, Serialize};
@@ -102,7 +104,8 @@ pub fn page_schema() -> serde_json::Value {
 /// N·m), `obs_dim`, per task its environment settings (`tasks.<name>`, with `control_hz`) and
 /// hidden layer sizes (`hidden.<name>`), the walk test's bounds (`walk_test`: [`WALK_TEST`]'s
 /// fields plus `episodes`), and the push a drag gives (`push`: `per_m` N·s per metre dragged,
-/// `max` N·s per axis, `click_m` the shortest drag, `click_drag_m` the drag a click stands for).
+/// `max` N·s per axis, `click_m` the shortest drag, `click_drag_m` the drag a click stands for),
+/// and `segments`, the segments per batch (the most workers that can share one).
 pub fn page_facts() -> serde_json::Value {
     use crate::locomotion::player::{CLICK_DRAG_M, CLICK_M, PUSH_MAX, PUSH_PER_M};
     use crate::walker::OBS_DIM;
@@ -128,6 +131,7 @@ pub fn page_facts() -> serde_json::Value {
         "tasks": tasks,
         "hidden": hidden,
         "walk_test": walk,
+        "segments": super::config::WALKER_SEGMENTS,
         "push": {
             "per_m": PUSH_PER_M, "max": PUSH_MAX, "click_m": CLICK_M, "click_drag_m": CLICK_DRAG_M,
         },
@@ -274,6 +278,32 @@ fn pair_nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], 
     Ok([a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)])
 }
 
+/// What a collecting worker is sent for one iteration: the policy as it stands, the
+/// observation statistics, and its share of the batch's segments.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CollectOrder {
+    /// The task whose body collects.
+    pub task: Task,
+    /// The policy that acts.
+    pub policy: GaussianPolicy,
+    /// The statistics its observations are normalised by.
+    pub obs_norm: Option<RunningNorm>,
+    /// The segments to collect.
+    pub segments: Vec<SegmentSpec>,
+}
+
+impl CollectOrder {
+    /// Collects the order's segments with `env` (which must be the order's task's body).
+    pub fn collect(&self, env: &mut WalkerEnv) -> Vec<(usize, Experience)> {
+        segments::collect_all(
+            &mut [env],
+            &self.policy,
+            self.obs_norm.as_ref(),
+            &self.segments,
+        )
+    }
+}
+
 /// The trainer with the page's bookkeeping around it.
 pub struct Session {
     trainer: Trainer<WalkerEnv>,
@@ -283,6 +313,9 @@ pub struct Session {
     total_steps: usize,
     discarded: usize,
     faults: usize,
+    /// The agent as it was when the iteration under way was planned (restored if its batch
+    /// turns out poisoned), and the segments collected so far.
+    pending: Option<(Agent, Vec<(usize, Experience)>)>,
 }
 
 fn nonfinite(r: &IterationReport) -> bool {
@@ -314,6 +347,7 @@ impl Session {
             total_steps: 0,
             discarded: 0,
             faults: 0,
+            pending: None,
         };
         (session, notes)
     }
@@ -362,15 +396,76 @@ impl Session {
         self.faults += 1;
     }
 
+    /// Starts an iteration whose batch `workers` workers collect: one order for each, the
+    /// learner's own first ([`Session::collect`]), the rest for collectors
+    /// ([`CollectOrder::collect`]). Empty when the batch is one stream ([`Session::iterate`]
+    /// then runs the whole iteration). A fault waiting to be injected goes into segment 0,
+    /// which the learner always collects.
+    pub fn plan(&mut self, workers: usize) -> Vec<CollectOrder> {
+        let Some(specs) = self.trainer.plan() else {
+            return Vec::new();
+        };
+        if self.faults > 0 {
+            self.faults -= 1;
+            self.trainer.env_mut().inject_fault();
+        }
+        self.pending = Some((self.trainer.agent().clone(), Vec::new()));
+        let agent = self.trainer.agent();
+        let workers = workers.clamp(1, specs.len());
+        (0..workers)
+            .map(|w| CollectOrder {
+                task: self.settings.task,
+                policy: agent.policy.clone(),
+                obs_norm: agent.obs_norm.clone(),
+                segments: segments::share(&specs, w, workers),
+            })
+            .collect()
+    }
+
+    /// Collects `order` with the session's own body (the learner's share) and keeps the
+    /// segments for [`Session::finish`].
+    pub fn collect(&mut self, order: &CollectOrder) {
+        let parts = self.trainer.collect(&order.segments);
+        self.add(parts);
+    }
+
+    /// Keeps segments a collector sent.
+    pub fn add(&mut self, parts: Vec<(usize, Experience)>) {
+        if let Some((_, got)) = self.pending.as_mut() {
+            got.extend(parts);
+        }
+    }
+
+    /// Finishes the planned iteration once every segment is in; segments that do not make up
+    /// the planned batch are refused, and the iteration can be planned again.
+    pub fn finish(&mut self) -> Result<IterationStats, String> {
+        let (before, parts) = self.pending.take().ok_or("no iteration was planned")?;
+        let r = self.trainer.learn_from(parts)?;
+        Ok(self.account(before, r))
+    }
+
     /// Runs one iteration. A batch with non-finite numbers is discarded: the agent (policy,
     /// value function, observation statistics) is restored and the event counted.
     pub fn iterate(&mut self) -> IterationStats {
+        let orders = self.plan(1);
+        if let Some(order) = orders.first() {
+            self.collect(order);
+            return self
+                .finish()
+                .expect("a batch collected from its own plan fits it");
+        }
         let before = self.trainer.agent().clone();
         if self.faults > 0 {
             self.faults -= 1;
             self.trainer.env_mut().inject_fault();
         }
         let r = self.trainer.iterate();
+        self.account(before, r)
+    }
+
+    /// The page's bookkeeping after an iteration: discards a poisoned batch, runs the
+    /// evaluation episode(s), and builds the statistics.
+    fn account(&mut self, before: Agent, r: IterationReport) -> IterationStats {
         self.iteration += 1;
         self.total_steps += r.steps;
         let poisoned = nonfinite(&r)

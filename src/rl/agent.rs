@@ -18,10 +18,16 @@
 use crate::envs::Env;
 use crate::rl::mirror::Mirror;
 use crate::rl::policy::GaussianPolicy;
+#[cfg(feature = "walker")]
+use crate::rl::rollout::Experience;
 use crate::rl::rollout::{self, Batch, BatchSize, RunningNorm};
+#[cfg(feature = "walker")]
+use crate::rl::segments::{self, SegmentSpec};
 use crate::rl::trpo::{PolicyBatch, TrpoConfig, TrpoDiagnostics, trpo_step};
 use crate::rl::value::{self, ValueConfig, ValueDiagnostics, ValueFunction};
 use crate::rng::{Rng, seeded};
+#[cfg(feature = "walker")]
+use rand::Rng as _;
 use serde::{Deserialize, Serialize};
 
 /// Version of the saved agent format.
@@ -72,6 +78,20 @@ pub struct TrainConfig {
     /// too. Default none (the paper's plain network).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub symmetric_policy: Option<Mirror>,
+    /// A batch of [`BatchSize::Steps`] is this many segments, each from a fresh episode start
+    /// ([`crate::rl::segments`]), which any number of workers collect to the same bits.
+    /// Default 1: one stream of episodes, the paper's layout (a trajectory-count batch is
+    /// always one stream).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub segments: usize,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 impl Default for TrainConfig {
@@ -90,6 +110,7 @@ impl Default for TrainConfig {
             value: ValueConfig::default(),
             mirror: None,
             symmetric_policy: None,
+            segments: 1,
         }
     }
 }
@@ -163,6 +184,13 @@ pub struct IterationReport {
 /// Trains an agent in `E`, one iteration per call to [`Trainer::iterate`].
 pub struct Trainer<E: Env> {
     env: E,
+    /// More environments, one per extra collecting thread ([`Trainer::set_collectors`]).
+    #[cfg(feature = "walker")]
+    helpers: Vec<E>,
+    /// The segments of the batch under way, between [`Trainer::plan`] and
+    /// [`Trainer::learn_from`].
+    #[cfg(feature = "walker")]
+    planned: Option<Vec<SegmentSpec>>,
     config: TrainConfig,
     agent: Agent,
     rng: Rng,
@@ -220,6 +248,10 @@ impl<E: Env> Trainer<E> {
         );
         Trainer {
             env,
+            #[cfg(feature = "walker")]
+            helpers: Vec::new(),
+            #[cfg(feature = "walker")]
+            planned: None,
             config,
             agent,
             rng: seeded(seed ^ 0x9E37_79B9_7F4A_7C15),
@@ -231,6 +263,14 @@ impl<E: Env> Trainer<E> {
     /// Runs one iteration: collect a batch with the current policy, compute advantages with
     /// the current value function, take a TRPO step, then fit the value function.
     pub fn iterate(&mut self) -> IterationReport {
+        // Segmented batches are a walker option (the chapter pages' module leaves them out).
+        #[cfg(feature = "walker")]
+        if let Some(specs) = self.plan() {
+            let parts = self.collect(&specs);
+            return self
+                .learn_from(parts)
+                .expect("a batch collected from its own plan fits it");
+        }
         let cfg = &self.config;
         let batch = rollout::collect(
             &mut self.env,
@@ -240,6 +280,12 @@ impl<E: Env> Trainer<E> {
             cfg.batch,
             &mut self.rng,
         );
+        self.learn(batch)
+    }
+
+    /// The rest of an iteration, once its batch is in.
+    fn learn(&mut self, batch: Batch) -> IterationReport {
+        let cfg = &self.config;
         // V_φ(s_t) once: for GAE now, and as V_old (with its trace) for the fit after TRPO.
         let value_trace = self
             .agent
@@ -379,6 +425,67 @@ impl<E: Env> Trainer<E> {
     }
 }
 
+/// Batches as segments, collected on threads or by other workers ([`crate::rl::segments`]).
+#[cfg(feature = "walker")]
+impl<E: Env> Trainer<E> {
+    /// More environments to collect segments with, one thread each beside the trainer's own
+    /// (natively; a wasm build collects with them one after another). The results do not
+    /// depend on how many there are.
+    pub fn set_collectors(&mut self, envs: Vec<E>) {
+        self.helpers = envs;
+    }
+
+    /// Whether batches are collected as segments (else as one stream from the trainer's
+    /// generator).
+    pub fn segmented(&self) -> bool {
+        self.config.segments > 1 && matches!(self.config.batch, BatchSize::Steps(_))
+    }
+
+    /// Starts an iteration whose batch is collected elsewhere: the segments it is made of, to
+    /// hand out to workers ([`crate::rl::segments::share`]); `None` when batches are one
+    /// stream. Each call draws a fresh batch seed.
+    pub fn plan(&mut self) -> Option<Vec<SegmentSpec>> {
+        let BatchSize::Steps(total) = self.config.batch else {
+            return None;
+        };
+        if !self.segmented() {
+            return None;
+        }
+        let specs = segments::plan(self.rng.next_u64(), total, self.config.segments);
+        self.planned = Some(specs.clone());
+        Some(specs)
+    }
+
+    /// Collects `specs` with this trainer's environment (and its helpers): the learner's own
+    /// share of a planned batch.
+    pub fn collect(&mut self, specs: &[SegmentSpec]) -> Vec<(usize, Experience)> {
+        // The trainer's own environment is worker 0 (segment 0, where a fault is injected).
+        let mut envs: Vec<&mut E> = std::iter::once(&mut self.env)
+            .chain(self.helpers.iter_mut())
+            .collect();
+        segments::collect_all(
+            &mut envs,
+            &self.agent.policy,
+            self.agent.obs_norm.as_ref(),
+            specs,
+        )
+    }
+
+    /// Finishes the iteration [`Trainer::plan`] started, from every one of its segments
+    /// (collected anywhere, in any order). Segments that do not match the plan are refused and
+    /// nothing changes.
+    pub fn learn_from(
+        &mut self,
+        parts: Vec<(usize, Experience)>,
+    ) -> Result<IterationReport, String> {
+        let specs = self.planned.as_ref().ok_or("no batch was planned")?;
+        let parts = segments::check(specs, parts)?;
+        self.planned = None;
+        let batch = segments::join(parts, self.agent.value.as_ref());
+        Ok(self.learn(batch))
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::needless_range_loop)] // index loops read like the formulas they check
 mod tests {
@@ -388,6 +495,63 @@ mod tests {
     fn short(iterations: usize, seed: u64, config: TrainConfig) -> Vec<IterationReport> {
         let mut t = Trainer::new(CartPole::new(200), config, seed);
         (0..iterations).map(|_| t.iterate()).collect()
+    }
+
+    #[test]
+    #[cfg(feature = "walker")]
+    fn segmented_batches_give_the_same_run_on_one_two_or_four_threads() {
+        let config = TrainConfig {
+            batch: BatchSize::Steps(900),
+            segments: 5,
+            ..TrainConfig::default()
+        };
+        let run = |threads: usize| {
+            let mut t = Trainer::new(CartPole::new(200), config.clone(), 11);
+            t.set_collectors((1..threads).map(|_| CartPole::new(200)).collect());
+            let reports: Vec<IterationReport> = (0..4).map(|_| t.iterate()).collect();
+            (reports, t.agent().clone())
+        };
+        let one = run(1);
+        assert_eq!(run(2), one);
+        assert_eq!(run(4), one);
+        // Five segments start (at least) five episodes where one stream would start one.
+        assert!(one.0.iter().all(|r| r.steps == 900));
+        let stream = short(
+            4,
+            11,
+            TrainConfig {
+                segments: 1,
+                ..config
+            },
+        );
+        assert_ne!(stream, one.0, "segments change the batch");
+    }
+
+    #[test]
+    #[cfg(feature = "walker")]
+    fn a_plan_must_be_finished_with_its_own_segments() {
+        let config = TrainConfig {
+            batch: BatchSize::Steps(300),
+            segments: 3,
+            ..TrainConfig::default()
+        };
+        let mut t = Trainer::new(CartPole::new(200), config, 2);
+        assert!(t.learn_from(Vec::new()).unwrap_err().contains("no batch"));
+        let specs = t.plan().unwrap();
+        let mut parts = t.collect(&specs);
+        parts.pop();
+        assert!(t.learn_from(parts).is_err());
+        assert_eq!(t.iteration(), 0, "nothing was learnt from a partial batch");
+        // A trajectory-count batch is always one stream.
+        let mut cp = Trainer::new(
+            CartPole::new(200),
+            TrainConfig {
+                segments: 4,
+                ..TrainConfig::default()
+            },
+            2,
+        );
+        assert!(cp.plan().is_none());
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! - [`trpo`]: surrogate, analytic Fisher-vector product, KL-checked line search.
 //! - [`value`]: V_φ, eq.-30 trust-region fit, unconstrained Adam fit.
 //! - [`rollout`]: batches with termination/truncation bootstraps, GAE, targets, baselines.
+//! - [`segments`]: a batch as a fixed list of segments, the same bits for any worker count.
 //! - [`mirror`]: a task's symmetry map, for mirrored samples in the policy batch.
 //! - [`agent`]: [`agent::Trainer`] (`new`, `iterate`, `act`), the saved [`agent::Agent`].
 //! - [`experiment`]: the paper's cart-pole sweeps as pure per-seed functions.
@@ -21,5 +22,7 @@ pub mod mirror;
 pub mod mlp;
 pub mod policy;
 pub mod rollout;
+#[cfg(feature = "walker")]
+pub mod segments;
 pub mod trpo;
 pub mod value;

@@ -136,10 +136,86 @@ pub struct Batch {
 }
 
 /// How a collected step ended, before the values of final observations are known.
-enum RawEnd {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum RawEnd {
     Continues,
     Terminated,
     Truncated(usize), // index into the list of final observations
+}
+
+/// Experience as a worker collects it, before any value function has seen it: the per-step
+/// arrays of a [`Batch`], plus the observations its bootstraps need.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experience {
+    /// Observation width.
+    pub obs_dim: usize,
+    /// Action width.
+    pub act_dim: usize,
+    /// Steps collected.
+    pub n: usize,
+    /// Observations as the policy saw them, `n × obs_dim`.
+    pub obs: Vec<f64>,
+    /// Raw observations from the environment, `n × obs_dim`.
+    pub raw_obs: Vec<f64>,
+    /// Actions sampled, `n × act_dim`.
+    pub actions: Vec<f64>,
+    /// Rewards r_t.
+    pub rewards: Vec<f64>,
+    /// How each step ended.
+    pub(crate) ends: Vec<RawEnd>,
+    /// Index of each step within its episode.
+    pub timesteps: Vec<usize>,
+    /// The seen final observations of truncated episodes, row-major (their bootstraps).
+    pub finals: Vec<f64>,
+    /// The seen observation after the last step, when the collection cut an episode short.
+    pub cut: Option<Vec<f64>>,
+    /// Undiscounted return of every episode that ended.
+    pub episode_returns: Vec<f64>,
+    /// Length in steps of every episode that ended.
+    pub episode_lengths: Vec<usize>,
+}
+
+impl Experience {
+    /// The batch this experience makes: V (if any) of each final observation becomes its
+    /// truncation's bootstrap, and V of the cut observation the batch's `last_value`; without
+    /// V those bootstrap from 0.
+    pub fn into_batch(self, value: Option<&ValueFunction>) -> Batch {
+        let obs_dim = self.obs_dim;
+        let count = self.finals.len() / obs_dim.max(1);
+        let final_values = match value {
+            Some(v) if count > 0 => v.predict(&self.finals, count),
+            _ => vec![0.0; count],
+        };
+        let ends = self
+            .ends
+            .iter()
+            .map(|e| match e {
+                RawEnd::Continues => StepEnd::Continues,
+                RawEnd::Terminated => StepEnd::Terminated,
+                RawEnd::Truncated(i) => StepEnd::Truncated {
+                    next_value: final_values[*i],
+                },
+            })
+            .collect();
+        let last_value = match (&self.cut, value) {
+            (Some(o), Some(v)) => v.predict(o, 1)[0],
+            _ => 0.0,
+        };
+        Batch {
+            obs_dim,
+            act_dim: self.act_dim,
+            n: self.n,
+            obs: self.obs,
+            raw_obs: self.raw_obs,
+            actions: self.actions,
+            rewards: self.rewards,
+            ends,
+            timesteps: self.timesteps,
+            last_value,
+            episode_returns: self.episode_returns,
+            episode_lengths: self.episode_lengths,
+        }
+    }
 }
 
 /// Runs `policy` in `env` until `size` is reached. Episode seeds come from `rng`, as does the
@@ -153,9 +229,21 @@ pub fn collect<E: Env>(
     size: BatchSize,
     rng: &mut Rng,
 ) -> Batch {
+    run(env, policy, norm, size, rng).into_batch(value)
+}
+
+/// The collection loop of [`collect`], stopping short of the value function: what a
+/// collecting worker does ([`crate::rl::segments`]).
+pub fn run<E: Env>(
+    env: &mut E,
+    policy: &GaussianPolicy,
+    norm: Option<&RunningNorm>,
+    size: BatchSize,
+    rng: &mut Rng,
+) -> Experience {
     let (obs_dim, act_dim) = (env.observation_dim(), env.action_dim());
     let see = |o: &[f64]| norm.map_or_else(|| o.to_vec(), |nm| nm.normalize(o));
-    let mut b = Batch {
+    let mut b = Experience {
         obs_dim,
         act_dim,
         n: 0,
@@ -165,14 +253,12 @@ pub fn collect<E: Env>(
         rewards: Vec::new(),
         ends: Vec::new(),
         timesteps: Vec::new(),
-        last_value: 0.0,
+        finals: Vec::new(),
+        cut: None,
         episode_returns: Vec::new(),
         episode_lengths: Vec::new(),
     };
-    let mut raw_ends = Vec::new();
-    let mut finals: Vec<f64> = Vec::new(); // seen final observations of truncated episodes
-    let mut cut_obs: Option<Vec<f64>> = None;
-    let done = |b: &Batch| match size {
+    let done = |b: &Experience| match size {
         BatchSize::Trajectories(k) => b.episode_lengths.len() >= k,
         BatchSize::Steps(n) => b.n >= n,
     };
@@ -194,13 +280,13 @@ pub fn collect<E: Env>(
             let end = if step.terminated {
                 RawEnd::Terminated
             } else if step.truncated {
-                finals.extend(see(&step.observation));
-                RawEnd::Truncated(finals.len() / obs_dim - 1)
+                b.finals.extend(see(&step.observation));
+                RawEnd::Truncated(b.finals.len() / obs_dim - 1)
             } else {
                 RawEnd::Continues
             };
             let episode_over = !matches!(end, RawEnd::Continues);
-            raw_ends.push(end);
+            b.ends.push(end);
             if episode_over {
                 b.episode_returns.push(ret);
                 b.episode_lengths.push(t);
@@ -208,27 +294,10 @@ pub fn collect<E: Env>(
             }
             raw = step.observation;
             if matches!(size, BatchSize::Steps(n) if b.n >= n) {
-                cut_obs = Some(see(&raw));
+                b.cut = Some(see(&raw));
                 break;
             }
         }
-    }
-    let final_values = match value {
-        Some(v) if !finals.is_empty() => v.predict(&finals, finals.len() / obs_dim),
-        _ => vec![0.0; finals.len() / obs_dim.max(1)],
-    };
-    b.ends = raw_ends
-        .iter()
-        .map(|e| match e {
-            RawEnd::Continues => StepEnd::Continues,
-            RawEnd::Terminated => StepEnd::Terminated,
-            RawEnd::Truncated(i) => StepEnd::Truncated {
-                next_value: final_values[*i],
-            },
-        })
-        .collect();
-    if let (Some(o), Some(v)) = (cut_obs, value) {
-        b.last_value = v.predict(&o, 1)[0];
     }
     b
 }

@@ -1,5 +1,5 @@
-//! The walker page's wasm exports: a trainer for the Web Worker, and a player plus chart
-//! drawing for the main thread.
+//! The walker page's wasm exports: a trainer for the learning Web Worker, a collector for the
+//! workers that share its batches, and a player plus chart drawing for the main thread.
 
 use super::canvas::draw_on;
 use crate::charts::Theme;
@@ -7,9 +7,12 @@ use crate::charts::walker::curves::{draw_curves, draw_race_curves};
 use crate::charts::walker::{Frame, View, draw_frame};
 use crate::locomotion::evaluation::evaluate_file;
 use crate::locomotion::replay::Replay;
-use crate::locomotion::session::{IterationStats, Session, Settings, page_facts, page_schema};
+use crate::locomotion::session::{
+    CollectOrder, IterationStats, Session, Settings, page_facts, page_schema,
+};
 use crate::locomotion::{Player, PolicyFile, train_config_for};
-use crate::walker::{Task, WalkerConfig};
+use crate::rl::segments;
+use crate::walker::{Task, WalkerConfig, WalkerEnv};
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
@@ -94,6 +97,39 @@ impl WalkerTrainer {
         serde_json::to_string(&self.session.iterate()).unwrap_or_default()
     }
 
+    /// Starts an iteration that `workers` workers collect (clamped to 1..segments per batch):
+    /// one order per worker as JSON, the learner's own first (for [`WalkerTrainer::collect_own`]),
+    /// the rest for [`WalkerCollector::collect`]. Empty when the batch is one stream; then
+    /// [`WalkerTrainer::iterate`] runs the whole iteration.
+    pub fn plan(&mut self, workers: u32) -> Vec<String> {
+        self.session
+            .plan(workers as usize)
+            .iter()
+            .map(|o| serde_json::to_string(o).unwrap_or_default())
+            .collect()
+    }
+
+    /// Collects the learner's own order (the first [`WalkerTrainer::plan`] returned).
+    pub fn collect_own(&mut self, order: &str) -> Result<(), JsError> {
+        let order: CollectOrder =
+            serde_json::from_str(order).map_err(|e| JsError::new(&e.to_string()))?;
+        self.session.collect(&order);
+        Ok(())
+    }
+
+    /// Adds the segments a collector posted ([`WalkerCollector::collect`]'s numbers).
+    pub fn add_segments(&mut self, data: &[f64]) -> Result<(), JsError> {
+        self.session
+            .add(segments::decode(data).map_err(|e| JsError::new(&e))?);
+        Ok(())
+    }
+
+    /// Finishes the planned iteration once every segment is in; its statistics as JSON.
+    pub fn finish(&mut self) -> Result<String, JsError> {
+        let stats = self.session.finish().map_err(|e| JsError::new(&e))?;
+        Ok(serde_json::to_string(&stats).unwrap_or_default())
+    }
+
     /// The next batch will contain a non-finite observation (shows the discard path).
     pub fn inject_fault(&mut self) {
         self.session.inject_fault();
@@ -104,6 +140,42 @@ impl WalkerTrainer {
         self.session
             .policy_file("trained in the browser (Web Worker, wasm)")
             .to_json()
+    }
+}
+
+/// Runs in a collecting Web Worker: collects the segments a learner's order names.
+#[wasm_bindgen]
+pub struct WalkerCollector {
+    env: Option<(Task, WalkerEnv)>,
+}
+
+#[wasm_bindgen]
+impl WalkerCollector {
+    /// A collector with no body yet (the first order says which task's).
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> WalkerCollector {
+        WalkerCollector { env: None }
+    }
+
+    /// Collects an order ([`WalkerTrainer::plan`]'s JSON) and returns its segments as numbers
+    /// for [`WalkerTrainer::add_segments`]; a malformed order is refused with the reason.
+    pub fn collect(&mut self, order: &str) -> Result<Vec<f64>, JsError> {
+        let order: CollectOrder =
+            serde_json::from_str(order).map_err(|e| JsError::new(&e.to_string()))?;
+        if self.env.as_ref().is_none_or(|(t, _)| *t != order.task) {
+            self.env = Some((
+                order.task,
+                WalkerEnv::new(WalkerConfig::for_task(order.task)),
+            ));
+        }
+        let (_, env) = self.env.as_mut().expect("set just above");
+        Ok(segments::encode(&order.collect(env)))
+    }
+}
+
+impl Default for WalkerCollector {
+    fn default() -> Self {
+        WalkerCollector::new()
     }
 }
 
