@@ -197,6 +197,7 @@ if (throughputOnly) {
   // 2a. Time to walk (or to K iterations), seed by seed, from the page's own Train button,
   // once per worker count asked for (the page's default when none is).
   const counts = workerCounts.length ? workerCounts : [0];
+  const median = (xs) => { const v = xs.slice().sort((a, b) => a - b); return v.length ? (v.length % 2 ? v[(v.length - 1) / 2] : (v[v.length / 2 - 1] + v[v.length / 2]) / 2) : NaN; };
   const times = new Map(counts.map((n) => [n, []]));
   let walked = 0;
   for (const seed of seeds) {
@@ -204,9 +205,12 @@ if (throughputOnly) {
       const page = await open();
       const t0 = await train(page, seed, workers);
       let seen = 0, result = null;
+      const phases = [];
       while (!result && Date.now() - t0 < budget * 1000) {
         await page.waitForTimeout(250);
         const h = await page.evaluate(() => window.walkerHistory.map((s) => [s.iteration, s.walked]));
+        const ph = await page.evaluate(() => window.walkerProbe.phases());
+        if (ph && (!phases.length || phases.at(-1) !== JSON.stringify(ph))) phases.push(JSON.stringify(ph));
         // The worker runs the walk test (5 episodes: distance, no fall, the gait's bounds) whenever
         // that iteration's one evaluation episode looks like walking, and reports it as `walked`.
         for (; seen < h.length; seen++) {
@@ -219,6 +223,14 @@ if (throughputOnly) {
       const line = await page.textContent("#workers");
       const f = frames.length ? `main-thread frame work p95 ${p95(frames.map((x) => x.work)).toFixed(2)} ms, frame-to-frame p95 ${p95(frames.map((x) => x.gap)).toFixed(1)} ms (${frames.length} windows of 600 frames)` : "no frame windows";
       const who = `seed ${seed}, ${line.split(" each")[0]}`;
+      // The learner's iteration, median of the iterations sampled: orders out, its own share,
+      // waiting for the collectors, the update.
+      if (phases.length) {
+        const ps = phases.map((p) => JSON.parse(p));
+        const med = (k) => median(ps.map((p) => p[k]));
+        console.log(`${who}: one iteration's time in the learner (median of ${ps.length} sampled): orders ${med("orders").toFixed(1)} ms, ` +
+          `own share of the batch ${med("own").toFixed(0)} ms, waiting for the collectors ${med("wait").toFixed(0)} ms, joining + update + evaluation ${med("update").toFixed(0)} ms`);
+      }
       if (result) {
         if (!fixedIterations) walked++;
         times.get(workers).push(result.secs);
@@ -231,7 +243,6 @@ if (throughputOnly) {
       await page.close();
     }
   }
-  const median = (xs) => { const v = xs.slice().sort((a, b) => a - b); return v.length ? (v.length % 2 ? v[(v.length - 1) / 2] : (v[v.length / 2 - 1] + v[v.length / 2]) / 2) : NaN; };
   if (counts.length > 1) {
     const base = median(times.get(counts[0]));
     for (const n of counts) {

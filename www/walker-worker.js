@@ -78,15 +78,26 @@ function order(h, text) {
   });
 }
 
+// Where the last iteration's time went, ms: planning and posting the orders, collecting the
+// learner's own share, waiting for the collectors' segments, and adding them plus the update.
+let phases = null;
+
 // One iteration with the batch shared among the collectors; its statistics as JSON.
 async function iterateShared() {
   await staffed();
+  const t0 = performance.now();
   const orders = trainer.plan(helpers.length + 1);
-  if (orders.length === 0) return trainer.iterate(); // a one-stream batch: no segments to share
+  if (orders.length === 0) { phases = null; return trainer.iterate(); } // one stream: nothing to share
   const pending = orders.slice(1).map((text, i) => order(helpers[i], text));
+  const t1 = performance.now();
   trainer.collect_own(orders[0]);
-  for (const data of await Promise.all(pending)) trainer.add_segments(data);
-  return trainer.finish();
+  const t2 = performance.now();
+  const parts = await Promise.all(pending);
+  const t3 = performance.now();
+  for (const data of parts) trainer.add_segments(data);
+  const stats = trainer.finish();
+  phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: performance.now() - t3 };
+  return stats;
 }
 
 
@@ -117,7 +128,7 @@ async function loop(mine) {
     const ms = performance.now() - t0;
     // The worker's wasm memory travels with each report so the page (and its benchmark) can
     // show that long training does not grow it.
-    postMessage({ type: "iteration", run: myRun, generation: mine, stats, ms, memory: wasm.memory.buffer.byteLength, policy, collecting: Math.min(helpers.length + 1, wanted) });
+    postMessage({ type: "iteration", run: myRun, generation: mine, stats, ms, memory: wasm.memory.buffer.byteLength, policy, collecting: Math.min(helpers.length + 1, wanted), phases });
     await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
   }
 }

@@ -98,6 +98,7 @@ function makeLane(ctx, opts) {
     lane.generations.push(m.generation);
     if (lane.generations.length > 20) lane.generations.shift();
     lane.history.push({ iteration, total_steps, mean_return, mean_length_s, eval_distance, eval_fell, walked });
+    lane.phases = m.phases;
     if (lane.history.length > 1500) {
       const keep = lane.history.filter((_, i) => i >= 750 || i % 2 === 0);
       lane.history.length = 0;
@@ -236,6 +237,7 @@ async function main() {
     race: () => ["a", "b"].map((_, i) => (race[i] ? { history: race[i].history, walkedAt: race[i].walkedAt } : { history: [], walkedAt: null })),
     throwInWorker: () => main_.worker.postMessage({ type: "throw" }),
     generations: () => main_.generations.slice(),
+    phases: () => main_.phases || null,
     dropped: () => [main_, ...race].map((l) => l.dropped),
     replay: () => ({ playing, time: main_.player.time(), episodes: main_.player.episodes() }),
   });

@@ -653,7 +653,111 @@ fn bench(a: &BenchArgs) -> Result<(), String> {
         batch.n,
         batch.n as f64 / t_collect
     );
+    bench_update_parts(&trainer, &batch, &adv, &targets, &tc, t_trpo, t_vf);
     Ok(())
+}
+
+/// The TRPO step and the value fit split into their parts, each part timed on its own with
+/// the public pieces the two updates are made of; what is left of the whole is the line search
+/// (trial steps, their forward passes and KLs) and the bookkeeping.
+fn bench_update_parts(
+    trainer: &Trainer<WalkerEnv>,
+    batch: &rollout::Batch,
+    adv: &[f64],
+    targets: &[f64],
+    tc: &TrainConfig,
+    t_trpo: f64,
+    t_vf: f64,
+) {
+    // The fastest of five runs of each part: a shared machine only ever adds time.
+    let time = |f: &mut dyn FnMut()| {
+        (0..5)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let agent = trainer.agent();
+    let t_trpo = t_trpo.min(time(&mut || {
+        let mut p = agent.policy.clone();
+        trpo::trpo_step(
+            &mut p,
+            &trpo::PolicyBatch {
+                obs: &batch.obs,
+                actions: &batch.actions,
+                advantages: adv,
+                n: batch.n,
+            },
+            &tc.trpo,
+        );
+    }));
+    let t_vf = t_vf.min(time(&mut || {
+        if let Some(v) = agent.value.as_ref() {
+            let mut v = v.clone();
+            value::fit(
+                &mut v,
+                &batch.obs,
+                targets,
+                batch.n,
+                &tc.value,
+                &mut gae_explained::rng::seeded(1),
+            );
+        }
+    }));
+    let policy = &agent.policy;
+    let pb = trpo::PolicyBatch {
+        obs: &batch.obs,
+        actions: &batch.actions,
+        advantages: adv,
+        n: batch.n,
+    };
+    let mut logp = Vec::new();
+    let t_old = time(&mut || {
+        logp = policy.log_prob_from_means(&policy.means(&batch.obs, batch.n), &batch.actions)
+    });
+    let mut g = Vec::new();
+    let t_grad = time(&mut || g = trpo::surrogate_and_grad(policy, &pb, &logp).1);
+    // The Fisher-vector products run on a subsample of the batch (fvp_fraction).
+    let m = ((batch.n as f64 * tc.trpo.fvp_fraction).ceil() as usize).clamp(1, batch.n);
+    let mut sub = None;
+    let t_sub = time(&mut || sub = Some(policy.trace(&batch.obs[..m * batch.obs_dim], m)));
+    let sub = sub.expect("traced just above");
+    let fvps = tc.trpo.cg_iterations + 1; // CG's products and the step's sᵀFs
+    let t_fvp = time(&mut || {
+        for _ in 0..fvps {
+            std::hint::black_box(trpo::fisher_vector_product(policy, &sub, &g, 0.1));
+        }
+    });
+    let rest = t_trpo - t_old - t_grad - t_sub - t_fvp;
+    println!("the updates' parts, each the fastest of 5 runs:");
+    println!(
+        "  TRPO {t_trpo:.3} s: old policy's log-probabilities {t_old:.3} s, surrogate gradient {t_grad:.3} s, \
+         subsample forward {t_sub:.3} s, {fvps} Fisher-vector products {t_fvp:.3} s ({:.1} ms each, {m} samples), \
+         line search and the rest {rest:.3} s",
+        1e3 * t_fvp / fvps as f64
+    );
+    let Some(vf) = agent.value.as_ref() else {
+        return;
+    };
+    let mut trace = None;
+    let t_fwd = time(&mut || trace = Some(vf.net.forward_trace(&batch.obs, batch.n)));
+    let trace = trace.expect("traced just above");
+    let mut vg = Vec::new();
+    let t_vgrad = time(&mut || vg = value::squared_error_gradient(&vf.net, &trace, targets));
+    let products = tc.value.cg_iterations + 1;
+    let t_gn = time(&mut || {
+        for _ in 0..products {
+            std::hint::black_box(value::gauss_newton_product(&vf.net, &trace, &vg, 1e-3));
+        }
+    });
+    println!(
+        "  value fit {t_vf:.3} s: forward pass {t_fwd:.3} s, gradient {t_vgrad:.3} s, {products} Gauss-Newton products {t_gn:.3} s \
+         ({:.1} ms each), trust-region steps and the rest {:.3} s",
+        1e3 * t_gn / products as f64,
+        t_vf - t_fwd - t_vgrad - t_gn
+    );
 }
 
 fn render(a: &RenderArgs) -> Result<(), String> {
