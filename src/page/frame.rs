@@ -1,18 +1,32 @@
 //! How much of a widget's background work runs in one animation frame.
 
-/// Milliseconds of background work per animation frame: leaves room to draw at 60 fps.
-pub const TICK_BUDGET_MS: f64 = 10.0;
+/// Milliseconds of a pump frame's work, its redraw included. A 60 Hz frame is 16.7 ms; the rest
+/// is left for the canvas's raster and the browser's own work of the frame. (A fixed 10 ms of
+/// ticks plus a 5–8 ms redraw made the value trust region's "Run 20 batches" frames 18–29 ms.)
+pub const FRAME_WORK_MS: f64 = 12.0;
+
+/// Milliseconds of ticks a frame may take when its redraw takes `draw_ms` (the last redraw's
+/// time, the best guess of the next one's): what is left of [`FRAME_WORK_MS`], never below 0.
+pub fn tick_budget(draw_ms: f64) -> f64 {
+    if draw_ms.is_finite() {
+        (FRAME_WORK_MS - draw_ms).max(0.0)
+    } else {
+        0.0
+    }
+}
 
 /// Runs one frame's share of background work and says whether more remains: the first `tick`
 /// always; then, unless the work is `paced` (one tick per displayed frame, an animation), more
-/// ticks while they report more work and `elapsed_ms` stays under [`TICK_BUDGET_MS`].
+/// ticks while they report more work and `elapsed_ms` stays under `budget_ms` (see
+/// [`tick_budget`]).
 pub fn run_frame(
     mut tick: impl FnMut() -> bool,
     paced: bool,
     mut elapsed_ms: impl FnMut() -> f64,
+    budget_ms: f64,
 ) -> bool {
     let mut more = tick();
-    while more && !paced && elapsed_ms() < TICK_BUDGET_MS {
+    while more && !paced && elapsed_ms() < budget_ms {
         more = tick();
     }
     more
@@ -23,7 +37,8 @@ mod tests {
     use super::*;
     use std::cell::Cell;
 
-    /// Work of `left` ticks, each taking `ms` on a fake clock; returns (more, ticks done).
+    /// Work of `left` ticks, each taking `ms` on a fake clock, in a frame whose redraw takes
+    /// 2 ms (a budget of 10 ms of ticks); returns (more, ticks done).
     fn frame(left: usize, ms: f64, paced: bool) -> (bool, usize) {
         let (done, clock) = (Cell::new(0), Cell::new(0.0));
         let more = run_frame(
@@ -34,6 +49,7 @@ mod tests {
             },
             paced,
             || clock.get(),
+            tick_budget(2.0),
         );
         (more, done.get())
     }
@@ -46,6 +62,24 @@ mod tests {
         // A tick longer than the budget still runs once a frame.
         assert_eq!(frame(100, 50.0, false), (true, 1));
         assert_eq!(frame(1, 0.0, false), (false, 1));
+    }
+
+    #[test]
+    fn the_redraw_comes_out_of_the_frame() {
+        assert_eq!(tick_budget(2.0), 10.0);
+        assert_eq!(tick_budget(7.5), 4.5);
+        // A redraw that fills the frame alone leaves one tick per frame (the first always runs).
+        assert_eq!(tick_budget(20.0), 0.0);
+        assert_eq!(tick_budget(f64::NAN), 0.0);
+        let (done, clock) = (Cell::new(0), Cell::new(0.0));
+        let tick = || {
+            done.set(done.get() + 1);
+            clock.set(clock.get() + 3.0);
+            true
+        };
+        assert!(run_frame(tick, false, || clock.get(), tick_budget(7.0)));
+        // 3 ms ticks under a 5 ms budget: the clock reads 3, then 6 stops them.
+        assert_eq!(done.get(), 2);
     }
 
     #[test]

@@ -352,8 +352,10 @@ pub(super) fn pump(state: &Rc<RefCell<Mounted>>) {
             let mut m = st.borrow_mut();
             let start = dom::now_ms();
             let paced = m.widget.one_tick_per_frame();
+            // The frame's redraw is paid out of the same frame: the last one says how much.
+            let budget = frame::tick_budget(m.last_draw_ms);
             let more = !m.detached
-                && frame::run_frame(|| m.widget.tick(), paced, || dom::now_ms() - start);
+                && frame::run_frame(|| m.widget.tick(), paced, || dom::now_ms() - start, budget);
             if !m.detached {
                 m.redraw();
             }
