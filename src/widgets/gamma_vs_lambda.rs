@@ -21,7 +21,7 @@ params! { GammaVsLambda;
     GAMMA = ParamSpec::slider("gamma", "γ (discount)", 0.5, 1.0, 0.001, 0.95),
         help param_help::GAMMA, get |w| w.gamma, set GammaVsLambda::set_gamma;
     LAMBDA = ParamSpec::slider("lambda", "λ (GAE)", 0.0, 1.0, 0.01, 0.9),
-        help param_help::LAMBDA, get |w| w.lambda, set |w, v| { w.lambda = v; w.measure() };
+        help param_help::LAMBDA, get |w| w.lambda, set GammaVsLambda::set_lambda;
     ERROR = error_size(3.0, 0.3), help param_help::ERROR,
         get |w| w.error, set |w, v| { w.error = v; w.critic_changed() };
     KIND = bench_params::KIND, help param_help::KIND,
@@ -81,6 +81,9 @@ pub struct Measured {
     pub variance: f64,
 }
 
+/// What a measured readout says while its episodes are still being drawn.
+pub const SAMPLING: &str = "sampling…";
+
 /// The policy's preference for "right" (logit), the same as the Ψ widget's default.
 const BETA: f64 = 0.4;
 /// Points on each bias curve: every 0.025 in λ. The curves are smooth, and each point is a
@@ -90,6 +93,9 @@ const CURVE_POINTS: usize = 41;
 const LAGS: usize = 40;
 /// Steps of the sampled episode shown (it usually ends sooner).
 const SHOWN_STEPS: usize = 150;
+/// Episodes drawn per slice of background work: a few milliseconds in wasm, so the page's
+/// pump fits several into a frame beside the redraw (100 at once cost a press 15–30 ms).
+const SLICE: usize = 20;
 
 /// The widget's state and everything cached from it.
 #[derive(Clone, Debug)]
@@ -114,8 +120,16 @@ pub struct GammaVsLambda {
     shaped: Vec<f64>,
     /// Episodes from μ0 for the measured biases.
     episodes: Trajectories,
-    /// Measured biases: γ alone, λ alone, both (at the slider values).
+    /// Measured biases: γ alone, λ alone, both (at the slider values); `None` while episodes
+    /// are still being drawn.
     measured: [Option<Measured>; 3],
+    /// Episodes still to draw, a [`SLICE`] per tick; they are measured when all are in.
+    queued: usize,
+    /// The exact biases (γ alone, λ alone, both) at the current settings: each is a linear
+    /// solve, and the chart and the readouts both show them.
+    exact: [f64; 3],
+    /// A^π(s_t, →) undiscounted and at γ (two more solves), for the readouts.
+    advantages: (f64, f64),
 }
 
 impl Default for GammaVsLambda {
@@ -137,6 +151,9 @@ impl Default for GammaVsLambda {
             shaped: Vec::new(),
             episodes: Trajectories::new(),
             measured: [None; 3],
+            queued: 0,
+            exact: [f64::NAN; 3],
+            advantages: (f64::NAN, f64::NAN),
             model,
         };
         let none = CriticError::NONE;
@@ -146,7 +163,10 @@ impl Default for GammaVsLambda {
         w.refresh_critic_curves();
         w.refresh_response();
         w.resample();
+        w.refresh_exact();
+        // The first episodes are part of opening the widget, not of a press.
         w.sample_episodes(100);
+        while w.sample_slice() {}
         w
     }
 }
@@ -173,20 +193,29 @@ impl GammaVsLambda {
 
     /// Relative gradient bias of GAE(γ, λ = 1): the price of discounting alone.
     pub fn bias_from_gamma(&self) -> f64 {
-        self.model
-            .relative_bias(self.gamma, 1.0, &CriticError::NONE)
+        self.exact[0]
     }
 
     /// Relative gradient bias of GAE(γ = 1, λ) with the current critic: the price of λ alone.
     pub fn bias_from_lambda(&self) -> f64 {
-        self.model
-            .relative_bias(1.0, self.lambda, &self.critic_error())
+        self.exact[1]
     }
 
     /// Relative gradient bias of GAE(γ, λ) with the current critic.
     pub fn bias_of_both(&self) -> f64 {
-        self.model
-            .relative_bias(self.gamma, self.lambda, &self.critic_error())
+        self.exact[2]
+    }
+
+    /// Solves again for the exact biases and advantages at the current settings.
+    fn refresh_exact(&mut self) {
+        let err = self.critic_error();
+        self.exact = [
+            self.model
+                .relative_bias(self.gamma, 1.0, &CriticError::NONE),
+            self.model.relative_bias(1.0, self.lambda, &err),
+            self.model.relative_bias(self.gamma, self.lambda, &err),
+        ];
+        self.advantages = self.solve_advantages();
     }
 
     /// χ(l) for l = 0 … LAGS−1 at (s_t, right).
@@ -204,9 +233,9 @@ impl GammaVsLambda {
         self.measured
     }
 
-    /// Number of episodes the measured biases use.
+    /// Number of episodes the measured biases use (once those still being drawn are in).
     pub fn measured_episodes(&self) -> usize {
-        self.episodes.len()
+        self.episodes.len() + self.queued
     }
 
     /// A new γ: the curves that use it, the shaped episode and the measured biases.
@@ -214,14 +243,23 @@ impl GammaVsLambda {
         self.gamma = gamma;
         self.refresh_both_curve();
         self.resample();
+        self.refresh_exact();
         self.measure();
         self.refresh_shaped_response();
+    }
+
+    /// A new λ: the biases at it.
+    fn set_lambda(&mut self, lambda: f64) {
+        self.lambda = lambda;
+        self.refresh_exact();
+        self.measure();
     }
 
     /// A new critic error (size or kind): everything the critic enters.
     fn critic_changed(&mut self) {
         self.refresh_critic_curves();
         self.resample();
+        self.refresh_exact();
         self.measure();
         self.refresh_shaped_response();
     }
@@ -231,33 +269,56 @@ impl GammaVsLambda {
         self.state = (state as usize).min(9);
         self.refresh_response();
         self.resample();
+        self.advantages = self.solve_advantages();
     }
 
     /// A new seed: a new critic noise field, shaped episode and measured episodes (as many as
-    /// before, at least two).
+    /// before, at least two; drawn in the background, see [`Widget::tick`]).
     fn set_seed(&mut self, seed: f64) {
         self.seed = seed as u64;
         self.refresh_critic_curves();
         self.resample();
-        let n = self.episodes.len().max(2);
+        self.refresh_exact();
+        let n = self.measured_episodes().max(2);
         self.episodes.clear();
+        self.queued = 0;
         self.sample_episodes(n);
         self.refresh_shaped_response();
     }
 
-    /// Draws `count` more episodes (up to [`MAX_MEASURED`]) and re-measures.
+    /// Queues `count` more episodes (up to [`MAX_MEASURED`] in all); the measured biases wait
+    /// for them.
     fn sample_episodes(&mut self, count: usize) {
+        let have = self.measured_episodes();
+        self.queued += count.min(MAX_MEASURED - have);
+        self.measure();
+    }
+
+    /// Draws up to [`SLICE`] of the queued episodes, and measures all of them once the last is
+    /// in; says whether more remain. Episode i has its own seed, so slices draw the same
+    /// episodes as one call would.
+    fn sample_slice(&mut self) -> bool {
+        if self.queued == 0 {
+            return false;
+        }
         let from = self.episodes.len();
-        let count = count.min(MAX_MEASURED - from);
+        let count = self.queued.min(SLICE);
         // The episodes' own seed stream, apart from the shaping view's.
         let seed = self.seed ^ 0x6D65_6173_7572_6564;
         self.model
             .sample_episodes(&mut self.episodes, seed, (from as u64, count as u64));
+        self.queued -= count;
         self.measure();
+        self.queued > 0
     }
 
-    /// Re-scores the stored episodes at the current sliders.
+    /// Re-scores the stored episodes at the current sliders (nothing while more are queued:
+    /// the last slice measures them all).
     fn measure(&mut self) {
+        if self.queued > 0 {
+            self.measured = [None; 3];
+            return;
+        }
         if self.episodes.len() < 2 {
             self.measured = [None; 3];
             return;
@@ -346,7 +407,7 @@ impl GammaVsLambda {
         self.shaped = td_residuals(p.rewards, &values, &ends, 0.0, self.gamma);
     }
 
-    fn advantages(&self) -> (f64, f64) {
+    fn solve_advantages(&self) -> (f64, f64) {
         let m = &self.model.problem().mdp;
         let pi = self.model.policy();
         let adv = |g: f64| {
@@ -376,10 +437,18 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
         }
     }
 
+    fn tick(&mut self) -> bool {
+        self.sample_slice()
+    }
+
+    fn pending(&self) -> bool {
+        self.queued > 0
+    }
+
     param_methods!();
 
     fn readouts(&self) -> Vec<Readout> {
-        let (a1, ag) = self.advantages();
+        let (a1, ag) = self.advantages;
         let pct = |x: f64| format!("{:.1} %", 100.0 * x);
         let mut discounted = 0.0;
         let mut w = 1.0;
@@ -387,6 +456,17 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
             discounted += w * c;
             w *= self.gamma;
         }
+        // While episodes are still being drawn the measured numbers wait for them.
+        let measured = |f: &dyn Fn(Measured) -> String| {
+            if self.queued > 0 {
+                return SAMPLING.to_string();
+            }
+            self.measured
+                .iter()
+                .map(|m| m.map_or("—".to_string(), f))
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
         vec![
             Readout::new(
                 "gradient bias from γ alone (λ = 1)",
@@ -417,25 +497,13 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
             Readout::new(
                 format!(
                     "measured on {} episodes: γ alone, λ alone, both",
-                    self.episodes.len()
+                    self.measured_episodes()
                 ),
-                self.measured
-                    .iter()
-                    .map(|m| {
-                        m.map_or("—".to_string(), |m| {
-                            format!("{} ± {}", pct(m.bias), pct(m.noise))
-                        })
-                    })
-                    .collect::<Vec<_>>()
-                    .join("; "),
+                measured(&|m| format!("{} ± {}", pct(m.bias), pct(m.noise))),
             ),
             Readout::new(
                 "variance per episode ÷ ‖∇J‖²: γ alone, λ alone, both",
-                self.measured
-                    .iter()
-                    .map(|m| m.map_or("—".to_string(), |m| format!("{:.2}", m.variance)))
-                    .collect::<Vec<_>>()
-                    .join("; "),
+                measured(&|m| format!("{:.2}", m.variance)),
             ),
             Readout::new(
                 "shaped response: largest |χ̃(l)|, l ≥ 1",
@@ -459,7 +527,7 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
             "Policy-gradient bias against the undiscounted ∇J on the 10-state chain, exact (curves) \
              and measured on {} sampled episodes (rings), {}; one sampled episode from s = {} (seed {}) with r_t and δ_t at γ = {:.3}; \
              the exact response χ(l), l < {LAGS}.",
-            self.episodes.len(),
+            self.measured_episodes(),
             describe_error(self.error, self.kind),
             self.state,
             self.seed,
@@ -677,9 +745,47 @@ mod tests {
         Widget::<B>::set(&mut w, "state", 9.0);
         assert!(Widget::<B>::caption(&w).contains("s = 9"));
         assert_eq!(w.measured_episodes(), 100);
+        settle(&mut w);
         Widget::<B>::act(&mut w, "sample100");
         assert_eq!(w.measured_episodes(), 200);
         assert!(Widget::<B>::caption(&w).contains("200 sampled episodes"));
+        let sampling = readouts(&w);
+        assert_eq!(sampling[7].value, SAMPLING, "{sampling:?}");
+        settle(&mut w);
+        assert!(readouts(&w)[7].value.contains('±'));
+    }
+
+    /// Episodes drawn a slice at a time, after a new seed, are the episodes one call draws:
+    /// the measured biases do not depend on how the work was cut.
+    #[test]
+    fn sliced_sampling_measures_what_one_call_does() {
+        let mut sliced = GammaVsLambda::default();
+        Widget::<B>::act(&mut sliced, "sample100");
+        Widget::<B>::set(&mut sliced, "seed", 7.0);
+        assert_eq!(settle(&mut sliced), 200 / SLICE);
+        let mut whole = GammaVsLambda::default();
+        whole.seed = 7;
+        whole.episodes.clear();
+        let seed = whole.seed ^ 0x6D65_6173_7572_6564;
+        whole
+            .model
+            .sample_episodes(&mut whole.episodes, seed, (0, 200));
+        whole.refresh_critic_curves();
+        whole.refresh_exact();
+        whole.measure();
+        assert!(sliced.measured()[0].is_some());
+        assert_eq!(sliced.measured(), whole.measured());
+        assert_eq!(sliced.bias_of_both(), whole.bias_of_both());
+    }
+
+    /// Runs the queued sampling to its end, as the page's pump does; returns the slices.
+    fn settle(w: &mut GammaVsLambda) -> usize {
+        let mut slices = 0;
+        while Widget::<B>::pending(w) {
+            Widget::<B>::tick(w);
+            slices += 1;
+        }
+        slices
     }
 
     #[test]
@@ -688,6 +794,13 @@ mod tests {
         for _ in 0..4 {
             Widget::<B>::act(&mut w, "sample100");
         }
+        assert_eq!(
+            w.measured(),
+            [None; 3],
+            "nothing is measured until all are drawn"
+        );
+        assert_eq!(settle(&mut w), 400 / SLICE);
+        assert_eq!(w.measured_episodes(), MAX_MEASURED);
         let exact = [w.bias_from_gamma(), w.bias_from_lambda(), w.bias_of_both()];
         for (e, m) in exact.iter().zip(w.measured()) {
             let m = m.expect("500 episodes are measured");

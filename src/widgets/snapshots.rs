@@ -42,6 +42,9 @@ fn moved(w: &mut W) {
     if let Some(seed) = specs.iter().find(|s| s.key == "seed") {
         w.set(seed.key, seed.clamp(seed.default + 3.0));
     }
+    // Work a change leaves for the page's pump (γ vs λ's episodes) runs to its end, as it does
+    // on the page a few frames later: the picture is the settled state.
+    while w.pending() && w.tick() {}
 }
 
 /// Every state fingerprinted, as (widget, state, its SVG).
