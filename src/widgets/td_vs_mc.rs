@@ -64,6 +64,7 @@ impl Default for TdVsMc {
             grad_bias: (f64::NAN, f64::NAN),
         };
         w.sample(INITIAL);
+        w.grad_bias = gradient_bias(&w.bench);
         w
     }
 }
@@ -91,10 +92,12 @@ impl TdVsMc {
         self.refresh();
     }
 
+    /// The summaries of the samples. The exact gradient biases depend on the critic alone, not
+    /// on the samples, so only a change of the critic solves for them again
+    /// ([`TdVsMc::with_critic`]).
     fn refresh(&mut self) {
         self.td = self.bench.summary(Estimator::Td);
         self.mc = self.bench.summary(Estimator::MonteCarlo);
-        self.grad_bias = gradient_bias(&self.bench);
     }
 
     /// The exact gradient biases of TD and Monte Carlo, relative to ‖g^γ‖ (fractions).
@@ -108,6 +111,7 @@ impl TdVsMc {
         let redraw = self.bench.samples().clamp(INITIAL, MAX_SAMPLES);
         change(&mut self.critic, &mut self.bench, redraw);
         self.refresh();
+        self.grad_bias = gradient_bias(&self.bench);
     }
 
     /// The ends of the x axis: every drawn estimate, the target and A^π.
