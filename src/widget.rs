@@ -363,6 +363,13 @@ pub trait Widget<DB: DrawingBackend> {
     fn one_tick_per_frame(&self) -> bool {
         false
     }
+    /// Whether a frame's share of background work changes the picture (a training curve that
+    /// grows, an animation): the page then redraws after each one. When not (samples drawn for
+    /// one measurement at the end), it redraws once the work is done, and leaves the frames
+    /// between to the work.
+    fn draws_progress(&self) -> bool {
+        true
+    }
     /// Numbers shown beside the chart.
     fn readouts(&self) -> Vec<Readout>;
     /// One line saying what is computed, and on how many samples.

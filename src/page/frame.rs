@@ -17,8 +17,9 @@ pub fn tick_budget(draw_ms: f64) -> f64 {
 
 /// Runs one frame's share of background work and says whether more remains: the first `tick`
 /// always; then, unless the work is `paced` (one tick per displayed frame, an animation), more
-/// ticks while they report more work and `elapsed_ms` stays under `budget_ms` (see
-/// [`tick_budget`]).
+/// ticks while they report more work and one more, as long as the longest so far, still ends
+/// within `budget_ms` of `elapsed_ms` (see [`tick_budget`]): a tick started just under the
+/// budget would overrun it by its whole length.
 pub fn run_frame(
     mut tick: impl FnMut() -> bool,
     paced: bool,
@@ -26,8 +27,13 @@ pub fn run_frame(
     budget_ms: f64,
 ) -> bool {
     let mut more = tick();
-    while more && !paced && elapsed_ms() < budget_ms {
+    let mut done = elapsed_ms();
+    let mut longest = done;
+    while more && !paced && done + longest <= budget_ms {
         more = tick();
+        let now = elapsed_ms();
+        longest = longest.max(now - done);
+        done = now;
     }
     more
 }
@@ -56,8 +62,9 @@ mod tests {
 
     #[test]
     fn ticks_run_until_the_budget_or_the_work_is_used_up() {
-        // 3 ms ticks: 4 fit before the clock reads 10 ms or more (3, 6, 9, then 12).
-        assert_eq!(frame(100, 3.0, false), (true, 4));
+        // 3 ms ticks in a 10 ms budget: 3 fit (3, 6, 9); a fourth would end at 12.
+        assert_eq!(frame(100, 3.0, false), (true, 3));
+        assert_eq!(frame(100, 2.5, false), (true, 4));
         assert_eq!(frame(2, 3.0, false), (false, 2));
         // A tick longer than the budget still runs once a frame.
         assert_eq!(frame(100, 50.0, false), (true, 1));
@@ -78,8 +85,18 @@ mod tests {
             true
         };
         assert!(run_frame(tick, false, || clock.get(), tick_budget(7.0)));
-        // 3 ms ticks under a 5 ms budget: the clock reads 3, then 6 stops them.
-        assert_eq!(done.get(), 2);
+        // 3 ms ticks under a 5 ms budget: a second would end at 6, so one runs.
+        assert_eq!(done.get(), 1);
+        // Uneven ticks: the longest one seen decides whether another fits.
+        let (lengths, at, clock) = ([1.0, 4.0, 1.0, 1.0], Cell::new(0), Cell::new(0.0));
+        let uneven = || {
+            clock.set(clock.get() + lengths[at.get()]);
+            at.set(at.get() + 1);
+            at.get() < lengths.len()
+        };
+        assert!(run_frame(uneven, false, || clock.get(), 9.0));
+        // 1, then 4 (ends at 5); another 4 would end at 9, which fits; then 6 + 4 > 9.
+        assert_eq!((at.get(), clock.get()), (3, 6.0));
     }
 
     #[test]

@@ -356,7 +356,7 @@ pub(super) fn pump(state: &Rc<RefCell<Mounted>>) {
             let budget = frame::tick_budget(m.last_draw_ms);
             let more = !m.detached
                 && frame::run_frame(|| m.widget.tick(), paced, || dom::now_ms() - start, budget);
-            if !m.detached {
+            if !m.detached && (!more || m.widget.draws_progress()) {
                 m.redraw();
             }
             m.pumping = more;

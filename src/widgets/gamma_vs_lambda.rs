@@ -445,6 +445,11 @@ impl<DB: DrawingBackend> Widget<DB> for GammaVsLambda {
         self.queued > 0
     }
 
+    /// The chart shows the measurement, which waits for the last slice.
+    fn draws_progress(&self) -> bool {
+        false
+    }
+
     param_methods!();
 
     fn readouts(&self) -> Vec<Readout> {
