@@ -30,6 +30,8 @@ const PRESSES = 20;
 /// Most pump frames watched after one press (a cart-pole training run takes many more; the
 /// frames seen are a fair sample of them).
 const MAX_PUMP_FRAMES = 90;
+/// Milliseconds between the widget's mounting and the first press.
+const SETTLE_MS = 1000;
 
 const server = await serve(root);
 const base = `http://127.0.0.1:${server.address().port}/`;
@@ -39,6 +41,7 @@ const ctx = await browser.newContext({ viewport: { width: 820, height: 900 }, de
 // them), into window.__benchFrames while window.__benchWatch is set.
 await ctx.addInitScript(() => {
   const raf = window.requestAnimationFrame.bind(window);
+  window.__benchRaf = raf; // the benchmark's own waits, untimed
   window.__benchFrames = [];
   window.__benchFlush = () => {
     const c = document.querySelector(".gae-widget canvas");
@@ -66,10 +69,13 @@ try {
     const p = await ctx.newPage();
     await p.goto(`${base}embed.html?widget=${name}`);
     await p.evaluate(() => window.gaeWidgets.ready);
+    // A reader looks at a widget for a moment before pressing anything: the page uses that
+    // idle time (the warm-up in src/web/mounted.rs).
+    await p.waitForTimeout(SETTLE_MS);
     const r = await p.evaluate(async ([PRESSES, MAX_PUMP_FRAMES]) => {
       const el = document.querySelector(".gae-widget");
       const h = el.gaeHandle;
-      const frame = () => new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));
+      const frame = () => new Promise((resolve) => window.__benchRaf(() => setTimeout(resolve, 0)));
       // One press: its own time (event, model, redraw, raster), then its pump frames.
       const press = async (f) => {
         await frame();
@@ -131,7 +137,7 @@ try {
   await browser.close();
   server.close();
 }
-console.log(`device pixel ratio ${dpr}; ${PRESSES} presses per control, one per frame, each with its raster and pump frames`);
+console.log(`device pixel ratio ${dpr}; ${PRESSES} presses per control, one per frame, each with its raster and pump frames; first press ${SETTLE_MS} ms after mounting`);
 console.log(`load average (1, 5, 15 min): ${loadBefore} before, ${load()} after`);
 const f = (x) => x.toFixed(1);
 const line = (v) => {

@@ -288,7 +288,59 @@ pub(super) fn mount(
         m.redraw();
         m.correct_url();
     }
+    warm_up(listing.name);
     Ok(state)
+}
+
+/// Runs each of widget `name`'s controls once on a scratch copy, one control per idle moment
+/// after mounting, so that the reader's first press of each does not pay for compiling it.
+/// The engine compiles a wasm function when it first runs: the value trust region's first "Next
+/// batch" compiled 51 functions, and took 20–30 ms where later presses took 7.
+fn warm_up(name: &'static str) {
+    let Some(scratch) = create(name) else {
+        return;
+    };
+    let (params, actions) = (scratch.params(), scratch.actions());
+    let cell = RefCell::new((scratch, 0usize));
+    let steps = params.len() + actions.len();
+    let slot: FrameSlot = Rc::new(RefCell::new(None));
+    let again = Rc::clone(&slot);
+    *slot.borrow_mut() = Some(Closure::new(move || {
+        let done = {
+            let (w, i) = &mut *cell.borrow_mut();
+            if let Some(spec) = params.get(*i) {
+                // A value away from the default, so the setter recomputes what depends on it.
+                let mid = spec.clamp(spec.min + 0.5 * (spec.max - spec.min));
+                let v = if mid == spec.default { spec.min } else { mid };
+                w.set(spec.key, v);
+            } else if let Some(a) = actions.get(*i - params.len()) {
+                w.act(a.id);
+            }
+            // One slice of any work the step queued: its code is compiled too.
+            if w.pending() {
+                w.tick();
+            }
+            *i += 1;
+            *i >= steps
+        };
+        if done {
+            again.borrow_mut().take();
+        } else {
+            when_idle(again.borrow().as_ref());
+        }
+    }));
+    when_idle(slot.borrow().as_ref());
+}
+
+/// Schedules `cb` for when the page is idle (after a short timeout where the browser has no
+/// `requestIdleCallback`).
+fn when_idle(cb: Option<&Closure<dyn FnMut()>>) {
+    if let (Some(w), Some(cb)) = (web_sys::window(), cb) {
+        let f = cb.as_ref().unchecked_ref();
+        if w.request_idle_callback(f).is_err() {
+            let _ = w.set_timeout_with_callback_and_timeout_and_arguments_0(f, 50);
+        }
+    }
 }
 
 /// What a reader's change of a control does (and what [`super::WidgetHandle::set`] does):
