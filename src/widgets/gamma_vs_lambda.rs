@@ -768,8 +768,10 @@ mod tests {
         Widget::<B>::act(&mut sliced, "sample100");
         Widget::<B>::set(&mut sliced, "seed", 7.0);
         assert_eq!(settle(&mut sliced), 200 / SLICE);
-        let mut whole = GammaVsLambda::default();
-        whole.seed = 7;
+        let mut whole = GammaVsLambda {
+            seed: 7,
+            ..GammaVsLambda::default()
+        };
         whole.episodes.clear();
         let seed = whole.seed ^ 0x6D65_6173_7572_6564;
         whole
