@@ -7,8 +7,11 @@
 // chart is rasterised when the canvas is next read or painted, so each press ends by reading one
 // pixel back, which makes the raster part of the press rather than of some later press. When a
 // press leaves work for the widget's pump, every pump frame is timed the same way (its callback
-// and its raster) until the work is done, and the press counts as its slowest part. No warm-up:
-// the first press of a control is part of its 20 (its time is printed too).
+// and its raster) until the work is done (at most 90 frames), and the press counts as its
+// slowest part. No warm-up by the benchmark: the first press of a control, a second after the
+// widget mounted, is part of its 20 (its time is printed too). Back-to-back presses with no frame
+// between (this benchmark until 2026-12-18) let a dozen drawings pile up unrasterised, and
+// charged them all to whichever press overflowed the canvas's recording.
 //
 // `node tests/bench-web.mjs site [--dpr N] [NAME ...]`: only those widgets (default: every one),
 // at N device pixels per CSS pixel (default 2).
