@@ -4,11 +4,12 @@
 use super::body::JOINTS;
 use super::env::{Task, WalkerConfig};
 
-/// How training went, as measured (book/src/measured.md, "A walk, not a skip"): for the torque
-/// task, seeds 1–5 natively with the task's defaults; for the PD task, the paper's reward.
+/// How training went, as measured (book/src/measured.md, "Parallel collection"): for the torque
+/// task, seeds 1–5 natively with the task's defaults (batches in segments); for the PD task,
+/// the paper's reward.
 fn measured_iterations(task: Task) -> &'static str {
     match task {
-        Task::Torque => "3 of 5 seeds walked within 400 iterations, after 110, 180 and 280",
+        Task::Torque => "3 of 5 seeds walked within 400 iterations, after 260, 260 and 280",
         Task::PdTarget => "about 40",
     }
 }
@@ -76,7 +77,7 @@ mod tests {
             t.contains("a 0.8 s gait clock") && t.contains("earns 15"),
             "{t}"
         );
-        assert!(t.ends_with("after 110, 180 and 280."), "{t}");
+        assert!(t.ends_with("after 260, 260 and 280."), "{t}");
         let p = describe(Task::PdTarget);
         assert!(p.contains("1500 N·m/rad"), "{p}");
         assert!(p.ends_with("− 0.01‖a‖² + 0.3."), "{p}");
