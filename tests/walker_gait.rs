@@ -129,40 +129,61 @@ fn fixture(name: &str) -> PolicyFile {
     policy_file(&format!("tests/fixtures/{name}"))
 }
 
-/// The torque policy shipped until the walk test: it covers the distance without a fall, and
-/// the old test passed it, but the right leg is always in front.
-#[test]
-fn the_old_shipped_torque_policy_skips_and_fails_the_walk_test() {
-    let f = fixture("walker-policy-torque-skip.json");
+/// What an old shipped policy's five evaluation episodes counted: touchdowns, those with the
+/// landing foot ahead, (lead changes, front-foot touchdowns after an episode's first), and the
+/// control steps with the left and the right foot in front.
+struct SkipCounts {
+    touchdowns: usize,
+    ahead: usize,
+    leads: (usize, usize),
+    in_front: [usize; 2],
+}
+
+/// The fixture covers the distance without a fall, and the old walk test passed it, but it
+/// skips: the counts are exactly `want`, and the walk test now fails it.
+fn skips_and_fails_the_walk_test(name: &str, want: SkipCounts) {
+    let f = fixture(name);
     let ev = evaluate(&f.agent, &f.env, 5);
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
     assert!(ev.mean_distance >= 10.0, "{}", ev.mean_distance);
-    // Across the 5 episodes: 347 touchdowns, 172 with the landing foot ahead (49.6 %), and of
-    // the 167 front-foot touchdowns after an episode's first, 3 by the other foot (1.8 %).
-    assert_eq!(g.touchdowns, 347, "{g:?}");
-    assert_eq!(g.front_touchdowns, 172, "{g:?}");
-    assert_eq!((g.lead_changes, g.lead_pairs), (3, 167), "{g:?}");
-    // The left foot is in front for 3 of 3,000 control steps.
-    assert_eq!(g.steps_in_front, [3, 2997], "{g:?}");
+    assert_eq!(g.touchdowns, want.touchdowns, "{g:?}");
+    assert_eq!(g.front_touchdowns, want.ahead, "{g:?}");
+    assert_eq!((g.lead_changes, g.lead_pairs), want.leads, "{g:?}");
+    assert_eq!(g.steps_in_front, want.in_front, "{g:?}");
     assert!(!walked(&ev), "{:?}", failures(&ev));
 }
 
-/// The PD-target policy shipped until the walk test: the same skip.
+/// The torque policy shipped until the walk test: 347 touchdowns, 172 with the landing foot
+/// ahead (49.6 %); of the 167 front-foot touchdowns after an episode's first, 3 by the other
+/// foot (1.8 %); the left foot in front for 3 of 3,000 control steps.
+#[test]
+fn the_old_shipped_torque_policy_skips_and_fails_the_walk_test() {
+    skips_and_fails_the_walk_test(
+        "walker-policy-torque-skip.json",
+        SkipCounts {
+            touchdowns: 347,
+            ahead: 172,
+            leads: (3, 167),
+            in_front: [3, 2997],
+        },
+    );
+}
+
+/// The PD-target policy shipped until the walk test, the same skip: 388 touchdowns, 168 with
+/// the landing foot ahead (43.3 %), the leading foot never changes, and the right foot is in
+/// front at every control step.
 #[test]
 fn the_old_shipped_pd_policy_skips_and_fails_the_walk_test() {
-    let f = fixture("walker-policy-pd-skip.json");
-    let ev = evaluate(&f.agent, &f.env, 5);
-    let g = &ev.gait;
-    assert_eq!(ev.falls, 0);
-    assert!(ev.mean_distance >= 10.0, "{}", ev.mean_distance);
-    // 388 touchdowns, 168 with the landing foot ahead (43.3 %), the leading foot never
-    // changes, and the right foot is in front at every control step.
-    assert_eq!(g.touchdowns, 388, "{g:?}");
-    assert_eq!(g.front_touchdowns, 168, "{g:?}");
-    assert_eq!((g.lead_changes, g.lead_pairs), (0, 163), "{g:?}");
-    assert_eq!(g.steps_in_front, [0, 3000], "{g:?}");
-    assert!(!walked(&ev), "{:?}", failures(&ev));
+    skips_and_fails_the_walk_test(
+        "walker-policy-pd-skip.json",
+        SkipCounts {
+            touchdowns: 388,
+            ahead: 168,
+            leads: (0, 163),
+            in_front: [0, 3000],
+        },
+    );
 }
 
 /// The gait clock's two observations are sin φ and cos φ of φ = 2π t / period, and the mirror
