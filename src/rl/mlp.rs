@@ -8,6 +8,10 @@
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 
+#[cfg(test)]
+#[path = "mlp_reference.rs"]
+mod reference;
+
 /// A fully connected network: `sizes[0]` inputs, tanh hidden layers, `sizes.last()` outputs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mlp {
@@ -45,78 +49,260 @@ fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
     t
 }
 
-/// Whether a layer's products should run with the outputs innermost (an axpy over `n_out`
-/// contiguous values, which the compiler vectorises) rather than as dot products over `n_in`.
+/// Whether a block's weight gradient is first summed from zero in a scratch array and then
+/// added to the gradient (true), or added to the gradient row by row (false). The two round
+/// differently, and the choice depends on the block's row count `n`, so it is part of the
+/// result: it was first made for speed, and every record since was computed with it.
 fn outputs_innermost(n: usize, n_in: usize, n_out: usize) -> bool {
     n >= 4 && (n_out > n_in || n_out >= 16)
 }
 
-/// `out[i][j] = b[j] + Σ_k x[i][k] w[j][k]`: one dense layer over a batch (x·Wᵀ + b).
-///
-/// Wide layers loop over outputs innermost (using Wᵀ); narrow ones take streaming dot products
-/// of contiguous rows. Either way the order of additions depends only on the sizes, so results
-/// are the same on every target.
-fn dense(x: &[f64], n: usize, w: &[f64], b: &[f64], n_in: usize, n_out: usize) -> Vec<f64> {
-    let mut out = vec![0.0; n * n_out];
-    if outputs_innermost(n, n_in, n_out) {
-        let wt = transpose(w, n_out, n_in);
-        for (xi, oi) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
-            oi.copy_from_slice(b);
-            for (a, wk) in xi.iter().zip(wt.chunks_exact(n_out)) {
-                for (o, c) in oi.iter_mut().zip(wk) {
-                    *o += a * c;
+// The kernels below keep their running sums in fixed-size local arrays (registers) rather than
+// in the output arrays, and sum in exactly the order of the plain loops they replaced (kept in
+// `mlp_reference.rs`, which the tests compare with bit for bit): every sum starts from its
+// bias (or +0.0) and adds its terms in ascending index order, rows in ascending order.
+
+/// Layers at least this wide run their dense products with a tile of outputs per row (over the
+/// transposed weights); narrower ones run a group of rows per output, so the short sums of
+/// different rows overlap instead of waiting on one another.
+const OUTPUT_TILES_FROM: usize = 4;
+
+/// Rows per group in the narrow-layer kernel.
+const ROW_GROUP: usize = 8;
+
+/// Runs `body` once for each tile of consecutive indices covering `0..len`, with `start` the
+/// tile's first index and the const `w` its width: widths 16, 8, 4, 2, 1 (none above `max`), as
+/// they fit, so the kernels are compiled for a handful of fixed widths.
+macro_rules! for_tiles {
+    ($len:expr, $max:literal, |$start:ident, $w:ident| $body:expr) => {{
+        let len = $len;
+        let mut $start = 0;
+        for_tiles!(@step 16, $max, len, $start, $w, $body);
+        for_tiles!(@step 8, $max, len, $start, $w, $body);
+        for_tiles!(@step 4, $max, len, $start, $w, $body);
+        for_tiles!(@step 2, $max, len, $start, $w, $body);
+        for_tiles!(@step 1, $max, len, $start, $w, $body);
+    }};
+    (@step $t:literal, $max:literal, $len:ident, $start:ident, $w:ident, $body:expr) => {
+        if $t <= $max {
+            while $len - $start >= $t {
+                {
+                    const $w: usize = $t;
+                    $body;
                 }
+                $start += $t;
             }
         }
-        return out;
+    };
+}
+
+/// `out[i][j] = b[j] + Σ_k x[i][k] w[j][k]` (x·Wᵀ + b) for every row of `x`; without a bias the
+/// sums start from +0.0. `wt` is Wᵀ (n_in × n_out) for layers of at least
+/// [`OUTPUT_TILES_FROM`] outputs, and may be empty for narrower ones.
+fn dense_into(
+    out: &mut [f64],
+    x: &[f64],
+    w: &[f64],
+    wt: &[f64],
+    b: Option<&[f64]>,
+    n_in: usize,
+    n_out: usize,
+) {
+    let n = x.len() / n_in;
+    debug_assert_eq!(out.len(), n * n_out);
+    if n_out >= OUTPUT_TILES_FROM {
+        for (xi, oi) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
+            for_tiles!(n_out, 8, |j0, T| dense_tile::<T>(xi, wt, b, n_out, j0, oi));
+        }
+        return;
     }
-    for (xi, oi) in x.chunks_exact(n_in).zip(out.chunks_exact_mut(n_out)) {
-        for ((o, wj), bj) in oi.iter_mut().zip(w.chunks_exact(n_in)).zip(b) {
-            let mut s = *bj;
+    for (j, wj) in w.chunks_exact(n_in).enumerate() {
+        let bj = b.map_or(0.0, |b| b[j]);
+        let mut groups = x.chunks_exact(ROW_GROUP * n_in);
+        let mut i = 0;
+        for xg in &mut groups {
+            let mut acc = [bj; ROW_GROUP];
+            for (k, c) in wj.iter().enumerate() {
+                for (r, s) in acc.iter_mut().enumerate() {
+                    *s += xg[r * n_in + k] * c;
+                }
+            }
+            for (r, s) in acc.into_iter().enumerate() {
+                out[(i + r) * n_out + j] = s;
+            }
+            i += ROW_GROUP;
+        }
+        for xi in groups.remainder().chunks_exact(n_in) {
+            let mut s = bj;
             for (a, c) in xi.iter().zip(wj) {
                 s += a * c;
             }
-            *o = s;
+            out[i * n_out + j] = s;
+            i += 1;
         }
     }
-    out
 }
 
-/// Adds δᵀ·x to `gw` (n_out × n_in) and the column sums of δ to `gb`: a layer's parameter
-/// gradient, Σ_i δ_i x_iᵀ, accumulated with the longer dimension innermost.
+/// Outputs `j0 .. j0 + T` of one row of [`dense_into`].
+#[inline(always)]
+fn dense_tile<const T: usize>(
+    xi: &[f64],
+    wt: &[f64],
+    b: Option<&[f64]>,
+    n_out: usize,
+    j0: usize,
+    oi: &mut [f64],
+) {
+    let mut acc = [0.0; T];
+    if let Some(b) = b {
+        acc.copy_from_slice(&b[j0..j0 + T]);
+    }
+    for (k, a) in xi.iter().enumerate() {
+        let wk = &wt[k * n_out + j0..k * n_out + j0 + T];
+        for (s, c) in acc.iter_mut().zip(wk) {
+            *s += a * c;
+        }
+    }
+    oi[j0..j0 + T].copy_from_slice(&acc);
+}
+
+/// Adds a block's parameter gradient Σ_i δ_i x_iᵀ to `gw` (n_out × n_in) and the column sums
+/// of δ to `gb`, each in row order (see [`outputs_innermost`] for the two ways `gw` is summed).
 fn accumulate_outer(
     gw: &mut [f64],
     gb: &mut [f64],
     x: &[f64],
     delta: &[f64],
-    n: usize,
     n_in: usize,
     n_out: usize,
 ) {
-    for di in delta.chunks_exact(n_out) {
-        gb.iter_mut().zip(di).for_each(|(g, d)| *g += d);
-    }
+    let n = x.len() / n_in;
+    for_tiles!(n_out, 16, |j0, T| column_sums::<T>(gb, delta, n_out, j0));
     if outputs_innermost(n, n_in, n_out) {
-        let mut gwt = vec![0.0; n_in * n_out];
-        for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
-            for (a, gk) in xi.iter().zip(gwt.chunks_exact_mut(n_out)) {
-                for (g, d) in gk.iter_mut().zip(di) {
-                    *g += a * d;
+        for k in 0..n_in {
+            for_tiles!(n_out, 16, |j0, T| {
+                let acc = outer_from_zero::<T>(x, delta, n_in, n_out, k, j0);
+                for (t, s) in acc.into_iter().enumerate() {
+                    gw[(j0 + t) * n_in + k] += s;
                 }
-            }
+            });
         }
-        gw.iter_mut()
-            .zip(transpose(&gwt, n_in, n_out))
-            .for_each(|(g, t)| *g += t);
         return;
     }
-    for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
-        for (gwj, dij) in gw.chunks_exact_mut(n_in).zip(di) {
-            for (g, a) in gwj.iter_mut().zip(xi) {
-                *g += dij * a;
-            }
+    for j in 0..n_out {
+        for_tiles!(n_in, 16, |k0, T| outer_in_place::<T>(
+            gw, x, delta, n_in, n_out, j, k0
+        ));
+    }
+}
+
+/// `gb[j0 .. j0 + T] += δ_i[j0 .. j0 + T]` for every row i, in row order.
+#[inline(always)]
+fn column_sums<const T: usize>(gb: &mut [f64], delta: &[f64], n_out: usize, j0: usize) {
+    let mut acc = [0.0; T];
+    acc.copy_from_slice(&gb[j0..j0 + T]);
+    for di in delta.chunks_exact(n_out) {
+        for (s, d) in acc.iter_mut().zip(&di[j0..j0 + T]) {
+            *s += d;
         }
     }
+    gb[j0..j0 + T].copy_from_slice(&acc);
+}
+
+/// Σ_i x_i[k] δ_i[j0 .. j0 + T] from +0.0, in row order.
+#[inline(always)]
+fn outer_from_zero<const T: usize>(
+    x: &[f64],
+    delta: &[f64],
+    n_in: usize,
+    n_out: usize,
+    k: usize,
+    j0: usize,
+) -> [f64; T] {
+    let mut acc = [0.0; T];
+    for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
+        let a = xi[k];
+        for (s, d) in acc.iter_mut().zip(&di[j0..j0 + T]) {
+            *s += a * d;
+        }
+    }
+    acc
+}
+
+/// `gw[j][k0 .. k0 + T] += δ_i[j] x_i[k0 .. k0 + T]` for every row i, in row order.
+#[inline(always)]
+fn outer_in_place<const T: usize>(
+    gw: &mut [f64],
+    x: &[f64],
+    delta: &[f64],
+    n_in: usize,
+    n_out: usize,
+    j: usize,
+    k0: usize,
+) {
+    let g = &mut gw[j * n_in + k0..j * n_in + k0 + T];
+    let mut acc = [0.0; T];
+    acc.copy_from_slice(g);
+    for (xi, di) in x.chunks_exact(n_in).zip(delta.chunks_exact(n_out)) {
+        let d = di[j];
+        for (s, a) in acc.iter_mut().zip(&xi[k0..k0 + T]) {
+            *s += d * a;
+        }
+    }
+    g.copy_from_slice(&acc);
+}
+
+/// The cotangent of a hidden layer's input: `dx_i[k] = (Σ_j δ_i[j] w[j][k]) · (1 − h_i[k]²)`,
+/// the sum from +0.0 in ascending j, with `h` the layer's input (a tanh output).
+fn backprop_rows(dx: &mut [f64], delta: &[f64], w: &[f64], h: &[f64], n_in: usize, n_out: usize) {
+    for ((dxi, di), hi) in dx
+        .chunks_exact_mut(n_in)
+        .zip(delta.chunks_exact(n_out))
+        .zip(h.chunks_exact(n_in))
+    {
+        for_tiles!(n_in, 8, |k0, T| {
+            let mut acc = [0.0; T];
+            for (wj, dij) in w.chunks_exact(n_in).zip(di) {
+                for (s, c) in acc.iter_mut().zip(&wj[k0..k0 + T]) {
+                    *s += dij * c;
+                }
+            }
+            for ((d, s), h) in dxi[k0..k0 + T].iter_mut().zip(acc).zip(&hi[k0..k0 + T]) {
+                *d = s * (1.0 - h * h);
+            }
+        });
+    }
+}
+
+/// Per-call scratch arrays of the block passes, each large enough for one block of the widest
+/// layer, so no block allocates.
+struct Scratch {
+    bufs: [Vec<f64>; 3],
+}
+
+impl Scratch {
+    fn new(net: &Mlp) -> Self {
+        let len = BLOCK * net.sizes.iter().copied().max().unwrap_or(0);
+        Scratch {
+            bufs: std::array::from_fn(|_| vec![0.0; len]),
+        }
+    }
+}
+
+/// The transposed weight matrix of every layer of `p` (laid out as `Mlp::params`) that
+/// [`dense_into`] runs with output tiles; an empty one for the others.
+fn transposed_weights(net: &Mlp, p: &[f64]) -> Vec<Vec<f64>> {
+    (0..net.layers())
+        .map(|l| {
+            let (w0, b0, _) = net.offsets(l);
+            let (n_in, n_out) = (net.sizes[l], net.sizes[l + 1]);
+            if n_out >= OUTPUT_TILES_FROM {
+                transpose(&p[w0..b0], n_out, n_in)
+            } else {
+                Vec::new()
+            }
+        })
+        .collect()
 }
 
 impl Mlp {
@@ -179,21 +365,11 @@ impl Mlp {
             "batch of {n} rows of {}",
             self.n_in()
         );
+        let wt = transposed_weights(self, &self.params);
         let mut acts = vec![x.to_vec()];
-        for l in 0..self.layers() {
-            let (w0, b0, b1) = self.offsets(l);
-            let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
-            let mut z = dense(
-                &acts[l],
-                n,
-                &self.params[w0..b0],
-                &self.params[b0..b1],
-                n_in,
-                n_out,
-            );
-            if l + 1 < self.layers() {
-                z.iter_mut().for_each(|v| *v = libm::tanh(*v));
-            }
+        for (l, wt) in wt.iter().enumerate() {
+            let mut z = vec![0.0; n * self.sizes[l + 1]];
+            self.layer_forward(l, wt, &acts[l], &mut z);
             acts.push(z);
         }
         Trace { n, acts }
@@ -201,7 +377,32 @@ impl Mlp {
 
     /// The network's outputs for `n` samples, row-major `n × n_out`.
     pub fn forward(&self, x: &[f64], n: usize) -> Vec<f64> {
-        self.forward_trace(x, n).acts.pop().expect("output layer")
+        assert_eq!(
+            x.len(),
+            n * self.n_in(),
+            "batch of {n} rows of {}",
+            self.n_in()
+        );
+        let wt = transposed_weights(self, &self.params);
+        let mut input: Option<Vec<f64>> = None;
+        for (l, wt) in wt.iter().enumerate() {
+            let mut z = vec![0.0; n * self.sizes[l + 1]];
+            self.layer_forward(l, wt, input.as_deref().unwrap_or(x), &mut z);
+            input = Some(z);
+        }
+        input.expect("at least one layer")
+    }
+
+    /// Layer `l` applied to the rows of `x`, tanh included for hidden layers; `wt` from
+    /// [`transposed_weights`].
+    fn layer_forward(&self, l: usize, wt: &[f64], x: &[f64], z: &mut [f64]) {
+        let (w0, b0, b1) = self.offsets(l);
+        let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
+        let (w, b) = (&self.params[w0..b0], &self.params[b0..b1]);
+        dense_into(z, x, w, wt, Some(b), n_in, n_out);
+        if l + 1 < self.layers() {
+            z.iter_mut().for_each(|v| *v = libm::tanh(*v));
+        }
     }
 
     /// Reverse mode: Σ_i (dL/dy_i)·∂y_i/∂θ, the gradient of a scalar loss w.r.t. `params`,
@@ -209,10 +410,12 @@ impl Mlp {
     pub fn backward(&self, trace: &Trace, dout: &[f64]) -> Vec<f64> {
         assert_eq!(dout.len(), trace.n * self.n_out());
         let mut grad = vec![0.0; self.params.len()];
+        let mut ws = Scratch::new(self);
         let k = self.n_out();
         for (start, end) in blocks(trace.n) {
-            let acts = block_acts(self, trace, start, end);
-            self.backward_block(&acts, end - start, &dout[start * k..end * k], &mut grad);
+            let rows = (end - start) * k;
+            ws.bufs[0][..rows].copy_from_slice(&dout[start * k..end * k]);
+            self.backward_block(trace, start, end, &mut grad, &mut ws);
         }
         grad
     }
@@ -221,10 +424,16 @@ impl Mlp {
     /// `trace`. `v` has one entry per parameter.
     pub fn jvp(&self, trace: &Trace, v: &[f64]) -> Vec<f64> {
         assert_eq!(v.len(), self.params.len());
-        let mut out = Vec::with_capacity(trace.n * self.n_out());
+        let (wt, vt) = (
+            transposed_weights(self, &self.params),
+            transposed_weights(self, v),
+        );
+        let mut ws = Scratch::new(self);
+        let k = self.n_out();
+        let mut out = vec![0.0; trace.n * k];
         for (start, end) in blocks(trace.n) {
-            let acts = block_acts(self, trace, start, end);
-            out.extend(self.jvp_block(&acts, end - start, v));
+            self.jvp_block(trace, start, end, v, &wt, &vt, &mut ws);
+            out[start * k..end * k].copy_from_slice(&ws.bufs[0][..(end - start) * k]);
         }
         out
     }
@@ -234,85 +443,102 @@ impl Mlp {
     /// the intermediate arrays stay in cache.
     pub fn jtwj_vp(&self, trace: &Trace, v: &[f64], w: &[f64]) -> Vec<f64> {
         assert_eq!(w.len(), self.n_out());
+        assert_eq!(v.len(), self.params.len());
+        let (wt, vt) = (
+            transposed_weights(self, &self.params),
+            transposed_weights(self, v),
+        );
+        let mut ws = Scratch::new(self);
         let mut out = vec![0.0; self.params.len()];
         for (start, end) in blocks(trace.n) {
-            let acts = block_acts(self, trace, start, end);
-            let mut jv = self.jvp_block(&acts, end - start, v);
-            for (k, x) in jv.iter_mut().enumerate() {
-                *x *= w[k % w.len()];
+            self.jvp_block(trace, start, end, v, &wt, &vt, &mut ws);
+            for row in ws.bufs[0][..(end - start) * w.len()].chunks_exact_mut(w.len()) {
+                row.iter_mut().zip(w).for_each(|(x, w)| *x *= w);
             }
-            self.backward_block(&acts, end - start, &jv, &mut out);
+            self.backward_block(trace, start, end, &mut out, &mut ws);
         }
         out
     }
 
-    fn backward_block(&self, acts: &[&[f64]], n: usize, dout: &[f64], grad: &mut [f64]) {
-        let mut delta = dout.to_vec(); // dL/dz of the current layer (pre-activation)
+    /// Rows `start..end` of the activations of layer `l`'s input (`l` = layers: the output).
+    fn block_act<'a>(&self, trace: &'a Trace, l: usize, start: usize, end: usize) -> &'a [f64] {
+        let w = self.sizes[l];
+        &trace.acts[l][start * w..end * w]
+    }
+
+    /// The reverse pass over rows `start..end`, adding their gradient to `grad`. Reads dL/dy
+    /// from `ws.bufs[0]` (and overwrites the scratch arrays).
+    fn backward_block(
+        &self,
+        trace: &Trace,
+        start: usize,
+        end: usize,
+        grad: &mut [f64],
+        ws: &mut Scratch,
+    ) {
+        let m = end - start;
+        let [cur, next, _] = &mut ws.bufs;
         for l in (0..self.layers()).rev() {
             let (w0, b0, b1) = self.offsets(l);
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
-            let x = acts[l];
+            let x = self.block_act(trace, l, start, end);
+            let delta = &cur[..m * n_out]; // dL/dz of this layer (pre-activation)
             let (gw, gb) = grad[w0..b1].split_at_mut(b0 - w0);
-            accumulate_outer(gw, gb, x, &delta, n, n_in, n_out);
+            accumulate_outer(gw, gb, x, delta, n_in, n_out);
             if l == 0 {
                 break;
             }
             // dL/dx = δ·W, then through the tanh of the previous layer: (1 − h²).
             let w = &self.params[w0..b0];
-            let mut dx = vec![0.0; n * n_in];
-            for (dxi, di) in dx.chunks_exact_mut(n_in).zip(delta.chunks_exact(n_out)) {
-                for (wj, dij) in w.chunks_exact(n_in).zip(di) {
-                    for (d, c) in dxi.iter_mut().zip(wj) {
-                        *d += dij * c;
-                    }
-                }
-            }
-            for (d, h) in dx.iter_mut().zip(x) {
-                *d *= 1.0 - h * h;
-            }
-            delta = dx;
+            backprop_rows(&mut next[..m * n_in], delta, w, x, n_in, n_out);
+            std::mem::swap(cur, next);
         }
     }
 
-    fn jvp_block(&self, acts: &[&[f64]], n: usize, v: &[f64]) -> Vec<f64> {
-        let mut dx: Option<Vec<f64>> = None; // tangent of the layer input (0 for the data)
+    /// The forward-mode pass over rows `start..end`, leaving (∂y_i/∂θ)·v in `ws.bufs[0]`.
+    #[allow(clippy::too_many_arguments)] // the block, the tangent and its two transposes
+    fn jvp_block(
+        &self,
+        trace: &Trace,
+        start: usize,
+        end: usize,
+        v: &[f64],
+        wt: &[Vec<f64>],
+        vt: &[Vec<f64>],
+        ws: &mut Scratch,
+    ) {
+        let m = end - start;
+        let [prev, cur, through] = &mut ws.bufs; // tangents of the layer's input and output
         for l in 0..self.layers() {
             let (w0, b0, b1) = self.offsets(l);
             let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
-            // dz = x·dWᵀ + db (+ dx·Wᵀ when the input itself moves).
-            let mut dz = dense(acts[l], n, &v[w0..b0], &v[b0..b1], n_in, n_out);
-            if let Some(dx) = &dx {
-                let zero = vec![0.0; n_out];
-                let through = dense(dx, n, &self.params[w0..b0], &zero, n_in, n_out);
-                dz.iter_mut().zip(&through).for_each(|(a, b)| *a += b);
+            let x = self.block_act(trace, l, start, end);
+            let dz = &mut cur[..m * n_out];
+            // dz = x·dWᵀ + db (+ dx·Wᵀ when the input itself moves, added after).
+            dense_into(dz, x, &v[w0..b0], &vt[l], Some(&v[b0..b1]), n_in, n_out);
+            if l > 0 {
+                let t = &mut through[..m * n_out];
+                let w = &self.params[w0..b0];
+                dense_into(t, &prev[..m * n_in], w, &wt[l], None, n_in, n_out);
+                dz.iter_mut().zip(t.iter()).for_each(|(a, b)| *a += b);
             }
             if l + 1 < self.layers() {
-                for (d, h) in dz.iter_mut().zip(acts[l + 1]) {
+                let h = self.block_act(trace, l + 1, start, end);
+                for (d, h) in dz.iter_mut().zip(h) {
                     *d *= 1.0 - h * h;
                 }
             }
-            dx = Some(dz);
+            std::mem::swap(prev, cur);
         }
-        dx.expect("at least one layer")
     }
 }
 
 /// Rows per block of the reverse and forward-mode passes: small enough that a block's
-/// intermediate arrays stay in cache.
+/// intermediate arrays stay in cache. Part of the result too (see [`outputs_innermost`]).
 const BLOCK: usize = 256;
 
 fn blocks(n: usize) -> impl Iterator<Item = (usize, usize)> {
     (0..n).step_by(BLOCK).map(move |s| (s, (s + BLOCK).min(n)))
-}
-
-/// Rows `start..end` of every layer's activations.
-fn block_acts<'a>(net: &Mlp, trace: &'a Trace, start: usize, end: usize) -> Vec<&'a [f64]> {
-    trace
-        .acts
-        .iter()
-        .zip(&net.sizes)
-        .map(|(a, &w)| &a[start * w..end * w])
-        .collect()
 }
 
 #[cfg(test)]
@@ -411,6 +637,54 @@ mod tests {
                 got[k],
                 want[k]
             );
+        }
+    }
+
+    /// Every pass of the fast code against the plain loops it replaced, bit for bit: the
+    /// widths cover both dense kernels, every tile width and both ways of summing a weight
+    /// gradient; the batch sizes cover one row, a last block of fewer than 4 rows (where the
+    /// summation order switches), exact blocks and a ragged last row group.
+    #[test]
+    fn fast_passes_are_bit_identical_to_the_plain_loops() {
+        let shapes = [
+            vec![4, 20, 1],
+            vec![4, 1],
+            vec![17, 32, 32, 6],
+            vec![3, 7, 2],
+            vec![5, 17, 16],
+            vec![2, 3, 40, 1],
+        ];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        for (si, sizes) in shapes.iter().enumerate() {
+            let net = Mlp::new(sizes, 0.7, &mut seeded(20 + si as u64));
+            for n in [1, 3, 9, 256, 259, 515, 600] {
+                let x = batch(n, sizes[0], 30 + n as u64);
+                let tr = net.forward_trace(&x, n);
+                let old = reference::forward_trace(&net, &x, n);
+                for (a, b) in tr.acts.iter().zip(&old.acts) {
+                    assert_eq!(bits(a), bits(b), "{sizes:?} n={n}: forward");
+                }
+                assert_eq!(bits(&net.forward(&x, n)), bits(old.output()));
+                let v = batch(1, net.params.len(), 40 + n as u64);
+                let u = batch(n, net.n_out(), 50 + n as u64);
+                let w = batch(1, net.n_out(), 60);
+                let what = format!("{sizes:?} n={n}");
+                assert_eq!(
+                    bits(&net.backward(&tr, &u)),
+                    bits(&reference::backward(&net, &old, &u)),
+                    "{what}: backward"
+                );
+                assert_eq!(
+                    bits(&net.jvp(&tr, &v)),
+                    bits(&reference::jvp(&net, &old, &v)),
+                    "{what}: jvp"
+                );
+                assert_eq!(
+                    bits(&net.jtwj_vp(&tr, &v, &w)),
+                    bits(&reference::jtwj_vp(&net, &old, &v, &w)),
+                    "{what}: jtwj_vp"
+                );
+            }
         }
     }
 
