@@ -99,6 +99,7 @@ macro_rules! for_tiles {
 /// `out[i][j] = b[j] + Σ_k x[i][k] w[j][k]` (x·Wᵀ + b) for every row of `x`; without a bias the
 /// sums start from +0.0. `wt` is Wᵀ (n_in × n_out) for layers of at least
 /// [`OUTPUT_TILES_FROM`] outputs, and may be empty for narrower ones.
+#[inline(always)]
 fn dense_into(
     out: &mut [f64],
     x: &[f64],
@@ -168,6 +169,7 @@ fn dense_tile<const T: usize>(
 
 /// Adds a block's parameter gradient Σ_i δ_i x_iᵀ to `gw` (n_out × n_in) and the column sums
 /// of δ to `gb`, each in row order (see [`outputs_innermost`] for the two ways `gw` is summed).
+#[inline(always)]
 fn accumulate_outer(
     gw: &mut [f64],
     gb: &mut [f64],
@@ -254,6 +256,7 @@ fn outer_in_place<const T: usize>(
 
 /// The cotangent of a hidden layer's input: `dx_i[k] = (Σ_j δ_i[j] w[j][k]) · (1 − h_i[k]²)`,
 /// the sum from +0.0 in ascending j, with `h` the layer's input (a tanh output).
+#[inline(always)]
 fn backprop_rows(dx: &mut [f64], delta: &[f64], w: &[f64], h: &[f64], n_in: usize, n_out: usize) {
     for ((dxi, di), hi) in dx
         .chunks_exact_mut(n_in)
@@ -271,6 +274,246 @@ fn backprop_rows(dx: &mut [f64], delta: &[f64], w: &[f64], h: &[f64], n_in: usiz
                 *d = s * (1.0 - h * h);
             }
         });
+    }
+}
+
+/// tanh(x), bit for bit the same as `libm::tanh` (musl's, via its `expm1`), written so that
+/// every case is computed and the right one selected instead of branched to, which lets the
+/// compiler run several lanes at once: the hidden units' inputs fall on all sides of libm's
+/// thresholds, its branches mispredicted often, and tanh was a third of the cart-pole sweep's
+/// time. Each case is libm's own sequence of operations (its k = ±1 reduction is the general
+/// one at k = ±1, which rounds the same), so the results agree for every input; a test
+/// compares them on millions of values around each threshold.
+#[inline(always)]
+pub fn tanh(x: f64) -> f64 {
+    // The thresholds on the high word of |x|, as |x| ≥ the first double above them.
+    const LARGE: f64 = f64::from_bits(0x3fe193eb << 32); // ln(3)/2
+    const MIDDLE: f64 = f64::from_bits(0x3fd058af << 32); // ln(5/3)/2
+    const HUGE: f64 = f64::from_bits(0x40340001 << 32); // 20
+    const NORMAL: f64 = f64::from_bits(0x00100000 << 32);
+    let a = x.abs();
+    let large = a >= LARGE;
+    let middle = a >= MIDDLE;
+    // expm1's argument: 2|x| in the upper cases, −2|x| below. Clamped so that the cases not
+    // taken (|x| > 20, NaN) stay in range; the taken ones have |y| ≤ 40.
+    let y = select(middle, 2.0 * a, -2.0 * a).clamp(-41.0, 41.0);
+    let em1 = expm1_within_41(y);
+    let den = em1 + 2.0;
+    let num = select(large, 2.0, select(middle, em1, -em1));
+    let q = num / den;
+    let t = select(
+        a >= HUGE || a.is_nan(), // |x| > 20 or NaN
+        1.0 - 0.0 / a,
+        select(
+            large,
+            1.0 - q,
+            select(a >= NORMAL, q, a), // |x| subnormal or zero: x itself
+        ),
+    );
+    select(x.is_sign_negative(), -t, t)
+}
+
+/// `if c { a } else { b }` on values already computed, which the compiler keeps a select.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    if c { a } else { b }
+}
+
+// libm's expm1 constants, by their bits (its source gives them in decimal and hex).
+const LN2_HI: f64 = f64::from_bits(0x3fe62e42fee00000);
+const LN2_LO: f64 = f64::from_bits(0x3dea39ef35793c76);
+const INVLN2: f64 = f64::from_bits(0x3ff71547652b82fe);
+const Q1: f64 = f64::from_bits(0xbfa11111111110f4);
+const Q2: f64 = f64::from_bits(0x3f5a01a019fe5585);
+const Q3: f64 = f64::from_bits(0xbf14ce199eaadbb7);
+const Q4: f64 = f64::from_bits(0x3ed0cfca86e65239);
+const Q5: f64 = f64::from_bits(0xbe8afdb76e09c32d);
+
+/// libm's `expm1(y)` for |y| ≤ 41 (not NaN), its branches turned into selects.
+#[inline(always)]
+fn expm1_within_41(y: f64) -> f64 {
+    // libm's thresholds on the high word of |y|, as |y| against the doubles they bound.
+    const REDUCE: f64 = f64::from_bits(0x3fd62e43 << 32); // > 0.5 ln2
+    const NEAR: f64 = f64::from_bits(0x3ff0a2b2 << 32); // < 1.5 ln2
+    const TINY: f64 = f64::from_bits(0x3c900000 << 32); // < 2^-54
+    let ay = y.abs();
+    let negative = y < 0.0;
+    // Argument reduction y = k ln2 + r: libm's k = ±1 case (0.5 ln2 < |y| < 1.5 ln2) is the
+    // general formula at t = ±1 (1·LN2_HI and 1·LN2_LO are exact), and at k = 0 the formula
+    // gives r = y, c = 0, as libm's k = 0 case does.
+    let general = (INVLN2 * y + select(negative, -0.5, 0.5)) as i32 as f64;
+    let tk = select(
+        ay >= REDUCE,
+        select(ay < NEAR, select(negative, -1.0, 1.0), general),
+        0.0,
+    );
+    let hi = y - tk * LN2_HI;
+    let lo = tk * LN2_LO;
+    let x = hi - lo;
+    let c = (hi - x) - lo;
+    let hfx = 0.5 * x;
+    let hxs = x * hfx;
+    let r1 = 1.0 + hxs * (Q1 + hxs * (Q2 + hxs * (Q3 + hxs * (Q4 + hxs * Q5))));
+    let t = 3.0 - r1 * hfx;
+    let e0 = hxs * ((r1 - t) / (6.0 - x * t));
+    let at_k0 = x - (x * e0 - hxs);
+    let e = x * (e0 - c) - c - hxs;
+    let at_km1 = 0.5 * (x - e) - 0.5;
+    let at_k1 = select(x < -0.25, -2.0 * (e - (x + 0.5)), 1.0 + 2.0 * (x - e));
+    let k = tk as i64;
+    let twopk = f64::from_bits(((0x3ff + k) as u64) << 52);
+    let uf = f64::from_bits(((0x3ff - k) as u64) << 52);
+    let outside = (x - e + 1.0) * twopk - 1.0;
+    let below_20 = (x - e + (1.0 - uf)) * twopk;
+    let from_20 = (x - (e + uf) + 1.0) * twopk;
+    let scaled = select(
+        !(0.0..=56.0).contains(&tk),
+        outside,
+        select(tk < 20.0, below_20, from_20),
+    );
+    let by_k = select(
+        tk == 0.0,
+        at_k0,
+        select(tk == -1.0, at_km1, select(tk == 1.0, at_k1, scaled)),
+    );
+    select(ay < TINY, y, by_k)
+}
+
+/// [`tanh`] of every element, in place; on x86-64 two at a time in SSE2 lanes (the same
+/// operations in the same order), elsewhere one at a time.
+#[inline(always)]
+pub fn tanh_in_place(z: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    let z = {
+        let mut pairs = z.chunks_exact_mut(2);
+        for p in &mut pairs {
+            let r = sse2::tanh2([p[0], p[1]]);
+            p.copy_from_slice(&r);
+        }
+        pairs.into_remainder()
+    };
+    z.iter_mut().for_each(|v| *v = tanh(*v));
+}
+
+/// [`tanh`] in two SSE2 lanes (part of every x86-64 processor), line for line.
+#[cfg(target_arch = "x86_64")]
+#[allow(unused_unsafe)] // the intrinsics are safe to call from Rust 1.87 on; the MSRV is 1.86
+pub(crate) mod sse2 {
+    use super::{INVLN2, LN2_HI, LN2_LO, Q1, Q2, Q3, Q4, Q5};
+    use core::arch::x86_64::*;
+
+    /// `if m { a } else { b }` per lane (m all ones or all zeros).
+    #[inline(always)]
+    fn sel(m: __m128d, a: __m128d, b: __m128d) -> __m128d {
+        unsafe { _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)) }
+    }
+
+    #[inline(always)]
+    fn splat(v: f64) -> __m128d {
+        unsafe { _mm_set1_pd(v) }
+    }
+
+    #[inline(always)]
+    fn bits(b: u64) -> __m128d {
+        splat(f64::from_bits(b))
+    }
+
+    /// Two lanes of [`super::tanh`].
+    #[inline(always)]
+    pub fn tanh2(xs: [f64; 2]) -> [f64; 2] {
+        unsafe {
+            let x = _mm_loadu_pd(xs.as_ptr());
+            let sign = bits(1 << 63);
+            let a = _mm_andnot_pd(sign, x);
+            let large = _mm_cmpge_pd(a, bits(0x3fe193eb << 32));
+            let middle = _mm_cmpge_pd(a, bits(0x3fd058af << 32));
+            let y = sel(
+                middle,
+                _mm_mul_pd(splat(2.0), a),
+                _mm_mul_pd(splat(-2.0), a),
+            );
+            // Clamping as `f64::clamp` does for every number; a NaN lane becomes −41 here,
+            // which only the |x| > 20 case, which ignores y, can see.
+            let y = _mm_min_pd(_mm_max_pd(y, splat(-41.0)), splat(41.0));
+            let em1 = expm1_within_41(y);
+            let den = _mm_add_pd(em1, splat(2.0));
+            let num = sel(large, splat(2.0), sel(middle, em1, _mm_xor_pd(em1, sign)));
+            let q = _mm_div_pd(num, den);
+            let huge = _mm_cmpnlt_pd(a, bits(0x40340001 << 32)); // |x| > 20 or NaN
+            let normal = _mm_cmpge_pd(a, bits(0x00100000 << 32));
+            let t = sel(
+                huge,
+                _mm_sub_pd(splat(1.0), _mm_div_pd(splat(0.0), a)),
+                sel(large, _mm_sub_pd(splat(1.0), q), sel(normal, q, a)),
+            );
+            let r = _mm_xor_pd(t, _mm_and_pd(x, sign));
+            let mut out = [0.0; 2];
+            _mm_storeu_pd(out.as_mut_ptr(), r);
+            out
+        }
+    }
+
+    /// Two lanes of [`super::expm1_within_41`].
+    #[inline(always)]
+    fn expm1_within_41(y: __m128d) -> __m128d {
+        unsafe {
+            let (add, sub, mul) = (_mm_add_pd, _mm_sub_pd, _mm_mul_pd);
+            let ay = _mm_andnot_pd(bits(1 << 63), y);
+            let negative = _mm_cmplt_pd(y, splat(0.0));
+            let half = sel(negative, splat(-0.5), splat(0.5));
+            let general = _mm_cvtepi32_pd(_mm_cvttpd_epi32(add(mul(splat(INVLN2), y), half)));
+            let one = sel(negative, splat(-1.0), splat(1.0));
+            let reduce = _mm_cmpge_pd(ay, bits(0x3fd62e43 << 32));
+            let near = _mm_cmplt_pd(ay, bits(0x3ff0a2b2 << 32));
+            let tk = sel(reduce, sel(near, one, general), splat(0.0));
+            let hi = sub(y, mul(tk, splat(LN2_HI)));
+            let lo = mul(tk, splat(LN2_LO));
+            let x = sub(hi, lo);
+            let c = sub(sub(hi, x), lo);
+            let hfx = mul(splat(0.5), x);
+            let hxs = mul(x, hfx);
+            let mut p = add(splat(Q4), mul(hxs, splat(Q5)));
+            p = add(splat(Q3), mul(hxs, p));
+            p = add(splat(Q2), mul(hxs, p));
+            p = add(splat(Q1), mul(hxs, p));
+            let r1 = add(splat(1.0), mul(hxs, p));
+            let t = sub(splat(3.0), mul(r1, hfx));
+            let e0 = mul(hxs, _mm_div_pd(sub(r1, t), sub(splat(6.0), mul(x, t))));
+            let at_k0 = sub(x, sub(mul(x, e0), hxs));
+            let e = sub(sub(mul(x, sub(e0, c)), c), hxs);
+            let at_km1 = sub(mul(splat(0.5), sub(x, e)), splat(0.5));
+            let at_k1 = sel(
+                _mm_cmplt_pd(x, splat(-0.25)),
+                mul(splat(-2.0), sub(e, add(x, splat(0.5)))),
+                add(splat(1.0), mul(splat(2.0), sub(x, e))),
+            );
+            // 2^k and 2^-k from k in the exponent field.
+            let k32 = _mm_cvttpd_epi32(tk);
+            let k64 = _mm_unpacklo_epi32(k32, _mm_srai_epi32(k32, 31));
+            let bias = _mm_set1_epi64x(0x3ff);
+            let twopk = _mm_castsi128_pd(_mm_slli_epi64(_mm_add_epi64(bias, k64), 52));
+            let uf = _mm_castsi128_pd(_mm_slli_epi64(_mm_sub_epi64(bias, k64), 52));
+            let outside = sub(mul(add(sub(x, e), splat(1.0)), twopk), splat(1.0));
+            let below_20 = mul(add(sub(x, e), sub(splat(1.0), uf)), twopk);
+            let from_20 = mul(add(sub(x, add(e, uf)), splat(1.0)), twopk);
+            let out_of_range =
+                _mm_or_pd(_mm_cmplt_pd(tk, splat(0.0)), _mm_cmpgt_pd(tk, splat(56.0)));
+            let scaled = sel(
+                out_of_range,
+                outside,
+                sel(_mm_cmplt_pd(tk, splat(20.0)), below_20, from_20),
+            );
+            let by_k = sel(
+                _mm_cmpeq_pd(tk, splat(0.0)),
+                at_k0,
+                sel(
+                    _mm_cmpeq_pd(tk, splat(-1.0)),
+                    at_km1,
+                    sel(_mm_cmpeq_pd(tk, splat(1.0)), at_k1, scaled),
+                ),
+            );
+            sel(_mm_cmplt_pd(ay, bits(0x3c900000 << 32)), y, by_k)
+        }
     }
 }
 
@@ -396,12 +639,30 @@ impl Mlp {
     /// Layer `l` applied to the rows of `x`, tanh included for hidden layers; `wt` from
     /// [`transposed_weights`].
     fn layer_forward(&self, l: usize, wt: &[f64], x: &[f64], z: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: this processor has AVX2, the one feature the twin is compiled for.
+            return unsafe { self.layer_forward_avx2(l, wt, x, z) };
+        }
+        self.layer_forward_any(l, wt, x, z)
+    }
+
+    /// [`Self::layer_forward`] compiled for AVX2: the same operations in the same order, in wider lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn layer_forward_avx2(&self, l: usize, wt: &[f64], x: &[f64], z: &mut [f64]) {
+        self.layer_forward_any(l, wt, x, z)
+    }
+
+    /// The body of [`Self::layer_forward`], inlined into both of its builds.
+    #[inline(always)]
+    fn layer_forward_any(&self, l: usize, wt: &[f64], x: &[f64], z: &mut [f64]) {
         let (w0, b0, b1) = self.offsets(l);
         let (n_in, n_out) = (self.sizes[l], self.sizes[l + 1]);
         let (w, b) = (&self.params[w0..b0], &self.params[b0..b1]);
         dense_into(z, x, w, wt, Some(b), n_in, n_out);
         if l + 1 < self.layers() {
-            z.iter_mut().for_each(|v| *v = libm::tanh(*v));
+            tanh_in_place(z);
         }
     }
 
@@ -476,6 +737,38 @@ impl Mlp {
         grad: &mut [f64],
         ws: &mut Scratch,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: this processor has AVX2, the one feature the twin is compiled for.
+            return unsafe { self.backward_block_avx2(trace, start, end, grad, ws) };
+        }
+        self.backward_block_any(trace, start, end, grad, ws)
+    }
+
+    /// [`Self::backward_block`] compiled for AVX2: the same operations in the same order, in wider lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn backward_block_avx2(
+        &self,
+        trace: &Trace,
+        start: usize,
+        end: usize,
+        grad: &mut [f64],
+        ws: &mut Scratch,
+    ) {
+        self.backward_block_any(trace, start, end, grad, ws)
+    }
+
+    /// The body of [`Self::backward_block`], inlined into both of its builds.
+    #[inline(always)]
+    fn backward_block_any(
+        &self,
+        trace: &Trace,
+        start: usize,
+        end: usize,
+        grad: &mut [f64],
+        ws: &mut Scratch,
+    ) {
         let m = end - start;
         let [cur, next, _] = &mut ws.bufs;
         for l in (0..self.layers()).rev() {
@@ -498,6 +791,44 @@ impl Mlp {
     /// The forward-mode pass over rows `start..end`, leaving (∂y_i/∂θ)·v in `ws.bufs[0]`.
     #[allow(clippy::too_many_arguments)] // the block, the tangent and its two transposes
     fn jvp_block(
+        &self,
+        trace: &Trace,
+        start: usize,
+        end: usize,
+        v: &[f64],
+        wt: &[Vec<f64>],
+        vt: &[Vec<f64>],
+        ws: &mut Scratch,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: this processor has AVX2, the one feature the twin is compiled for.
+            return unsafe { self.jvp_block_avx2(trace, start, end, v, wt, vt, ws) };
+        }
+        self.jvp_block_any(trace, start, end, v, wt, vt, ws)
+    }
+
+    /// [`Self::jvp_block`] compiled for AVX2: the same operations in the same order, in wider lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)] // as the function it builds
+    unsafe fn jvp_block_avx2(
+        &self,
+        trace: &Trace,
+        start: usize,
+        end: usize,
+        v: &[f64],
+        wt: &[Vec<f64>],
+        vt: &[Vec<f64>],
+        ws: &mut Scratch,
+    ) {
+        self.jvp_block_any(trace, start, end, v, wt, vt, ws)
+    }
+
+    /// The body of [`Self::jvp_block`], inlined into both of its builds.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the block, the tangent and its two transposes
+    fn jvp_block_any(
         &self,
         trace: &Trace,
         start: usize,
@@ -637,6 +968,104 @@ mod tests {
                 got[k],
                 want[k]
             );
+        }
+    }
+
+    #[test]
+    #[allow(clippy::excessive_precision, clippy::approx_constant)] // as libm's source has them
+    fn expm1_constants_are_libms() {
+        assert_eq!(LN2_HI, 6.93147180369123816490e-01);
+        assert_eq!(LN2_LO, 1.90821492927058770002e-10);
+        assert_eq!(INVLN2, 1.44269504088896338700e+00);
+        assert_eq!(Q1, -3.33333333333331316428e-02);
+        assert_eq!(Q2, 1.58730158725481460165e-03);
+        assert_eq!(Q3, -7.93650757867487942473e-05);
+        assert_eq!(Q4, 4.00821782732936239552e-06);
+        assert_eq!(Q5, -2.01099218183624371326e-07);
+    }
+
+    #[test]
+    fn tanh_is_bit_identical_to_libm() {
+        let mut r = seeded(70);
+        let same = |x: f64, got: f64| {
+            let want = libm::tanh(x);
+            assert!(
+                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                "tanh({x:e}) = {got:e}, libm {want:e}"
+            );
+        };
+        // Every input goes through the one-value function here, and through the batch
+        // function (vector lanes on x86-64) at the end.
+        let inputs = std::cell::RefCell::new(Vec::new());
+        let check = |x: f64| {
+            same(x, tanh(x));
+            inputs.borrow_mut().push(x);
+        };
+        for x in [
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+        ] {
+            check(x);
+        }
+        // A few thousand ulps either side of every threshold of tanh and expm1 (in |x|).
+        let edges = [
+            f64::from_bits(0x3fe193ea_00000000),
+            f64::from_bits(0x3fd058ae_00000000),
+            f64::from_bits(0x40340000_00000000),
+            f64::from_bits(0x00100000_00000000),
+            0.5 * f64::from_bits(0x3fd62e42_00000000),
+            0.5 * f64::from_bits(0x3ff0a2b2_00000000),
+            0.5 * f64::from_bits(0x3c900000_00000000),
+            0.5 * f64::from_bits(0x4043687a_00000000),
+        ];
+        for e in edges {
+            for d in -3000i64..3000 {
+                let x = f64::from_bits((e.to_bits() as i64 + d * 1_000_003) as u64);
+                check(x);
+                check(-x);
+            }
+        }
+        // Where expm1's k changes (2|x| = (k ± ½) ln 2) and the k < 20 and k > 56 cases.
+        for k in 0..60 {
+            let e = 0.5 * (k as f64 + 0.5) * std::f64::consts::LN_2;
+            for d in -2000i64..2000 {
+                check(f64::from_bits((e.to_bits() as i64 + d) as u64));
+            }
+        }
+        // expm1 on its own: through tanh a wrong last bit of a large expm1 can round away.
+        let check_expm1 = |y: f64| {
+            let (got, want) = (expm1_within_41(y), libm::expm1(y));
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "expm1({y:e}) = {got:e}, libm {want:e}"
+            );
+        };
+        for k in -60..60 {
+            let e = (k as f64 + 0.5) * std::f64::consts::LN_2;
+            for d in -2000i64..2000 {
+                check_expm1(f64::from_bits((e.to_bits() as i64 + d) as u64));
+            }
+        }
+        for _ in 0..1_000_000 {
+            check_expm1(r.random_range(-41.0..41.0));
+            check_expm1(r.random_range(-1.2..1.2));
+        }
+        for _ in 0..2_000_000 {
+            check(r.random_range(-3.0..3.0));
+            check(r.random_range(-25.0..25.0));
+            let m: f64 = r.random_range(-1080.0..12.0);
+            check(libm::exp2(m) * if r.random::<bool>() { 1.0 } else { -1.0 });
+        }
+        let xs = inputs.into_inner();
+        let mut batch = xs.clone();
+        tanh_in_place(&mut batch);
+        for (x, got) in xs.into_iter().zip(batch) {
+            same(x, got);
         }
     }
 
