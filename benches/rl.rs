@@ -6,7 +6,6 @@ use gae_explained::envs::Env;
 use gae_explained::envs::cartpole::CartPole;
 use gae_explained::estimators::gae::{StepEnd, gae};
 use gae_explained::rl::agent::{TrainConfig, Trainer};
-use gae_explained::rl::mlp::tanh_in_place;
 use gae_explained::rl::policy::GaussianPolicy;
 use gae_explained::rl::rollout::BatchSize;
 use gae_explained::rl::trpo::fisher_vector_product;
@@ -72,7 +71,7 @@ fn bench_fvp(c: &mut Criterion) {
 
 fn bench_value_net(c: &mut Criterion) {
     // The cart-pole value network (4 → 20 tanh → 1) on a late batch's worth of states: its
-    // forward pass, one Gauss-Newton product (each of the 11 per fit), and tanh alone.
+    // forward pass and one Gauss-Newton product (each fit takes 11 of them).
     let n = 14_000;
     let mut r = seeded(6);
     let obs: Vec<f64> = (0..n * 4).map(|_| r.random_range(-1.5..1.5)).collect();
@@ -81,9 +80,6 @@ fn bench_value_net(c: &mut Criterion) {
     let v: Vec<f64> = (0..vf.net.params.len())
         .map(|_| r.random_range(-1.0..1.0))
         .collect();
-    let z: Vec<f64> = (0..n * 20)
-        .map(|_| 1.5 * r.random_range(-2.0..2.0))
-        .collect();
     let mut g = c.benchmark_group("value_net");
     g.throughput(Throughput::Elements(n as u64));
     g.bench_function("forward_4x20x1_14000_states", |b| {
@@ -91,23 +87,6 @@ fn bench_value_net(c: &mut Criterion) {
     });
     g.bench_function("gauss_newton_product_4x20x1_14000_states", |b| {
         b.iter(|| gauss_newton_product(&vf.net, &trace, black_box(&v), 1e-3))
-    });
-    g.throughput(Throughput::Elements(z.len() as u64));
-    g.bench_function("tanh_280000_values", |b| {
-        b.iter(|| {
-            let mut y = z.clone();
-            tanh_in_place(black_box(&mut y));
-            y
-        })
-    });
-    g.bench_function("libm_tanh_280000_values", |b| {
-        b.iter(|| {
-            let mut y = z.clone();
-            black_box(&mut y)
-                .iter_mut()
-                .for_each(|x| *x = libm::tanh(*x));
-            y
-        })
     });
     g.finish();
 }
