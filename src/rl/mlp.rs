@@ -8,9 +8,16 @@
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 
-#[cfg(test)]
+// The plain loops: what the chapters' module runs (below), and what the tests hold the fast
+// passes to.
 #[path = "mlp_reference.rs"]
 mod reference;
+
+/// Whether this build runs the plain loops of `mlp_reference.rs` instead of the fast passes.
+/// The chapters' module does: its networks are tiny, and the fast passes' unrolled and tiled
+/// code would cost it 4 KB of its 260 KB gzipped budget. The two give the same bits (tested),
+/// so a result does not depend on the build.
+const PLAIN_LOOPS: bool = cfg!(not(feature = "walker"));
 
 /// A fully connected network: `sizes[0]` inputs, tanh hidden layers, `sizes.last()` outputs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -362,6 +369,14 @@ impl Mlp {
 
     /// Forward pass over `n` samples, keeping every activation.
     pub fn forward_trace(&self, x: &[f64], n: usize) -> Trace {
+        if PLAIN_LOOPS {
+            reference::forward_trace(self, x, n)
+        } else {
+            self.forward_trace_fast(x, n)
+        }
+    }
+
+    fn forward_trace_fast(&self, x: &[f64], n: usize) -> Trace {
         assert_eq!(
             x.len(),
             n * self.n_in(),
@@ -380,6 +395,17 @@ impl Mlp {
 
     /// The network's outputs for `n` samples, row-major `n × n_out`.
     pub fn forward(&self, x: &[f64], n: usize) -> Vec<f64> {
+        if PLAIN_LOOPS {
+            reference::forward_trace(self, x, n)
+                .acts
+                .pop()
+                .unwrap_or_default()
+        } else {
+            self.forward_fast(x, n)
+        }
+    }
+
+    fn forward_fast(&self, x: &[f64], n: usize) -> Vec<f64> {
         assert_eq!(
             x.len(),
             n * self.n_in(),
@@ -429,6 +455,14 @@ impl Mlp {
     /// Reverse mode: Σ_i (dL/dy_i)·∂y_i/∂θ, the gradient of a scalar loss w.r.t. `params`,
     /// given `dout` = dL/d(output) for every sample (row-major `n × n_out`).
     pub fn backward(&self, trace: &Trace, dout: &[f64]) -> Vec<f64> {
+        if PLAIN_LOOPS {
+            reference::backward(self, trace, dout)
+        } else {
+            self.backward_fast(trace, dout)
+        }
+    }
+
+    fn backward_fast(&self, trace: &Trace, dout: &[f64]) -> Vec<f64> {
         assert_eq!(dout.len(), trace.n * self.n_out());
         let mut grad = vec![0.0; self.params.len()];
         let mut ws = Scratch::new(self);
@@ -444,6 +478,14 @@ impl Mlp {
     /// Forward mode: (∂y_i/∂θ)·v for every sample, row-major `n × n_out`, at the point of
     /// `trace`. `v` has one entry per parameter.
     pub fn jvp(&self, trace: &Trace, v: &[f64]) -> Vec<f64> {
+        if PLAIN_LOOPS {
+            reference::jvp(self, trace, v)
+        } else {
+            self.jvp_fast(trace, v)
+        }
+    }
+
+    fn jvp_fast(&self, trace: &Trace, v: &[f64]) -> Vec<f64> {
         assert_eq!(v.len(), self.params.len());
         let (wt, vt) = (
             transposed_weights(self, &self.params),
@@ -463,6 +505,14 @@ impl Mlp {
     /// with `w` one weight per output. Fuses the JVP and the reverse pass block by block, so
     /// the intermediate arrays stay in cache.
     pub fn jtwj_vp(&self, trace: &Trace, v: &[f64], w: &[f64]) -> Vec<f64> {
+        if PLAIN_LOOPS {
+            reference::jtwj_vp(self, trace, v, w)
+        } else {
+            self.jtwj_vp_fast(trace, v, w)
+        }
+    }
+
+    fn jtwj_vp_fast(&self, trace: &Trace, v: &[f64], w: &[f64]) -> Vec<f64> {
         assert_eq!(w.len(), self.n_out());
         assert_eq!(v.len(), self.params.len());
         let (wt, vt) = (
