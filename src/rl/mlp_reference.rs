@@ -1,6 +1,7 @@
 //! The MLP's passes as they were written before the speed work (issue 21): plain loops, fresh
-//! arrays for every block. The tests hold the fast passes in `mlp.rs` to these, bit for bit,
-//! so a rearranged loop that changed the order of a single addition fails them.
+//! arrays for every block. The chapters' wasm module runs these (they are smaller), and the
+//! tests hold the fast passes in `mlp.rs` to them, bit for bit, so a rearranged loop that
+//! changed the order of a single addition fails them.
 
 use super::{Mlp, Trace};
 
