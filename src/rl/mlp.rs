@@ -45,24 +45,10 @@ impl Trace {
     }
 }
 
-/// `w` (rows × cols, row-major) transposed to cols × rows.
-fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
-    let mut t = vec![0.0; w.len()];
-    for r in 0..rows {
-        for c in 0..cols {
-            t[c * rows + r] = w[r * cols + c];
-        }
-    }
-    t
-}
-
-/// Whether a block's weight gradient is first summed from zero in a scratch array and then
-/// added to the gradient (true), or added to the gradient row by row (false). The two round
-/// differently, and the choice depends on the block's row count `n`, so it is part of the
-/// result: it was first made for speed, and every record since was computed with it.
-fn outputs_innermost(n: usize, n_in: usize, n_out: usize) -> bool {
-    n >= 4 && (n_out > n_in || n_out >= 16)
-}
+// The transpose and the rule for which way a block sums are the plain loops' own
+// (`reference::transpose`, `reference::outputs_innermost`): the rule is part of every result,
+// so the two passes share it rather than keep two copies that must agree.
+use reference::{outputs_innermost, transpose};
 
 // The kernels below keep their running sums in fixed-size local arrays (registers) rather than
 // in the output arrays, and sum in exactly the order of the plain loops they replaced (kept in

@@ -5,7 +5,8 @@
 
 use super::{Mlp, Trace};
 
-fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+/// `w` (rows × cols, row-major) transposed to cols × rows.
+pub(super) fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
     let mut t = vec![0.0; w.len()];
     for r in 0..rows {
         for c in 0..cols {
@@ -15,7 +16,11 @@ fn transpose(w: &[f64], rows: usize, cols: usize) -> Vec<f64> {
     t
 }
 
-fn outputs_innermost(n: usize, n_in: usize, n_out: usize) -> bool {
+/// Whether a block's weight gradient is first summed from zero in a scratch array and then
+/// added to the gradient (true), or added to the gradient row by row (false). The two round
+/// differently, and the choice depends on the block's row count `n`, so it is part of the
+/// result: it was first made for speed, and every record since was computed with it.
+pub(super) fn outputs_innermost(n: usize, n_in: usize, n_out: usize) -> bool {
     n >= 4 && (n_out > n_in || n_out >= 16)
 }
 
