@@ -86,11 +86,11 @@ let phases = null;
 async function iterateShared() {
   await staffed();
   const t0 = performance.now();
-  const orders = trainer.plan(helpers.length + 1);
-  if (orders.length === 0) { phases = null; return trainer.iterate(); } // one stream: nothing to share
-  const pending = orders.slice(1).map((text, i) => order(helpers[i], text));
+  if (!trainer.segmented()) { phases = null; return trainer.iterate(); } // one stream: nothing to share
+  const orders = trainer.plan(helpers.length + 1); // the collectors'; the learner keeps its own
+  const pending = orders.map((text, i) => order(helpers[i], text));
   const t1 = performance.now();
-  trainer.collect_own(orders[0]);
+  trainer.collect_own();
   const t2 = performance.now();
   const parts = await Promise.all(pending);
   const t3 = performance.now();

@@ -396,6 +396,11 @@ impl Session {
         self.faults += 1;
     }
 
+    /// Whether batches are collected as segments that workers can share.
+    pub fn segmented(&self) -> bool {
+        self.trainer.segmented()
+    }
+
     /// Starts an iteration whose batch `workers` workers collect: one order for each, the
     /// learner's own first ([`Session::collect`]), the rest for collectors
     /// ([`CollectOrder::collect`]). Empty when the batch is one stream ([`Session::iterate`]

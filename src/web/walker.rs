@@ -51,6 +51,9 @@ pub struct WalkerTrainer {
     session: Session,
     /// What the last clamp changed.
     notes: Vec<String>,
+    /// The learner's own order of the iteration under way, kept here rather than sent out and
+    /// read back.
+    own: Option<CollectOrder>,
 }
 
 #[wasm_bindgen]
@@ -68,7 +71,11 @@ impl WalkerTrainer {
     ) -> Result<WalkerTrainer, JsError> {
         let t = task(task_name)?;
         let (session, notes) = Session::start(settings(t, seed, gamma, lambda, max_kl, batch));
-        Ok(WalkerTrainer { session, notes })
+        Ok(WalkerTrainer {
+            session,
+            notes,
+            own: None,
+        })
     }
 
     /// The settings in use after the last clamp and the notes on what it changed, as JSON
@@ -97,22 +104,29 @@ impl WalkerTrainer {
         serde_json::to_string(&self.session.iterate()).unwrap_or_default()
     }
 
+    /// Whether batches are collected as segments that workers share (else
+    /// [`WalkerTrainer::iterate`] runs the whole iteration).
+    pub fn segmented(&self) -> bool {
+        self.session.segmented()
+    }
+
     /// Starts an iteration that `workers` workers collect (clamped to 1..segments per batch):
-    /// one order per worker as JSON, the learner's own first (for [`WalkerTrainer::collect_own`]),
-    /// the rest for [`WalkerCollector::collect`]. Empty when the batch is one stream; then
-    /// [`WalkerTrainer::iterate`] runs the whole iteration.
+    /// the collectors' orders as JSON, for [`WalkerCollector::collect`]; the learner keeps its
+    /// own for [`WalkerTrainer::collect_own`].
     pub fn plan(&mut self, workers: u32) -> Vec<String> {
-        self.session
-            .plan(workers as usize)
-            .iter()
-            .map(|o| serde_json::to_string(o).unwrap_or_default())
+        let mut orders = self.session.plan(workers as usize).into_iter();
+        self.own = orders.next();
+        orders
+            .map(|o| serde_json::to_string(&o).unwrap_or_default())
             .collect()
     }
 
-    /// Collects the learner's own order (the first [`WalkerTrainer::plan`] returned).
-    pub fn collect_own(&mut self, order: &str) -> Result<(), JsError> {
-        let order: CollectOrder =
-            serde_json::from_str(order).map_err(|e| JsError::new(&e.to_string()))?;
+    /// Collects the learner's own share of the planned batch.
+    pub fn collect_own(&mut self) -> Result<(), JsError> {
+        let order = self
+            .own
+            .take()
+            .ok_or_else(|| JsError::new("no iteration was planned"))?;
         self.session.collect(&order);
         Ok(())
     }
