@@ -6,12 +6,21 @@ cd "$(dirname "$0")/.."
 # Binaryen passes per module (empty: skip wasm-opt). Overridable for measurements, e.g.
 # `WASM_OPT_WALKER= bash scripts/build-site.sh` builds the walker without it.
 WASM_OPT_WIDGETS=${WASM_OPT_WIDGETS--Oz}
-WASM_OPT_WALKER=${WASM_OPT_WALKER--O3}
+# The walker takes -O1: as small gzipped as -O3 and as fast in the worker, in 9 s instead of about
+# 100 (npm's wasm-opt runs as wasm in node, on one core); book/src/measured.md, "Bytes".
+WASM_OPT_WALKER=${WASM_OPT_WALKER--O1}
 # npm's binaryen (package.json; see scripts/setup.sh for why not Debian's). It must be told the
 # features rustc's wasm32 target emits by default, plus the simd128 of .cargo/config.toml.
 WASM_OPT=node_modules/binaryen/bin/wasm-opt
 WASM_OPT_FEATURES="--enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int
   --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue"
+
+# A target folder of its own: `make test` runs this build beside its test builds, and one folder
+# would make the two cargo runs wait on each other's lock (the release profiles share nothing with
+# the test builds anyway). The modules are compiled by plain rustc even when the caller lints
+# through clippy's driver (scripts/test.sh), which turns MIR optimisation off.
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-target/site}
+unset RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS
 
 # One crate, two modules: a page downloads only the module it runs. The chapters' widgets carry
 # no physics; the walker carries no widgets.

@@ -8,19 +8,32 @@ step() { printf '\n== %s (%s)\n' "$*" "$(date +%T)"; }
 step "cargo fmt --check"
 cargo fmt --check
 
-step "cargo clippy (native, all targets)"
-cargo clippy --all-targets -- -D warnings
+# The site build (two release wasm modules, the book, the pages) runs beside the tests from the
+# start, in a target folder of its own (cargo would otherwise make the two wait on one lock), and
+# its output is shown when the page tests need it. Most of its time is single-threaded (the fat
+# LTO link and npm's wasm-opt, which runs as wasm in node), so on two cores it fills the core the
+# test builds leave idle instead of adding its minutes after them.
+step "site build (release wasm, book, pages): started in the background"
+site_log=$(mktemp)
+# setsid: its own process group, so a failing test stops the whole build (cargo, wasm-opt) too.
+setsid bash scripts/build-site.sh >"$site_log" 2>&1 &
+site_pid=$!
+trap 'kill -- -"$site_pid" 2>/dev/null || true' EXIT
 
-step "cargo clippy (wasm32: the browser edge and its tests)"
-cargo clippy --target wasm32-unknown-unknown --lib --test web -- -D warnings
-# The two modules the site ships are built with one feature each: lint them as built.
-cargo clippy --target wasm32-unknown-unknown --lib --no-default-features --features widgets -- -D warnings
-cargo clippy --target wasm32-unknown-unknown --lib --no-default-features --features walker -- -D warnings
+# Clippy lints while the tests compile, instead of in check builds of their own: with clippy's
+# driver as cargo's workspace wrapper, every crate of this workspace is compiled by clippy-driver
+# (rustc plus clippy's lints, the way `cargo clippy` runs it), and the dependencies by plain
+# rustc. The lints are the same `-D warnings` as `cargo clippy -- -D warnings`, over the same
+# targets, but the dependencies are compiled once per target instead of once to check them and
+# again to test (README, "How long `make test` takes", has the measurement).
+export RUSTC_WORKSPACE_WRAPPER=clippy-driver
+export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 
-step "cargo test (native)"
+step "cargo test (native; clippy lints every target as it compiles)"
+cargo test --all-targets --no-run
 cargo test
 
-step "wasm-pack test --headless --chrome (browser tests)"
+step "wasm-pack test --headless --chrome (browser tests; clippy lints the wasm32 edge as it compiles)"
 log=$(mktemp)
 wasm-pack test --headless --chrome -- --test web 2>&1 | tee "$log"
 # A test file without run_in_browser is silently skipped: insist that tests really ran.
@@ -31,39 +44,83 @@ if [ "$passed" -eq 0 ]; then
 fi
 echo "browser tests passed: $passed"
 
-step "site build (release wasm, book, pages)"
-bash scripts/build-site.sh
+# The two modules the site ships are built with one feature each: lint them as built, in debug
+# builds that reuse the wasm32 dependencies the browser tests just compiled.
+step "clippy: the two shipped wasm32 feature sets (widgets alone, walker alone)"
+cargo build --target wasm32-unknown-unknown --lib --no-default-features --features widgets
+cargo build --target wasm32-unknown-unknown --lib --no-default-features --features walker
+
+step "the book's math preprocessor (scripts/mdbook-katex.mjs)"
+node tests/mdbook-katex.mjs
+
+step "site build (release wasm, book, pages): waiting for it"
+site_ok=0
+wait "$site_pid" || site_ok=$?
+cat "$site_log"
+rm -f "$site_log"
+if [ "$site_ok" -ne 0 ]; then
+  echo "FAIL: the site build exited with $site_ok"
+  exit 1
+fi
 
 # One Chromium for the four page tests below: each connects to it rather than starting its own.
 step "one headless Chromium for the page tests"
 browser_out=$(mktemp)
 node tests/browser-server.mjs >"$browser_out" </dev/null &
 browser_pid=$!
-trap 'kill "$browser_pid" 2>/dev/null || true; rm -f "$browser_out"' EXIT
+trap 'kill "$browser_pid" 2>/dev/null || true; rm -f "$browser_out"' EXIT # the site build is done
 for _ in $(seq 100); do grep -q '^ws://' "$browser_out" && break; sleep 0.1; done
 GAE_BROWSER_WS=$(grep -m1 '^ws://' "$browser_out") || { echo "Chromium did not start:"; cat "$browser_out"; exit 1; }
 export GAE_BROWSER_WS
 echo "browser at $GAE_BROWSER_WS"
 
-step "page smoke test (headless Chromium)"
-node tests/smoke.mjs site
-
-step "guided steps and quizzes: every preset moves its readout as the prose says (headless Chromium)"
-node tests/guided.mjs site
-
-step "walker page: shipped policy, refused file, training in the worker matches the native run"
-node tests/walker_page.mjs site
-
-step "reach: byte budgets, embeds from another origin, gallery snippets, axe-core audit"
-node tests/reach.mjs site
-
-step "teacher's kit: quizzes without storage, SCORM packages in scorm-again, slide deck, handouts"
-kit=$(mktemp -d)
-python3 scripts/course-pack.py --site site --out "$kit/course" --mastery 80
-MASTERY=80 node tests/scorm.mjs "$kit/course"
-node tests/quiz-storage.mjs site
-node tests/slides.mjs site
-node tests/handouts.mjs site
-rm -rf "$kit"
+# The page tests run in two lanes at once against that Chromium: much of their time is spent
+# waiting on pages (loads, debounced URL updates, the walker's workers), so on two cores two
+# lanes finish well before one would. Each lane's log is printed whole when it ends; a failure
+# in either fails the run. The walker page and the reach test are the two longest, so they
+# share a lane; the chapters' smoke and guided tests and the teacher's kit take the other.
+lane() { # LOG COMMANDS…: runs a lane's steps in order, stopping at the first failure
+  local log=$1
+  shift
+  (set -e; "$@") >"$log" 2>&1
+}
+chapters_lane() {
+  step "page smoke test (headless Chromium)"
+  node tests/smoke.mjs site
+  step "guided steps and quizzes: every preset moves its readout as the prose says (headless Chromium)"
+  node tests/guided.mjs site
+  step "teacher's kit: quizzes without storage, SCORM packages in scorm-again, slide deck, handouts"
+  local kit
+  kit=$(mktemp -d)
+  python3 scripts/course-pack.py --site site --out "$kit/course" --mastery 80
+  MASTERY=80 node tests/scorm.mjs "$kit/course"
+  node tests/quiz-storage.mjs site
+  node tests/slides.mjs site
+  node tests/handouts.mjs site
+  rm -rf "$kit"
+}
+walker_reach_lane() {
+  step "walker page: shipped policy, refused file, training in the worker matches the native run"
+  node tests/walker_page.mjs site
+  step "reach: byte budgets, embeds from another origin, gallery snippets, axe-core audit"
+  node tests/reach.mjs site
+}
+step "page tests in two lanes: (smoke, guided, teacher's kit) and (walker page, reach)"
+lane_a=$(mktemp)
+lane_b=$(mktemp)
+lane "$lane_a" chapters_lane &
+pid_a=$!
+lane "$lane_b" walker_reach_lane &
+pid_b=$!
+status_a=0
+status_b=0
+wait "$pid_a" || status_a=$?
+wait "$pid_b" || status_b=$?
+cat "$lane_a" "$lane_b"
+rm -f "$lane_a" "$lane_b"
+if [ "$status_a" -ne 0 ] || [ "$status_b" -ne 0 ]; then
+  echo "FAIL: a page-test lane failed (smoke, guided, kit: exit $status_a; walker page, reach: exit $status_b)"
+  exit 1
+fi
 
 echo "== done ($(date +%T))"
