@@ -112,6 +112,9 @@ impl RunProgress<'_> {
         self.bar.inc(1);
         self.of.total.inc(1);
     }
+
+    /// Ends this run's line (as dropping it does), counting the run as done.
+    pub fn done(self) {}
 }
 
 impl Drop for RunProgress<'_> {

@@ -38,4 +38,7 @@ pub struct RunProgress<'a> {
 impl RunProgress<'_> {
     /// Nothing to count.
     pub fn iteration_done(&self) {}
+
+    /// Nothing to end.
+    pub fn done(self) {}
 }

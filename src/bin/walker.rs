@@ -488,7 +488,7 @@ fn train(a: &TrainArgs) -> Result<(), String> {
             break;
         }
     }
-    drop(line);
+    line.done();
     progress.finish();
     let (wall, cpu) = (clock.wall(), clock.cpu());
     let final_eval = evaluate(trainer.agent(), &env_cfg, EVAL_EPISODES);
@@ -817,7 +817,7 @@ fn train_study(
                     let line =
                         progress.run(format!("λ = {lambda}, seed {seed}"), plan.iterations as u64);
                     let run = study::run_observed(plan, lambda, seed, || line.iteration_done());
-                    drop(line);
+                    line.done();
                     progress.suspend(|| {
                         println!(
                             "λ {lambda}: seed {seed} done, walked at {} ({:.0} s elapsed)",
