@@ -33,9 +33,14 @@ step "cargo test (native; clippy lints every target as it compiles)"
 cargo test --all-targets --no-run
 cargo test
 
+# The wasm32 builds below compile the dependencies unoptimised: Cargo.toml optimises them in test
+# builds for the walker's native physics tests, but the browser tests only mount and draw
+# widgets (2 s either way), and opt-level 0 builds them 20 s sooner.
+WASM_DEBUG_DEPS=(--config 'profile.dev.package."*".opt-level=0')
+
 step "wasm-pack test --headless --chrome (browser tests; clippy lints the wasm32 edge as it compiles)"
 log=$(mktemp)
-wasm-pack test --headless --chrome -- --test web 2>&1 | tee "$log"
+wasm-pack test --headless --chrome -- --test web "${WASM_DEBUG_DEPS[@]}" 2>&1 | tee "$log"
 # A test file without run_in_browser is silently skipped: insist that tests really ran.
 passed=$(grep -Eo 'test result: ok\. [0-9]+ passed' "$log" | awk '{s += $4} END {print s + 0}')
 if [ "$passed" -eq 0 ]; then
@@ -47,8 +52,8 @@ echo "browser tests passed: $passed"
 # The two modules the site ships are built with one feature each: lint them as built, in debug
 # builds that reuse the wasm32 dependencies the browser tests just compiled.
 step "clippy: the two shipped wasm32 feature sets (widgets alone, walker alone)"
-cargo build --target wasm32-unknown-unknown --lib --no-default-features --features widgets
-cargo build --target wasm32-unknown-unknown --lib --no-default-features --features walker
+cargo build --target wasm32-unknown-unknown --lib --no-default-features --features widgets "${WASM_DEBUG_DEPS[@]}"
+cargo build --target wasm32-unknown-unknown --lib --no-default-features --features walker "${WASM_DEBUG_DEPS[@]}"
 
 step "the book's math preprocessor (scripts/mdbook-katex.mjs)"
 node tests/mdbook-katex.mjs
