@@ -73,9 +73,10 @@ fn zero_action_falls_and_terminates() {
 fn joint_limits_hold_under_random_actions() {
     // Random full-scale torques make the body flail and crash onto its 1.5 kg feet, whose stops
     // then carry a 46 kg torso's impact: with 12 solver iterations the ankle limit gives up to
-    // about 0.26 rad there (measured), far more than under the servos, which hold the body up
-    // and never push past a target inside the range.
-    for (task, tolerance) in [(Task::PdTarget, 0.06), (Task::Torque, 0.3)] {
+    // about 0.33 rad there (measured, with the torque task's ±0.15 rad starting poses; 0.26
+    // with ±0.05, which crash less hard), far more than under the servos, which hold the body
+    // up and never push past a target inside the range.
+    for (task, tolerance) in [(Task::PdTarget, 0.06), (Task::Torque, 0.36)] {
         limits_hold(task, tolerance);
     }
 }

@@ -640,7 +640,7 @@ mod tests {
         let s = page_schema();
         let about = |t: &str| s["about"][t].as_str().unwrap_or_default().to_string();
         assert!(
-            about("torque").contains("after 260, 260 and 280"),
+            about("torque").contains("after 270, 290, 300, 340 and 360"),
             "{}",
             about("torque")
         );

@@ -4,12 +4,14 @@
 use super::body::JOINTS;
 use super::env::{Task, WalkerConfig};
 
-/// How training went, as measured (book/src/measured.md, "Parallel collection"): for the torque
+/// How training went, as measured (book/src/measured.md, "Wider starting poses"): for the torque
 /// task, seeds 1–5 natively with the task's defaults (batches in segments); for the PD task,
 /// the paper's reward.
 fn measured_iterations(task: Task) -> &'static str {
     match task {
-        Task::Torque => "3 of 5 seeds walked within 400 iterations, after 260, 260 and 280",
+        Task::Torque => {
+            "5 of 5 seeds walked within 400 iterations, after 270, 290, 300, 340 and 360"
+        }
         Task::PdTarget => "about 40",
     }
 }
@@ -40,13 +42,15 @@ pub fn describe(task: Task) -> String {
              clock, and each step in which the legs pass each other earns {} while a touchdown \
              behind the other foot costs as much. Reward per step besides: forward speed of the \
              torso − {}‖u‖² (u: the torques as fractions of their peaks) + {} for staying up − \
-             {} tilt² (torso tilt in rad: a term we added so the gait stays upright). Measured: \
-             {}.",
+             {} tilt² (torso tilt in rad: a term we added so the gait stays upright). Each \
+             episode starts from a pose jittered by up to ±{} rad per joint, which makes the \
+             learnt gait robust enough to pass the walk test with every seed. Measured: {}.",
             c.clock_period,
             c.step_reward,
             c.ctrl_cost,
             c.alive_bonus,
             c.upright_cost,
+            c.init_noise,
             measured_iterations(Task::Torque),
         ),
         Task::PdTarget => format!(
@@ -77,7 +81,8 @@ mod tests {
             t.contains("a 0.8 s gait clock") && t.contains("earns 15"),
             "{t}"
         );
-        assert!(t.ends_with("after 260, 260 and 280."), "{t}");
+        assert!(t.contains("±0.15 rad per joint"), "{t}");
+        assert!(t.ends_with("after 270, 290, 300, 340 and 360."), "{t}");
         let p = describe(Task::PdTarget);
         assert!(p.contains("1500 N·m/rad"), "{p}");
         assert!(p.ends_with("− 0.01‖a‖² + 0.3."), "{p}");

@@ -168,6 +168,9 @@ pub struct WalkerConfig {
 /// The torque task's gait clock period, s: one left step and one right step per period.
 pub const TORQUE_CLOCK_PERIOD: f64 = 0.8;
 
+/// Half-width of the torque task's initial joint-angle and tilt noise, rad.
+pub const TORQUE_INIT_NOISE: f64 = 0.15;
+
 impl Default for WalkerConfig {
     fn default() -> Self {
         WalkerConfig::for_task(Task::Torque)
@@ -194,6 +197,10 @@ impl WalkerConfig {
                 // and a reward for each step in which they pass each other.
                 clock_period: TORQUE_CLOCK_PERIOD,
                 step_reward: STEP_REWARD,
+                // Episodes start from a wider spread of poses (±0.15 rad on every joint and
+                // the torso's tilt, against the PD task's ±0.05): with it all five seeds pass
+                // the walk test within 400 iterations, against three of five (chapter 8).
+                init_noise: TORQUE_INIT_NOISE,
                 ..WalkerConfig::pd_target()
             },
         }
