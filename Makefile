@@ -38,7 +38,7 @@ clean:
 	rm -rf site pkg out
 
 # The λ study on the walker's default torque task (λ 0, 0.9, 0.96, 0.99, 1 × 5 seeds × 400
-# iterations; 3,146 s on 2 shared cores): CSV and SVG in book/src/figures, table in book/src/generated.
+# iterations; 2,182 s on 2 idle cores): CSV and SVG in book/src/figures, table in book/src/generated.
 # Its runs collect each batch as one stream of episodes (`--segments 1`), as every run did before
 # the page collected in parallel; chapter 8 says so beside its figure.
 # scripts/cluster/ runs it in shards (every core, Slurm, Kubernetes): README, "The λ study on a cluster".

@@ -15,8 +15,9 @@ use crate::rl::experiment::{CurveStats, summarize};
 use crate::walker::walk_test::{EVAL_EPISODES, walked};
 use crate::walker::{Task, WalkerConfig, WalkerEnv};
 
-/// The λ pair the page's race starts with: a pair the torque study separates (0.96 walked with
-/// three of five seeds, seed 1 at iteration 280; 1 with one, and not seed 1; book chapter 8).
+/// The λ pair the page's race starts with. Run natively the way the page trains (segmented
+/// batches), seed 1 walks at iteration 290 with 0.96 and not by 400 with 1 (book chapter 8; the
+/// one-stream study does not separate the two, which the chapter says).
 pub const RACE_LAMBDAS: [f64; 2] = [0.96, 1.0];
 
 /// The iteration budget the study uses for `task` unless told otherwise.
