@@ -89,8 +89,11 @@ export function scan(text) {
   return pieces;
 }
 
-/** Renders one chapter's markdown: math becomes KaTeX HTML on one line, the rest is kept. */
-export function render(text, where = "") {
+const warnOnStderr = (message) => process.stderr.write(message + "\n");
+
+/** Renders one chapter's markdown: math becomes KaTeX HTML on one line, the rest is kept.
+ *  `warn` receives a line for each formula KaTeX refuses (stderr by default). */
+export function render(text, where = "", warn = warnOnStderr) {
   return scan(text)
     .map(({ kind, body }) => {
       if (kind === "text") return body;
@@ -98,7 +101,7 @@ export function render(text, where = "") {
       try {
         return katex.renderToString(body, options(display)).replace(/\n/g, " ");
       } catch (e) {
-        process.stderr.write(`[katex] ${where}: kept as written: ${e.message}\n`);
+        warn(`[katex] ${where}: kept as written: ${e.message}`);
         const d = display ? BLOCK : INLINE;
         return d + body + d;
       }

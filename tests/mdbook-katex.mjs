@@ -30,8 +30,12 @@ assert.ok(html.startsWith("γ is <span class=\"katex\">"), "inline math becomes 
 assert.ok(html.includes("<span class=\"katex-display\">"), "display math becomes katex-display");
 assert.ok(!html.includes("$"), "no delimiter is left");
 assert.equal(html.split("\n").length, 4, "each formula stays on one line: " + JSON.stringify(html));
-// Math KaTeX refuses is kept as written (with a warning on stderr), as mdbook-katex did.
-const bad = render("x $\\frac{1$ y", "test");
+// Math KaTeX refuses is kept as written, with a warning that names the chapter, as
+// mdbook-katex did.
+const warnings = [];
+const bad = render("x $\\frac{1$ y", "ch99.md", (w) => warnings.push(w));
 assert.equal(bad, "x $\\frac{1$ y");
+assert.equal(warnings.length, 1, "one warning for the refused formula");
+assert.match(warnings[0], /^\[katex\] ch99\.md: kept as written: KaTeX parse error/);
 
-console.log(`mdbook-katex: ${cases.length + 5} checks passed`);
+console.log(`mdbook-katex: ${cases.length + 7} checks passed`);
