@@ -4,6 +4,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 step() { printf '\n== %s (%s)\n' "$*" "$(date +%T)"; }
+# Waits for a background job, prints its log whole and removes it; returns the job's status.
+finish() { # PID LOG
+  local status=0
+  wait "$1" || status=$?
+  cat "$2"
+  rm -f "$2"
+  return "$status"
+}
 
 step "cargo fmt --check"
 cargo fmt --check
@@ -50,7 +58,8 @@ fi
 echo "browser tests passed: $passed"
 
 # The two modules the site ships are built with one feature each: lint them as built, in debug
-# builds that reuse the wasm32 dependencies the browser tests just compiled.
+# builds (a few dependencies are rebuilt: without the tests' dev-dependencies their features
+# differ; about 40 s for both).
 step "clippy: the two shipped wasm32 feature sets (widgets alone, walker alone)"
 cargo build --target wasm32-unknown-unknown --lib --no-default-features --features widgets "${WASM_DEBUG_DEPS[@]}"
 cargo build --target wasm32-unknown-unknown --lib --no-default-features --features walker "${WASM_DEBUG_DEPS[@]}"
@@ -59,14 +68,7 @@ step "the book's math preprocessor (scripts/mdbook-katex.mjs)"
 node tests/mdbook-katex.mjs
 
 step "site build (release wasm, book, pages): waiting for it"
-site_ok=0
-wait "$site_pid" || site_ok=$?
-cat "$site_log"
-rm -f "$site_log"
-if [ "$site_ok" -ne 0 ]; then
-  echo "FAIL: the site build exited with $site_ok"
-  exit 1
-fi
+finish "$site_pid" "$site_log" || { echo "FAIL: the site build exited with $?"; exit 1; }
 
 # One Chromium for the four page tests below: each connects to it rather than starting its own.
 step "one headless Chromium for the page tests"
@@ -79,9 +81,9 @@ GAE_BROWSER_WS=$(grep -m1 '^ws://' "$browser_out") || { echo "Chromium did not s
 export GAE_BROWSER_WS
 echo "browser at $GAE_BROWSER_WS"
 
-# The page tests run in two lanes at once against that Chromium: much of their time is spent
-# waiting on pages (loads, debounced URL updates, the walker's workers), so on two cores two
-# lanes finish well before one would. Each lane's log is printed whole when it ends; a failure
+# The page tests run in two lanes at once against that Chromium: one lane alone leaves a core
+# idle while it waits on pages (loads, debounced URL updates, timeouts), so two lanes took 5:02
+# where one took 6:00 (README). Each lane's log is printed whole when it ends; a failure
 # in either fails the run. The walker page and the reach test are the two longest, so they
 # share a lane; the chapters' smoke and guided tests and the teacher's kit take the other.
 lane() { # LOG COMMANDS…: runs a lane's steps in order, stopping at the first failure
@@ -119,10 +121,8 @@ lane "$lane_b" walker_reach_lane &
 pid_b=$!
 status_a=0
 status_b=0
-wait "$pid_a" || status_a=$?
-wait "$pid_b" || status_b=$?
-cat "$lane_a" "$lane_b"
-rm -f "$lane_a" "$lane_b"
+finish "$pid_a" "$lane_a" || status_a=$?
+finish "$pid_b" "$lane_b" || status_b=$?
 if [ "$status_a" -ne 0 ] || [ "$status_b" -ne 0 ]; then
   echo "FAIL: a page-test lane failed (smoke, guided, kit: exit $status_a; walker page, reach: exit $status_b)"
   exit 1
