@@ -18,6 +18,8 @@ pub mod progress;
 #[cfg(target_arch = "wasm32")]
 #[path = "progress_wasm.rs"]
 pub mod progress;
+#[cfg(feature = "walker")]
+pub mod quadruped;
 pub mod rl;
 pub mod rng;
 #[cfg(feature = "walker")]

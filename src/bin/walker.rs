@@ -24,6 +24,10 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 
+// The quadruped's subcommand, in a file of its own beside this one.
+#[path = "walker/quadruped.rs"]
+mod quadruped;
+
 #[derive(Parser)]
 #[command(
     name = "walker",
@@ -46,6 +50,8 @@ enum Command {
     Render(RenderArgs),
     /// λ ∈ {0, 0.9, 0.96, 0.99, 1} × seeds at a fixed iteration budget: CSV, SVG, Markdown.
     LambdaStudy(StudyArgs),
+    /// Train the 2D quadruped (8 torque-driven joints) until it walks, or bench it.
+    Quadruped(quadruped::QuadrupedArgs),
 }
 
 /// Comma-separated layer widths, e.g. `64,64`.
@@ -953,6 +959,7 @@ fn main() {
         Command::Bench(a) => bench(a),
         Command::Render(a) => render(a),
         Command::LambdaStudy(a) => lambda_study(a),
+        Command::Quadruped(a) => quadruped::run(a),
     };
     if let Err(e) = result {
         eprintln!("walker: {e}");

@@ -225,7 +225,7 @@ fn groups_for(part: usize) -> InteractionGroups {
     }
 }
 
-fn v2(p: [f64; 2]) -> Vector {
+pub(crate) fn v2(p: [f64; 2]) -> Vector {
     Vector::new(p[0] as f32, p[1] as f32)
 }
 
@@ -235,7 +235,17 @@ pub fn insert_part(
     index: usize,
     pose: &PartPose,
 ) -> (RigidBodyHandle, ColliderHandle) {
-    let spec = &PARTS[index];
+    insert_box(world, &PARTS[index], groups_for(index), pose)
+}
+
+/// Inserts `spec` as a dynamic body at `pose` with a box collider of its size and mass,
+/// friction 1 and collision `groups` (shared by every body built from [`PartSpec`] rows).
+pub(crate) fn insert_box(
+    world: &mut PhysicsWorld,
+    spec: &PartSpec,
+    groups: InteractionGroups,
+    pose: &PartPose,
+) -> (RigidBodyHandle, ColliderHandle) {
     let body = RigidBodyBuilder::dynamic()
         .translation(Vector::new(pose.x as f32, pose.y as f32))
         .rotation(pose.angle as f32)
@@ -243,7 +253,7 @@ pub fn insert_part(
     let collider = ColliderBuilder::cuboid((spec.width / 2.0) as f32, (spec.height / 2.0) as f32)
         .mass(spec.mass as f32)
         .friction(1.0)
-        .collision_groups(groups_for(index));
+        .collision_groups(groups);
     world.insert(body, collider)
 }
 
@@ -277,6 +287,18 @@ pub fn insert_hinge(
 /// The poses of all parts for a torso pose and joint angles (forward kinematics through the
 /// joint anchors), before lifting onto the ground.
 fn forward_kinematics(torso: (f64, f64, f64), angles: &[f64; 6]) -> Vec<PartPose> {
+    chain_poses(&PARTS, &JOINTS, torso, angles)
+}
+
+/// The poses of `parts` for the pose of part 0 (x, y in m, angle in rad) and the angles of
+/// `joints` (rad), each joint's parent listed before its child: forward kinematics through the
+/// joint anchors.
+pub(crate) fn chain_poses(
+    parts: &[PartSpec],
+    joints: &[JointSpec],
+    torso: (f64, f64, f64),
+    angles: &[f64],
+) -> Vec<PartPose> {
     let mut poses = vec![
         PartPose {
             x: torso.0,
@@ -285,9 +307,9 @@ fn forward_kinematics(torso: (f64, f64, f64), angles: &[f64; 6]) -> Vec<PartPose
             width: 0.0,
             height: 0.0,
         };
-        PARTS.len()
+        parts.len()
     ];
-    for (spec, q) in JOINTS.iter().zip(angles) {
+    for (spec, q) in joints.iter().zip(angles) {
         let p = poses[spec.parent];
         let angle = p.angle + q;
         let rot = |a: f64, v: [f64; 2]| {
@@ -304,11 +326,88 @@ fn forward_kinematics(torso: (f64, f64, f64), angles: &[f64; 6]) -> Vec<PartPose
             height: 0.0,
         };
     }
-    for (pose, spec) in poses.iter_mut().zip(&PARTS) {
+    for (pose, spec) in poses.iter_mut().zip(parts) {
         pose.width = spec.width;
         pose.height = spec.height;
     }
     poses
+}
+
+/// Moves `poses` up or down together until their lowest corner is 5 mm above the ground.
+pub(crate) fn lift_onto_ground(poses: &mut [PartPose]) {
+    let lowest = poses
+        .iter()
+        .flat_map(|p| p.corners())
+        .map(|c| c.1)
+        .fold(f64::INFINITY, f64::min);
+    for p in poses {
+        p.y += 0.005 - lowest;
+    }
+}
+
+/// A physics world with the box-only contacts of [`super::contacts`] and a flat ground (its
+/// top at y = 0, friction 1, colliding with every group), and the ground's handle.
+pub(crate) fn world_with_ground() -> (PhysicsWorld, ColliderHandle) {
+    let mut world = super::contacts::box_world();
+    let ground = world.insert_collider(
+        ColliderBuilder::cuboid(10_000.0, 1.0)
+            .translation(Vector::new(0.0, -1.0))
+            .friction(1.0),
+        None,
+    );
+    (world, ground)
+}
+
+/// Sets each body's torque for one physics step from the joints' torques (N·m, child
+/// relative to parent, applied equal and opposite), with `angles` the joints' current angles
+/// (rad): a joint at a limit gets no torque pushing it further in (see
+/// [`Ragdoll::set_torques`]).
+pub(crate) fn apply_hinge_torques(
+    world: &mut PhysicsWorld,
+    parts: &[RigidBodyHandle],
+    joints: &[JointSpec],
+    torques: &[f64],
+    angles: &[f64],
+) {
+    let mut per_part = vec![0.0f64; parts.len()];
+    for ((spec, &t), &qj) in joints.iter().zip(torques).zip(angles) {
+        let into_stop = (qj <= spec.limits[0] && t < 0.0) || (qj >= spec.limits[1] && t > 0.0);
+        let t = if into_stop { 0.0 } else { t };
+        per_part[spec.child] += t;
+        per_part[spec.parent] -= t;
+    }
+    for (&h, &t) in parts.iter().zip(&per_part) {
+        if let Some(b) = world.bodies.get_mut(h) {
+            b.reset_torques(false);
+            b.add_torque(t as f32, true);
+        }
+    }
+}
+
+/// The angle of body `child` relative to body `parent`, wrapped to (−π, π], rad.
+pub(crate) fn relative_angle(
+    world: &PhysicsWorld,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+) -> f64 {
+    let (p, c) = (&world.bodies[parent], &world.bodies[child]);
+    (p.rotation().inverse() * *c.rotation()).angle() as f64
+}
+
+/// The angular speed of body `child` minus that of body `parent`, rad/s.
+pub(crate) fn relative_speed(
+    world: &PhysicsWorld,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+) -> f64 {
+    (world.bodies[child].angvel() - world.bodies[parent].angvel()) as f64
+}
+
+/// Whether collider `a` touches collider `b` (an active contact in the last step).
+pub(crate) fn touching(world: &PhysicsWorld, a: ColliderHandle, b: ColliderHandle) -> bool {
+    world
+        .contact_pair(a, b)
+        .is_some_and(|p| p.has_any_active_contact())
 }
 
 impl Ragdoll {
@@ -320,22 +419,9 @@ impl Ragdoll {
             *qi = qi.clamp(spec.limits[0], spec.limits[1]);
         }
         let mut poses = forward_kinematics((0.0, 0.0, tilt), &q);
-        let lowest = poses
-            .iter()
-            .flat_map(|p| p.corners())
-            .map(|c| c.1)
-            .fold(f64::INFINITY, f64::min);
-        for p in &mut poses {
-            p.y += 0.005 - lowest;
-        }
+        lift_onto_ground(&mut poses);
 
-        let mut world = super::contacts::box_world();
-        let ground = world.insert_collider(
-            ColliderBuilder::cuboid(10_000.0, 1.0)
-                .translation(Vector::new(0.0, -1.0))
-                .friction(1.0),
-            None,
-        );
+        let (mut world, ground) = world_with_ground();
         let (parts, colliders): (Vec<_>, Vec<_>) = poses
             .iter()
             .enumerate()
@@ -404,19 +490,7 @@ impl Ragdoll {
 
     fn apply_torques(&mut self) {
         let q = self.joint_angles();
-        let mut per_part = [0.0f64; PARTS.len()];
-        for ((spec, &t), &qj) in JOINTS.iter().zip(&self.torques).zip(&q) {
-            let into_stop = (qj <= spec.limits[0] && t < 0.0) || (qj >= spec.limits[1] && t > 0.0);
-            let t = if into_stop { 0.0 } else { t };
-            per_part[spec.child] += t;
-            per_part[spec.parent] -= t;
-        }
-        for (&h, &t) in self.parts.iter().zip(&per_part) {
-            if let Some(b) = self.world.bodies.get_mut(h) {
-                b.reset_torques(false);
-                b.add_torque(t as f32, true);
-            }
-        }
+        apply_hinge_torques(&mut self.world, &self.parts, &JOINTS, &self.torques, &q);
     }
 
     /// Adds an instantaneous push to the torso: `impulse` (N·s) applied at its centre.
@@ -483,15 +557,16 @@ impl Ragdoll {
     /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad.
     pub fn joint_angles(&self) -> [f64; 6] {
         std::array::from_fn(|i| {
-            let (p, c) = (self.body(JOINTS[i].parent), self.body(JOINTS[i].child));
-            (p.rotation().inverse() * *c.rotation()).angle() as f64
+            let j = &JOINTS[i];
+            relative_angle(&self.world, self.parts[j.parent], self.parts[j.child])
         })
     }
 
     /// Every joint's angular speed (child minus parent), rad/s.
     pub fn joint_speeds(&self) -> [f64; 6] {
         std::array::from_fn(|i| {
-            (self.body(JOINTS[i].child).angvel() - self.body(JOINTS[i].parent).angvel()) as f64
+            let j = &JOINTS[i];
+            relative_speed(&self.world, self.parts[j.parent], self.parts[j.child])
         })
     }
 
@@ -502,11 +577,7 @@ impl Ragdoll {
 
     /// Whether each foot (left, right) touches the ground.
     pub fn foot_contacts(&self) -> [bool; 2] {
-        FEET.map(|f| {
-            self.world
-                .contact_pair(self.colliders[f], self.ground)
-                .is_some_and(|p| p.has_any_active_contact())
-        })
+        FEET.map(|f| touching(&self.world, self.colliders[f], self.ground))
     }
 
     /// Whether the torso's state and the joint angles are finite.

@@ -1,0 +1,58 @@
+//! Training and judging the quadruped: the trainer settings (the biped torque task's), the
+//! evaluation episodes and the run test ("it walks": ≥ 10 m in 20 s, no fall).
+
+use super::env::{QuadrupedConfig, QuadrupedEnv};
+use crate::envs::Env;
+use crate::rl::agent::{Agent, TrainConfig};
+use crate::walker::walk_test::{EpisodeResult, Evaluation, TARGET_M, eval_seeds};
+
+/// The trainer settings for the quadruped: the biped torque task's
+/// ([`crate::locomotion::train_config_for`]) without its mirror-symmetric policy, whose map is
+/// the biped's (the same networks, batch, γ, λ, TRPO and value-fit settings).
+pub fn train_config() -> TrainConfig {
+    TrainConfig {
+        symmetric_policy: None,
+        mirror: None,
+        ..crate::locomotion::train_config_for(crate::walker::Task::Torque)
+    }
+}
+
+/// Runs one episode of the deterministic policy (the mean action) from `seed`. The gait
+/// measures are the biped's two-footed ones and stay empty.
+pub fn run_episode(agent: &Agent, config: &QuadrupedConfig, seed: u64) -> EpisodeResult {
+    let mut env = QuadrupedEnv::new(config.clone());
+    let mut obs = env.reset(seed);
+    let x0 = env.distance();
+    let mut total = 0.0;
+    loop {
+        let s = env.step(&agent.act(&obs));
+        total += s.reward;
+        if s.terminated || s.truncated {
+            return EpisodeResult {
+                gait: Default::default(),
+                seed,
+                distance: env.distance() - x0,
+                fell: s.terminated,
+                time: env.time(),
+                total_reward: total,
+            };
+        }
+        obs = s.observation;
+    }
+}
+
+/// Evaluates `agent` on `episodes` fixed seeds (the biped's [`eval_seeds`]).
+pub fn evaluate(agent: &Agent, config: &QuadrupedConfig, episodes: usize) -> Evaluation {
+    Evaluation::of(
+        eval_seeds(episodes)
+            .into_iter()
+            .map(|s| run_episode(agent, config, s))
+            .collect(),
+    )
+}
+
+/// The quadruped's walk test: a mean distance of at least [`TARGET_M`] over the evaluation
+/// episodes (each 20 s) and no fall. The biped's gait bounds are for two feet and do not apply.
+pub fn walked(ev: &Evaluation) -> bool {
+    ev.falls == 0 && ev.mean_distance >= TARGET_M && !ev.episodes.is_empty()
+}
