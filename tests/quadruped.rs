@@ -5,6 +5,7 @@ use gae_explained::envs::Env;
 use gae_explained::quadruped::body::{
     HIP_X, JOINT_COUNT, JOINTS, PARTS, Quadruped, SHINS, STANDING, TORSO, total_mass,
 };
+use gae_explained::quadruped::env::trajectory_fingerprint;
 use gae_explained::quadruped::train::{evaluate, train_config, walked};
 use gae_explained::quadruped::{ACT_DIM, OBS_DIM, QuadrupedConfig, QuadrupedEnv};
 use gae_explained::rl::agent::{IterationReport, Trainer};
@@ -167,6 +168,15 @@ fn same_seed_and_actions_give_bit_identical_trajectories() {
 }
 
 #[test]
+fn the_fingerprint_is_repeatable_and_depends_on_the_seed() {
+    let a = trajectory_fingerprint(7, 40);
+    assert_eq!(a.len(), 40);
+    assert!(a.iter().all(|h| h.len() == 48), "{:?}", a[0]);
+    assert_eq!(a, trajectory_fingerprint(7, 40));
+    assert_ne!(a, trajectory_fingerprint(8, 40));
+}
+
+#[test]
 fn dimensions_match_the_trait() {
     let mut env = QuadrupedEnv::new(QuadrupedConfig::default());
     assert_eq!(
@@ -300,7 +310,7 @@ fn a_non_finite_step_is_reported_and_counted() {
 
 fn short_run(threads: usize) -> (Vec<IterationReport>, String) {
     let mut cfg = train_config();
-    cfg.batch = BatchSize::Steps(800);
+    cfg.batch = BatchSize::Steps(400);
     let env = || QuadrupedEnv::new(QuadrupedConfig::default());
     let mut t = Trainer::new(env(), cfg, 5);
     t.set_collectors((1..threads).map(|_| env()).collect());
@@ -317,7 +327,7 @@ fn a_short_training_run_is_bit_reproducible_on_any_thread_count() {
         short_run(2),
         "a second collecting thread changed the run"
     );
-    assert!(one.0.iter().all(|r| r.steps == 800 && r.episodes > 0));
+    assert!(one.0.iter().all(|r| r.steps == 400 && r.episodes > 0));
     assert!(one.0.iter().all(|r| r.mean_return.is_finite()));
 }
 

@@ -319,3 +319,29 @@ impl Env for QuadrupedEnv {
         }
     }
 }
+
+/// The torso state (x, y, pitch) after each of `steps` control steps from `seed` under a fixed
+/// action pattern, as hex bit patterns (48 digits a step), restarting from the next seed after
+/// a fall: for comparing native and wasm runs, like the biped's
+/// [`crate::walker::env::trajectory_fingerprint`].
+pub fn trajectory_fingerprint(seed: u64, steps: usize) -> Vec<String> {
+    let mut env = QuadrupedEnv::new(QuadrupedConfig::default());
+    env.reset(seed);
+    (0..steps)
+        .map(|t| {
+            let a: Vec<f64> = (0..ACT_DIM)
+                .map(|j| if (t / 6 + j) % 2 == 0 { 0.7 } else { -0.5 })
+                .collect();
+            if env.step(&a).terminated {
+                env.reset(seed + 1 + t as u64);
+            }
+            let [x, y, pitch, ..] = env.body.torso_state();
+            format!(
+                "{:016x}{:016x}{:016x}",
+                x.to_bits(),
+                y.to_bits(),
+                pitch.to_bits()
+            )
+        })
+        .collect()
+}

@@ -1,5 +1,12 @@
 //! Training and judging the quadruped: the trainer settings (the biped torque task's), the
 //! evaluation episodes and the run test ("it walks": ≥ 10 m in 20 s, no fall).
+//!
+//! Measured natively (`walker quadruped --seed N`, release build, one thread, on a 2-core
+//! machine shared with another training run): seeds 1–5 walk after 80, 75, 115, 85 and 85
+//! iterations of 5,000 steps, 25, 23, 35, 25 and 26 s of CPU. The gait seed 1 has at that
+//! point is a walk with three or four feet down (each foot on the ground 80–99 % of the time),
+//! the torso at 0.48–0.62 m and pitched nose-down by up to 0.36 rad, at 0.54 m/s; trained on,
+//! it runs faster.
 
 use super::env::{QuadrupedConfig, QuadrupedEnv};
 use crate::envs::Env;
