@@ -69,27 +69,43 @@ fn body_matches_its_table() {
 }
 
 #[test]
-fn with_no_torque_the_legs_fold_and_the_episode_ends_as_a_fall() {
+fn with_no_torque_the_body_sags_onto_its_knee_stops_and_stands_there() {
+    // Gravity folds every leg until its knee reaches its stop (front 1.5 rad, hind −1.5 rad);
+    // the body then stands on the stops, level, at 0.50 m: above the 0.45 m fall line.
     let mut env = QuadrupedEnv::new(still());
     env.reset(0);
-    let end = (0..90).find(|_| env.step(&[0.0; ACT_DIM]).terminated);
-    let t = end.expect("zero torque still standing after 3 s");
-    let [_, y, pitch, ..] = env.body().torso_state();
-    println!("fell at step {t}: torso at {y:.3} m, pitch {pitch:.3} rad");
-    assert!(env.has_fallen());
-    assert!(
-        y < 0.45 && pitch.abs() < 0.1,
-        "it sagged straight down, not over: y {y}, pitch {pitch}"
-    );
-    // Left alone it comes to rest on the joint stops, off its belly: 0.40 m.
-    let mut body = Quadruped::new(0.0, &STANDING, [0.0; 2], 2.0);
-    body.set_dt(1.0 / 30.0);
-    body.set_solver_iterations(12);
-    for _ in 0..150 {
-        body.step();
+    for t in 0..150 {
+        let s = env.step(&[0.0; ACT_DIM]);
+        assert!(!s.terminated, "zero torque fell at step {t}");
     }
-    let y = body.torso_state()[1];
-    assert!((0.35..0.45).contains(&y), "rests at {y} m");
+    let [_, y, pitch, ..] = env.body().torso_state();
+    println!("after 5 s: torso at {y:.3} m, pitch {pitch:.4} rad");
+    assert!((0.47..0.53).contains(&y), "rests at {y} m");
+    assert!(pitch.abs() < 0.02, "pitch {pitch}");
+    let q = env.body().joint_angles();
+    for (j, spec) in JOINTS.iter().enumerate().filter(|(_, s)| s.name == "knee") {
+        let stop = if spec.limits[1] > 1.0 {
+            spec.limits[1]
+        } else {
+            spec.limits[0]
+        };
+        assert!(
+            (q[j] - stop).abs() < 0.05,
+            "knee {j} at {} rad, stop {stop}",
+            q[j]
+        );
+    }
+    // Slightly heavier (a fall line above 0.5 m) it would count as fallen.
+    let mut env = QuadrupedEnv::new(QuadrupedConfig {
+        fall_height: 0.52,
+        ..still()
+    });
+    env.reset(0);
+    let end = (0..90).find(|_| env.step(&[0.0; ACT_DIM]).terminated);
+    assert!(
+        end.is_some(),
+        "sagged past 0.52 m without ending the episode"
+    );
 }
 
 #[test]

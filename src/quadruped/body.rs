@@ -6,7 +6,7 @@
 //! [`crate::walker::body`]). Two legs hang from the front of the torso and two from the back;
 //! in the plane the left and right leg of each pair overlap, as the biped's legs do, and
 //! collide with nothing but the ground (nor does the torso meet the legs). The figure is a
-//! large dog: 0.9 m long, 34 kg, its back 0.6 m above the ground when standing.
+//! large dog: 0.9 m long, 34 kg, the torso's centre 0.6 m above the ground when standing.
 //!
 //! | part            | size w × h (m) | mass (kg) | note                                  |
 //! |-----------------|----------------|-----------|---------------------------------------|
@@ -21,15 +21,18 @@
 //!
 //! | joint       | parent → child | limits (rad)   | peak torque (N·m) |
 //! |-------------|----------------|----------------|-------------------|
-//! | front hip   | torso → thigh  | −1.00 … 1.00   | 60                |
-//! | front knee  | thigh → shin   | −0.10 … 2.00   | 50                |
-//! | hind hip    | torso → thigh  | −1.00 … 1.00   | 60                |
-//! | hind knee   | thigh → shin   | −2.00 … 0.10   | 50                |
+//! | front hip   | torso → thigh  | −0.80 … 0.80   | 60                |
+//! | front knee  | thigh → shin   | −0.10 … 1.50   | 50                |
+//! | hind hip    | torso → thigh  | −0.80 … 0.80   | 60                |
+//! | hind knee   | thigh → shin   | −1.50 … 0.10   | 50                |
 //!
 //! Angles are the child's rotation relative to the parent, counter-clockwise positive, with the
 //! body facing +x (as in the biped): a positive hip angle swings the thigh forward. The front
 //! knees bend with the shin swinging forward (the joint points backward, like a dog's elbow),
 //! the hind knees with the shin swinging back (the joint points forward, like a dog's stifle).
+//! With hips free to ±1.0 rad and knees to 2.0 rad, the first policies to walk folded the front
+//! thighs back onto their stops and dragged the front shins along the ground; with these
+//! ranges seed 1 steps with all four legs under a level torso.
 //! Rapier works in `f32`; this module converts to `f64` at its surface.
 
 use crate::walker::Actuation;
@@ -84,7 +87,7 @@ const fn leg(first: usize, hip_x: f64, knee: [f64; 2]) -> [JointSpec; 2] {
             child: first,
             anchor_parent: [hip_x, -TORSO_SPEC.height / 2.0],
             anchor_child: [0.0, THIGH.height / 2.0],
-            limits: [-1.0, 1.0],
+            limits: [-0.8, 0.8],
             max_torque: 60.0,
         },
         JointSpec {
@@ -99,8 +102,8 @@ const fn leg(first: usize, hip_x: f64, knee: [f64; 2]) -> [JointSpec; 2] {
     ]
 }
 
-const FRONT_KNEE: [f64; 2] = [-0.1, 2.0];
-const HIND_KNEE: [f64; 2] = [-2.0, 0.1];
+const FRONT_KNEE: [f64; 2] = [-0.1, 1.5];
+const HIND_KNEE: [f64; 2] = [-1.5, 0.1];
 const FL: [JointSpec; 2] = leg(1, HIP_X, FRONT_KNEE);
 const FR: [JointSpec; 2] = leg(3, HIP_X, FRONT_KNEE);
 const HL: [JointSpec; 2] = leg(5, -HIP_X, HIND_KNEE);

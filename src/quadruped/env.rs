@@ -25,9 +25,11 @@
 //! The episode terminates (a fall) when the torso's centre drops below `fall_height` (0.45 m,
 //! three quarters of its standing height of 0.6 m) or the torso pitches beyond `fall_tilt`
 //! (1.0 rad, 57°: rearing or nose-diving far past any gait); it is truncated at `time_limit`
-//! (20 s), bootstrapped, not a failure. With no torque the legs fold onto their stops and the
-//! torso comes to rest at 0.40 m, so the policy has to hold the body up: with a fall height
-//! of 0.3 m the first policies learnt to scuttle along on folded legs, braced on the stops.
+//! (20 s), bootstrapped, not a failure. With no torque the legs fold until the knees reach
+//! their stops, and the body stands on them, level, at 0.50 m: not a fall, but a crouch from
+//! which the legs have to push to move. (With a fall height of 0.3 m and the earlier, wider
+//! joint ranges the body sagged to 0.40 m and the first policies scuttled along on folded
+//! legs.)
 //!
 //! # Starts
 //! Each episode starts from [`STANDING`] with every joint angle and the torso's pitch jittered

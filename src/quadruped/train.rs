@@ -2,11 +2,10 @@
 //! evaluation episodes and the run test ("it walks": ≥ 10 m in 20 s, no fall).
 //!
 //! Measured natively (`walker quadruped --seed N`, release build, one thread, on a 2-core
-//! machine shared with another training run): seeds 1–5 walk after 80, 75, 115, 85 and 85
-//! iterations of 5,000 steps, 25, 23, 35, 25 and 26 s of CPU. The gait seed 1 has at that
-//! point is a walk with three or four feet down (each foot on the ground 80–99 % of the time),
-//! the torso at 0.48–0.62 m and pitched nose-down by up to 0.36 rad, at 0.54 m/s; trained on,
-//! it runs faster.
+//! machine shared with another training run): seeds 1–5 walk after 70, 50, 50, 55 and 50
+//! iterations of 5,000 steps, 16.9, 12.0, 11.4, 13.7 and 12.8 s of CPU, every one of the
+//! five evaluation episodes beyond 10 m (seed 1: 34–36 m, seed 3: 14–17 m). Seed 1's gait at
+//! that point steps all four legs under a level torso, crouched at about 0.5 m.
 
 use super::env::{QuadrupedConfig, QuadrupedEnv};
 use crate::envs::Env;

@@ -7,7 +7,7 @@ use clap::Args;
 use gae_explained::envs::Env;
 use gae_explained::quadruped::train::{evaluate, train_config, walked};
 use gae_explained::quadruped::{QuadrupedConfig, QuadrupedEnv};
-use gae_explained::rl::agent::{TrainConfig, Trainer};
+use gae_explained::rl::agent::{Agent, TrainConfig, Trainer};
 use gae_explained::rl::rollout::{self, BatchSize};
 use gae_explained::walker::walk_test::{EVAL_EPISODES, Evaluation};
 use std::path::PathBuf;
@@ -35,6 +35,14 @@ pub(crate) struct QuadrupedArgs {
     /// Write the trained agent (networks and observation statistics) here as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Load this agent (written by `--out`) instead of training, for `--frames`.
+    #[arg(long)]
+    agent: Option<PathBuf>,
+    /// Write PNG frames of evaluation episode 1 (the agent's mean actions, every 0.2 s for
+    /// 4 s) to PREFIX-NNNN.png after training or loading: boxes only, the page's drawing is
+    /// still to come.
+    #[arg(long, value_name = "PREFIX")]
+    frames: Option<String>,
     /// Measure throughput over this many control steps instead of training.
     #[arg(long)]
     bench: Option<usize>,
@@ -155,10 +163,78 @@ fn bench(a: &QuadrupedArgs, steps: usize) {
     );
 }
 
+/// Draws every part of `env`'s body as a box on a 600 × 300 px PNG, the camera on the torso.
+#[cfg(not(target_arch = "wasm32"))]
+fn frame(env: &QuadrupedEnv, path: &str) -> Result<(), String> {
+    use plotters::prelude::*;
+    let (scale, cx) = (200.0, env.distance());
+    let px = |(x, y): (f64, f64)| (300 + ((x - cx) * scale) as i32, 260 - (y * scale) as i32);
+    gae_explained::render::png_with(std::path::Path::new(path), 600, 300, |area| {
+        area.fill(&WHITE)?;
+        area.draw(&Rectangle::new(
+            [(0, 260), (600, 300)],
+            RGBColor(220, 220, 220).filled(),
+        ))?;
+        for m in (cx - 2.0).ceil() as i32..=(cx + 2.0).floor() as i32 {
+            let (x, y) = px((m as f64, 0.0));
+            area.draw(&PathElement::new(vec![(x, y), (x, y + 8)], BLACK))?;
+        }
+        for (i, p) in env.part_poses().iter().enumerate() {
+            // Left legs (parts 1, 2 and 5, 6) darker, right legs lighter, torso grey.
+            let colour = match i {
+                0 => RGBColor(90, 90, 90),
+                1 | 2 | 5 | 6 => RGBColor(31, 119, 180),
+                _ => RGBColor(140, 190, 230),
+            };
+            let pts: Vec<(i32, i32)> = p.corners().iter().map(|&c| px(c)).collect();
+            area.draw(&Polygon::new(pts, colour.mix(0.85).filled()))?;
+        }
+        area.draw(&Text::new(
+            format!("t = {:.1} s, x = {:.2} m", env.time(), env.distance()),
+            (10, 10),
+            ("sans-serif", 15),
+        ))?;
+        Ok(())
+    })
+    .map_err(|e| format!("{path}: {}", e.0))
+}
+
+/// Renders evaluation episode 1 of `agent` as frames `PREFIX-NNNN.png`.
+fn frames(agent: &Agent, config: &QuadrupedConfig, prefix: &str) -> Result<(), String> {
+    let mut env = QuadrupedEnv::new(config.clone());
+    let mut obs = env.reset(gae_explained::walker::walk_test::eval_seeds(1)[0]);
+    for t in 0..=120 {
+        if t % 6 == 0 {
+            let path = format!("{prefix}-{t:04}.png");
+            #[cfg(not(target_arch = "wasm32"))]
+            frame(&env, &path)?;
+            #[cfg(target_arch = "wasm32")]
+            let _ = path;
+        }
+        let s = env.step(&agent.act(&obs));
+        if s.terminated || s.truncated {
+            break;
+        }
+        obs = s.observation;
+    }
+    println!("wrote frames {prefix}-*.png");
+    Ok(())
+}
+
 pub(crate) fn run(a: &QuadrupedArgs) -> Result<(), String> {
     if let Some(steps) = a.bench {
         bench(a, steps.max(1));
         return Ok(());
+    }
+    if let Some(path) = &a.agent {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("--agent {path:?}: {e}"))?;
+        let agent = Agent::from_json(&text).map_err(|e| format!("--agent {path:?}: {e}"))?;
+        let env_cfg = a.env_config();
+        report(&evaluate(&agent, &env_cfg, EVAL_EPISODES));
+        return match &a.frames {
+            Some(prefix) => frames(&agent, &env_cfg, prefix),
+            None => Ok(()),
+        };
     }
     let (env_cfg, cfg) = (a.env_config(), a.train_config());
     let mut trainer = Trainer::new(QuadrupedEnv::new(env_cfg.clone()), cfg, a.seed);
@@ -204,6 +280,9 @@ pub(crate) fn run(a: &QuadrupedArgs) -> Result<(), String> {
         std::fs::write(path, trainer.agent().to_json())
             .map_err(|e| format!("--out {path:?}: {e}"))?;
         println!("saved {}", path.display());
+    }
+    if let Some(prefix) = &a.frames {
+        frames(trainer.agent(), &env_cfg, prefix)?;
     }
     Ok(())
 }
