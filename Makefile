@@ -42,7 +42,7 @@ clean:
 # Its runs collect each batch as one stream of episodes (`--segments 1`), as every run did before
 # the page collected in parallel; chapter 8 says so beside its figure.
 # scripts/cluster/ runs it in shards (every core, Slurm, Kubernetes): README, "The λ study on a cluster".
-# `make walker-study-pd` runs the PD-target variant (60 iterations; 336–351 s).
+# `make walker-study-pd` runs the PD-target variant (150 iterations).
 .PHONY: walker-study walker-study-pd
 walker-study:
 	cargo build --release --bin walker
@@ -50,7 +50,7 @@ walker-study:
 
 walker-study-pd:
 	cargo build --release --bin walker
-	nice -n 10 target/release/walker lambda-study --task pd-target --iters 60 --eval-every 5 --segments 1
+	nice -n 10 target/release/walker lambda-study --task pd-target --iters 150 --eval-every 10 --segments 1
 
 # The teacher's kit (README, "Teaching with it"). `make course-pack` writes SCORM 1.2 and 2004
 # packages of the whole book and of each chapter to site/course/; the mastery score (percent of

@@ -37,23 +37,23 @@ fn body_is_human_scale() {
 
 #[test]
 fn dimensions_match_the_trait() {
-    // The torque task carries the gait clock's two numbers after the body's 19.
+    // Both tasks carry the gait clock's two numbers after the body's 19.
     let mut env = WalkerEnv::new(WalkerConfig::default());
     assert_eq!(env.observation_dim(), OBS_DIM + 2);
     assert_eq!(env.action_dim(), ACT_DIM);
     assert_eq!(env.reset(3).len(), OBS_DIM + 2);
     let s = env.step(&[0.0; ACT_DIM]);
     assert_eq!(s.observation.len(), OBS_DIM + 2, "step observation length");
-    let plain = WalkerEnv::new(WalkerConfig::for_task(
+    let pd = WalkerEnv::new(WalkerConfig::for_task(
         gae_explained::walker::Task::PdTarget,
     ));
-    assert_eq!(plain.observation_dim(), OBS_DIM);
-    // A gait clock adds two observations (sin φ, cos φ).
-    let clock = WalkerEnv::new(WalkerConfig {
-        clock_period: 0.8,
+    assert_eq!(pd.observation_dim(), OBS_DIM + 2);
+    // Without the gait clock (sin φ, cos φ) the body's 19 alone.
+    let plain = WalkerEnv::new(WalkerConfig {
+        clock_period: 0.0,
         ..WalkerConfig::default()
     });
-    assert_eq!(clock.observation_dim(), OBS_DIM + 2);
+    assert_eq!(plain.observation_dim(), OBS_DIM);
 }
 
 #[test]
@@ -73,10 +73,10 @@ fn zero_action_falls_and_terminates() {
 fn joint_limits_hold_under_random_actions() {
     // Random full-scale torques make the body flail and crash onto its 1.5 kg feet, whose stops
     // then carry a 46 kg torso's impact: with 12 solver iterations the ankle limit gives up to
-    // about 0.33 rad there (measured, with the torque task's ±0.15 rad starting poses; 0.26
-    // with ±0.05, which crash less hard), far more than under the servos, which hold the body
-    // up and never push past a target inside the range.
-    for (task, tolerance) in [(Task::PdTarget, 0.06), (Task::Torque, 0.36)] {
+    // about 0.33 rad there (measured, with the ±0.15 rad starting poses; 0.26 with ±0.05,
+    // which crash less hard), far more than under the servos, which hold the body up and never
+    // push past a target inside the range (0.064 rad, from the same wider poses).
+    for (task, tolerance) in [(Task::PdTarget, 0.08), (Task::Torque, 0.36)] {
         limits_hold(task, tolerance);
     }
 }

@@ -27,8 +27,6 @@ pub fn train_config_for(task: Task) -> TrainConfig {
                 ..pd_train_config()
             };
             c.trpo.max_kl = 0.02;
-            // The policy's mean respects the body's left-right symmetry by construction, so
-            // neither leg can learn a role of its own (book chapter 8).
             c.symmetric_policy = Some(mirror_map(&WalkerConfig::for_task(Task::Torque)));
             c
         }
@@ -50,5 +48,8 @@ fn pd_train_config() -> TrainConfig {
     };
     c.trpo.max_kl = 0.03;
     c.trpo.fvp_fraction = 0.2;
+    // The policy's mean respects the body's left-right symmetry by construction, so neither
+    // leg can learn a role of its own (book chapter 8).
+    c.symmetric_policy = Some(mirror_map(&WalkerConfig::for_task(Task::PdTarget)));
     c
 }

@@ -24,7 +24,7 @@ pub const RACE_LAMBDAS: [f64; 2] = [0.96, 1.0];
 pub fn default_budget(task: Task) -> usize {
     match task {
         Task::Torque => 400,
-        Task::PdTarget => 60,
+        Task::PdTarget => 150,
     }
 }
 

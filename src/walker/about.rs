@@ -4,15 +4,14 @@
 use super::body::JOINTS;
 use super::env::{Task, WalkerConfig};
 
-/// How training went, as measured (book/src/measured.md, "Wider starting poses"): for the torque
-/// task, seeds 1–5 natively with the task's defaults (batches in segments); for the PD task,
-/// the paper's reward.
+/// How training went, as measured (book/src/measured.md, "Wider starting poses"): seeds 1–5
+/// natively with the task's defaults (batches in segments).
 fn measured_iterations(task: Task) -> &'static str {
     match task {
         Task::Torque => {
             "5 of 5 seeds walked within 400 iterations, after 270, 290, 300, 340 and 360"
         }
-        Task::PdTarget => "about 40",
+        Task::PdTarget => "5 of 5 seeds walked, after 60, 70, 80, 80 and 90 iterations",
     }
 }
 
@@ -58,12 +57,18 @@ pub fn describe(task: Task) -> String {
              capped at the same peak torques). The servos hold any posture the policy asks for, \
              so the body stands from the first iteration and even a random policy moves through \
              sensible postures: no balance or gravity compensation has to be learned, which \
-             makes this task much easier (with the paper's reward, {} iterations to cover \
-             10 m, skipping). Reward per step: forward speed − {}‖a‖² + {}.",
+             makes this task much easier. It departs from the paper as the torque task does: a \
+             mirror-symmetric policy, a {} s gait clock, {} per step in which the legs pass \
+             each other, and starting poses jittered by up to ±{} rad (with the paper's reward \
+             alone it covers 10 m after about 40 iterations, skipping). Reward per step \
+             besides: forward speed − {}‖a‖² + {}. Measured: {}.",
             c.gains.stiffness,
-            measured_iterations(Task::PdTarget),
+            c.clock_period,
+            c.step_reward,
+            c.init_noise,
             c.ctrl_cost,
-            c.alive_bonus
+            c.alive_bonus,
+            measured_iterations(Task::PdTarget),
         ),
     }
 }
@@ -85,9 +90,13 @@ mod tests {
         assert!(t.ends_with("after 270, 290, 300, 340 and 360."), "{t}");
         let p = describe(Task::PdTarget);
         assert!(p.contains("1500 N·m/rad"), "{p}");
-        assert!(p.ends_with("− 0.01‖a‖² + 0.3."), "{p}");
+        assert!(p.contains("− 0.01‖a‖² + 0.3."), "{p}");
         assert!(
-            p.contains("about 40 iterations to cover 10 m, skipping"),
+            p.contains("a 0.8 s gait clock, 15 per step") && p.contains("±0.15 rad"),
+            "{p}"
+        );
+        assert!(
+            p.ends_with("after 60, 70, 80, 80 and 90 iterations."),
             "{p}"
         );
     }

@@ -48,11 +48,11 @@
 //! is taken from the reward of the step that falls (an option; no task uses it by default).
 //!
 //! The paper's reward is speed, control cost and alive bonus (the tilt cost is this project's,
-//! and the paper's impact cost on contact forces is left out). The torque task's defaults add
-//! the clock
-//! ([`TORQUE_CLOCK_PERIOD`]) and the step reward ([`STEP_REWARD`]), and its trainer makes the
-//! policy mirror-symmetric (`locomotion::config`): with the paper's reward alone the planar body
-//! learns to skip (book chapter 8 has the ablation). The PD task keeps the paper's reward.
+//! and the paper's impact cost on contact forces is left out). Both tasks' defaults add the
+//! clock ([`CLOCK_PERIOD`]) and the step reward ([`STEP_REWARD`]), start episodes from poses
+//! jittered by ±[`INIT_NOISE`], and their trainers make the policy mirror-symmetric
+//! (`locomotion::config`): with the paper's reward alone the planar body learns to skip (book
+//! chapter 8 has the ablation).
 //!
 //! The episode terminates when the torso's centre
 //! drops below `fall_height` or tilts beyond `fall_tilt`; it is truncated at `time_limit`
@@ -74,8 +74,9 @@ use serde::{Deserialize, Serialize};
 pub const OBS_DIM: usize = 19;
 /// The feet's x separation, m, at which the clock reward term saturates.
 pub const CLOCK_SPREAD: f64 = 0.3;
-/// The torque task's step reward: paid per step in which the legs passed each other, and taken
-/// per touchdown behind the other foot (the alive bonus is 1 per control step). A departure from
+/// Both tasks' step reward: paid per step in which the legs passed each other, and taken per
+/// touchdown behind the other foot (the alive bonus is 1 per control step on the torque task,
+/// 0.3 on the PD task). A departure from
 /// the paper's reward; book chapter 8 says why and what it changes.
 pub const STEP_REWARD: f64 = 15.0;
 /// Length of the action vector (one per joint).
@@ -165,11 +166,11 @@ pub struct WalkerConfig {
     pub fall_penalty: f64,
 }
 
-/// The torque task's gait clock period, s: one left step and one right step per period.
-pub const TORQUE_CLOCK_PERIOD: f64 = 0.8;
+/// Both tasks' gait clock period, s: one left step and one right step per period.
+pub const CLOCK_PERIOD: f64 = 0.8;
 
-/// Half-width of the torque task's initial joint-angle and tilt noise, rad.
-pub const TORQUE_INIT_NOISE: f64 = 0.15;
+/// Half-width of both tasks' initial joint-angle and tilt noise, rad.
+pub const INIT_NOISE: f64 = 0.15;
 
 impl Default for WalkerConfig {
     fn default() -> Self {
@@ -193,14 +194,6 @@ impl WalkerConfig {
                 alive_bonus: 1.0,
                 joint_damping: 5.0,
                 upright_cost: 0.5,
-                // A walk, not a skip (book chapter 8): a clock for the legs to take turns by,
-                // and a reward for each step in which they pass each other.
-                clock_period: TORQUE_CLOCK_PERIOD,
-                step_reward: STEP_REWARD,
-                // Episodes start from a wider spread of poses (±0.15 rad on every joint and
-                // the torso's tilt, against the PD task's ±0.05): with it all five seeds pass
-                // the walk test within 400 iterations, against three of five (chapter 8).
-                init_noise: TORQUE_INIT_NOISE,
                 ..WalkerConfig::pd_target()
             },
         }
@@ -216,14 +209,20 @@ impl WalkerConfig {
             alive_bonus: 0.3,
             fall_height: 0.9,
             fall_tilt: 1.0,
-            init_noise: 0.05,
+            // Episodes start from a wide spread of poses (±0.15 rad on every joint and the
+            // torso's tilt; ±0.05 until 2026-12-22): with it all five torque seeds pass the
+            // walk test within 400 iterations, against three of five, and the PD task's
+            // walkers stop falling at speed (chapter 8).
+            init_noise: INIT_NOISE,
             solver_iterations: 12,
             gains: MotorGains::default(),
             joint_damping: 0.0,
             upright_cost: 0.0,
-            clock_period: 0.0,
+            // A walk, not a skip (book chapter 8): a clock for the legs to take turns by, and a
+            // reward for each step in which they pass each other.
+            clock_period: CLOCK_PERIOD,
             clock_reward: 0.0,
-            step_reward: 0.0,
+            step_reward: STEP_REWARD,
             fall_penalty: 0.0,
         }
     }
