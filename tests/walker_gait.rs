@@ -2,10 +2,12 @@
 //! passes, a skip fails, and the two policies shipped before the test existed (both skips,
 //! kept in tests/fixtures/) fail it although they cover the distance without falling.
 
+use gae_explained::envs::Env;
 use gae_explained::locomotion::{PolicyFile, evaluate};
+use gae_explained::walker::WalkerEnv;
 use gae_explained::walker::gait::GaitStats;
 use gae_explained::walker::walk_test::WALK_TEST;
-use gae_explained::walker::walk_test::{failures, walked};
+use gae_explained::walker::walk_test::{eval_seeds, failures, walked};
 
 /// Feeds `(contacts, feet_x)` steps of 0.1 s, the torso moving 0.1 m a step.
 fn gait_of(steps: &[([bool; 2], [f64; 2])]) -> GaitStats {
@@ -328,23 +330,127 @@ fn the_step_reward_candidate_takes_turns_but_limps() {
     assert!(why[0].starts_with("left foot in front 72 %"), "{why:?}");
 }
 
-/// The shipped torque policy (seed 2, 276 iterations of the torque task's defaults: the
-/// symmetric policy, the gait clock and the step reward) walks: its legs take turns in front.
+/// The shipped torque policy (seed 5, 520 iterations of the torque task's defaults: the
+/// symmetric policy, the gait clock, the step reward and the wider starting poses) walks, and
+/// meets the shipped policy's targets: its legs take turns in front.
 #[test]
 fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
     let f = policy_file("www/assets/walker-policy.json");
     assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
-    assert_eq!(f.training.iterations, 276);
+    assert_eq!((f.training.seed, f.training.iterations), (5, 520));
     let ev = evaluate(&f.agent, &f.env, 5);
     assert!(walked(&ev), "{:?}", failures(&ev));
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
     assert!(ev.mean_distance >= 15.0, "{}", ev.mean_distance);
     assert!(g.ahead_fraction >= 0.9, "{g:?}");
+    assert!(g.lead_change_fraction >= 0.9, "{g:?}");
     assert!((0.4..=0.6).contains(&g.front_share[0]), "{g:?}");
     assert!(g.mean_tilt_deg <= 15.0, "{g:?}");
-    // 296 touchdowns: the landing foot ahead at 287 (97.0 %); of those, 84.0 % by the other
-    // foot than the previous one, short of the 90 % the shipped policy was meant to reach.
-    assert_eq!((g.touchdowns, g.front_touchdowns), (296, 287), "{g:?}");
-    assert!((g.lead_change_fraction - 0.84).abs() < 0.005, "{g:?}");
+    // 420 touchdowns, the landing foot ahead at 409 (97.4 %); of the 404 front-foot pairs, 369
+    // (91.3 %) by the other foot than the previous one.
+    assert_eq!(
+        (
+            g.touchdowns,
+            g.front_touchdowns,
+            g.lead_pairs,
+            g.lead_changes
+        ),
+        (420, 409, 404, 369),
+        "{g:?}"
+    );
+    // The file's own record of its evaluation is the one measured here.
+    let saved = f
+        .training
+        .evaluation
+        .as_ref()
+        .map(|e| e.gait)
+        .expect("a recorded evaluation");
+    assert_eq!(
+        (
+            saved.touchdowns,
+            saved.lead_changes,
+            saved.steps_in_front,
+            saved.mean_tilt_deg
+        ),
+        (
+            g.touchdowns,
+            g.lead_changes,
+            g.steps_in_front,
+            g.mean_tilt_deg
+        )
+    );
+}
+
+/// The shipped PD-target policy (seed 1, 200 iterations of the PD task's defaults, which make
+/// the same three changes and start from the same wider poses as the torque task) walks, and
+/// meets the shipped policy's targets.
+#[test]
+fn the_shipped_pd_policy_walks_with_its_legs_taking_turns() {
+    let f = policy_file("www/assets/walker-policy-pd.json");
+    assert_eq!(f.env.task, gae_explained::walker::Task::PdTarget);
+    assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
+    assert_eq!((f.training.seed, f.training.iterations), (1, 200));
+    let ev = evaluate(&f.agent, &f.env, 5);
+    assert!(walked(&ev), "{:?}", failures(&ev));
+    let g = &ev.gait;
+    assert_eq!(ev.falls, 0);
+    assert!(ev.mean_distance >= 15.0, "{}", ev.mean_distance);
+    assert!(
+        g.ahead_fraction >= 0.9 && g.lead_change_fraction >= 0.9,
+        "{g:?}"
+    );
+    assert!((0.4..=0.6).contains(&g.front_share[0]), "{g:?}");
+    assert!(g.mean_tilt_deg <= 15.0, "{g:?}");
+    assert_eq!((g.touchdowns, g.front_touchdowns), (571, 564), "{g:?}");
+}
+
+/// Every front-foot touchdown of the shipped torque policy that repeats the previous leading
+/// foot is a rebound: the foot was off the ground for at most two control steps (67 ms) after
+/// landing. Counting only touchdowns after a swing of at least 0.1 s (as the replay's
+/// footprints do), its leading foot changes at every step, while the skip's never does.
+#[test]
+fn the_shipped_policy_misses_a_lead_change_only_when_a_foot_rebounds() {
+    fn leads(f: &PolicyFile) -> (usize, usize, usize, usize) {
+        let (mut repeats, mut rebounds, mut pairs, mut changes) = (0, 0, 0, 0);
+        for seed in eval_seeds(5) {
+            let mut env = WalkerEnv::new(f.env.clone());
+            let mut obs = env.reset(seed);
+            let mut last = env.body().foot_contacts();
+            let mut air = [0usize; 2];
+            let (mut front, mut swung_front) = (None, None);
+            loop {
+                let s = env.step(&f.agent.act(&obs));
+                let (c, x) = (env.body().foot_contacts(), env.body().feet_x());
+                for k in 0..2 {
+                    if c[k] && !last[k] && x[k] > x[1 - k] {
+                        if front == Some(k) {
+                            repeats += 1;
+                            rebounds += usize::from(air[k] <= 2);
+                        }
+                        front = Some(k);
+                        if air[k] as f64 * f.env.control_dt() >= 0.1 - 1e-9 {
+                            if let Some(p) = swung_front {
+                                pairs += 1;
+                                changes += usize::from(p != k);
+                            }
+                            swung_front = Some(k);
+                        }
+                    }
+                    air[k] = if c[k] { 0 } else { air[k] + 1 };
+                }
+                last = c;
+                if s.terminated || s.truncated {
+                    break;
+                }
+                obs = s.observation;
+            }
+        }
+        (repeats, rebounds, pairs, changes)
+    }
+    let (repeats, rebounds, pairs, changes) = leads(&policy_file("www/assets/walker-policy.json"));
+    assert_eq!((repeats, rebounds), (35, 35));
+    assert_eq!((pairs, changes), (362, 362));
+    let (_, _, pairs, changes) = leads(&fixture("walker-policy-torque-skip.json"));
+    assert_eq!((pairs, changes), (115, 0));
 }
