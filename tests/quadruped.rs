@@ -386,3 +386,34 @@ fn it_walks_with_ten_metres_on_average_and_no_fall() {
         e.falls
     );
 }
+
+#[test]
+fn the_cli_trains_evaluates_and_saves_an_agent() {
+    let out = std::env::temp_dir().join(format!("quadruped-agent-{}.json", std::process::id()));
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_walker"))
+        .args([
+            "quadruped",
+            "--iters",
+            "1",
+            "--batch",
+            "300",
+            "--eval-every",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the walker binary runs");
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(text.contains("quadruped seed 1: 1 iterations"), "{text}");
+    assert!(text.contains("does not walk"), "{text}");
+    let saved = std::fs::read_to_string(&out).expect("the agent was written");
+    let agent = gae_explained::rl::agent::Agent::from_json(&saved).expect("it loads back");
+    assert_eq!(agent.policy.obs_dim(), OBS_DIM);
+    std::fs::remove_file(&out).ok();
+}

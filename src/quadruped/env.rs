@@ -19,8 +19,10 @@
 //! clamped to [−1, 1] (torques as fractions of their peaks), and `f` the nine parts' normal
 //! contact forces with the ground over the step in units of the body's weight (m·g = 333.5 N):
 //! rapier reports each contact's impulse, so the cost is nine look-ups per step. The paper's
-//! quadruped weights are 1e-6, 1e-3 and 0.05 per 0.01 s step with forces in newtons; ours are
-//! per 1/30 s step with forces in body weights ([`QuadrupedConfig::default`]).
+//! quadruped weights are 1e-6, 1e-3 and 0.05 per 0.01 s step, in units it does not state; ours
+//! are 0.01, 0.01 and 0.5 per 1/30 s step with forces in body weights
+//! ([`QuadrupedConfig::default`]): over a walking episode the two costs take about 2 % of
+//! what speed and the alive bonus earn.
 //!
 //! The episode terminates (a fall) when the torso's centre drops below `fall_height` (0.45 m,
 //! three quarters of its standing height of 0.6 m) or the torso pitches beyond `fall_tilt`

@@ -5,7 +5,8 @@
 //! machine shared with another training run): seeds 1–5 walk after 70, 50, 50, 55 and 50
 //! iterations of 5,000 steps, 16.9, 12.0, 11.4, 13.7 and 12.8 s of CPU, every one of the
 //! five evaluation episodes beyond 10 m (seed 1: 34–36 m, seed 3: 14–17 m). Seed 1's gait at
-//! that point steps all four legs under a level torso, crouched at about 0.5 m.
+//! that point steps all four legs under a level torso, its centre 0.49 m up at the lowest
+//! (0.56 m on average, against 0.6 m standing).
 
 use super::env::{QuadrupedConfig, QuadrupedEnv};
 use crate::envs::Env;
