@@ -334,7 +334,7 @@ fn throughput_probe_counts_the_steps_it_ran() {
         clock.get()
     };
     let t = gae_explained::locomotion::throughput::throughput(
-        &WalkerConfig::default(),
+        WalkerConfig::default(),
         &gae_explained::locomotion::default_train_config(),
         200,
         now,

@@ -145,7 +145,7 @@ struct SkipCounts {
 /// skips: the counts are exactly `want`, and the walk test now fails it.
 fn skips_and_fails_the_walk_test(name: &str, want: SkipCounts) {
     let f = fixture(name);
-    let ev = evaluate(&f.agent, &f.env, 5);
+    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
     assert!(ev.mean_distance >= 10.0, "{}", ev.mean_distance);
@@ -316,7 +316,7 @@ fn the_environment_pays_the_step_reward_at_each_step() {
 #[test]
 fn the_step_reward_candidate_takes_turns_but_limps() {
     let f = fixture("walker-policy-torque-step-reward.json");
-    let ev = evaluate(&f.agent, &f.env, 5);
+    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
     assert!(ev.mean_distance >= 15.0, "{}", ev.mean_distance);
@@ -338,7 +338,7 @@ fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
     let f = policy_file("www/assets/walker-policy.json");
     assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
     assert_eq!((f.training.seed, f.training.iterations), (5, 520));
-    let ev = evaluate(&f.agent, &f.env, 5);
+    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
     assert!(walked(&ev), "{:?}", failures(&ev));
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
@@ -388,10 +388,13 @@ fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
 #[test]
 fn the_shipped_pd_policy_walks_with_its_legs_taking_turns() {
     let f = policy_file("www/assets/walker-policy-pd.json");
-    assert_eq!(f.env.task, gae_explained::walker::Task::PdTarget);
+    assert_eq!(
+        f.walker().unwrap().task,
+        gae_explained::walker::Task::PdTarget
+    );
     assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
     assert_eq!((f.training.seed, f.training.iterations), (1, 200));
-    let ev = evaluate(&f.agent, &f.env, 5);
+    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
     assert!(walked(&ev), "{:?}", failures(&ev));
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
@@ -414,7 +417,7 @@ fn the_shipped_policy_misses_a_lead_change_only_when_a_foot_rebounds() {
     fn leads(f: &PolicyFile) -> (usize, usize, usize, usize) {
         let (mut repeats, mut rebounds, mut pairs, mut changes) = (0, 0, 0, 0);
         for seed in eval_seeds(5) {
-            let mut env = WalkerEnv::new(f.env.clone());
+            let mut env = WalkerEnv::new(f.walker().unwrap().clone());
             let mut obs = env.reset(seed);
             let mut last = env.body().foot_contacts();
             let mut air = [0usize; 2];

@@ -77,7 +77,7 @@ fn old_files_without_a_task_read_as_pd_target_policies() {
     let mut v: serde_json::Value = serde_json::from_str(&f.to_json()).unwrap();
     v["env"].as_object_mut().unwrap().remove("task");
     let back = PolicyFile::from_json(&v.to_string()).expect("an old file reads");
-    assert_eq!(back.env.task, Task::PdTarget);
+    assert_eq!(back.course(), Task::PdTarget.into());
 }
 
 #[test]
@@ -153,7 +153,7 @@ fn footprints_mark_each_touchdown_of_each_foot_and_nothing_else() {
     // A naive reference: every off → on change of a foot's contact after at least MIN_SWING_S
     // off the ground, with the foot's x then.
     let dt = p.env().config().control_dt();
-    let mut contacts = p.env().body().foot_contacts();
+    let mut contacts = p.biped().unwrap().body().foot_contacts();
     let mut off_steps = [0usize; 2];
     let mut expected: Vec<Footprint> = Vec::new();
     let mut per_foot = [0usize; 2];
@@ -165,7 +165,7 @@ fn footprints_mark_each_touchdown_of_each_foot_and_nothing_else() {
             StepOutcome::Running,
             "the shipped policy does not fall"
         );
-        let now = p.env().body().foot_contacts();
+        let now = p.biped().unwrap().body().foot_contacts();
         let poses = p.env().part_poses();
         for k in 0..2 {
             if now[k] && !contacts[k] && off_steps[k] as f64 * dt >= MIN_SWING_S - 1e-9 {
@@ -230,7 +230,7 @@ fn a_foot_that_stays_down_leaves_no_more_prints() {
     let mut last = 0;
     for i in 0..60 {
         p.step();
-        let c = p.env().body().foot_contacts();
+        let c = p.biped().unwrap().body().foot_contacts();
         let n = p.footprints().len();
         for k in 0..2 {
             if !c[k] {

@@ -151,11 +151,11 @@ fn a_fresh_session_reports_what_its_clamp_changed() {
 /// page does: the learner collects its own order, each collector its order in a body of its own,
 /// the numbers going through the message encoding. A fault is injected before iteration 2.
 fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
+    use gae_explained::locomotion::{CourseConfig, CourseEnv};
     use gae_explained::rl::segments::{decode, encode};
-    use gae_explained::walker::{WalkerConfig, WalkerEnv};
     let mut s = Session::new(small());
-    let mut bodies: Vec<WalkerEnv> = (1..workers)
-        .map(|_| WalkerEnv::new(WalkerConfig::for_task(s.settings().task)))
+    let mut bodies: Vec<CourseEnv> = (1..workers)
+        .map(|_| CourseConfig::for_course(s.settings().task).env())
         .collect();
     let mut stats = Vec::new();
     for i in 0..iterations {

@@ -594,10 +594,10 @@ fn eval(a: &EvalArgs) -> Result<(), String> {
     println!(
         "{}: {} task; {}",
         a.policy.display(),
-        file.env.task.name(),
+        file.course().name(),
         file.training.how
     );
-    report(&evaluate(&file.agent, &file.env, a.episodes));
+    report(&file.env.evaluate(&file.agent, a.episodes));
     Ok(())
 }
 
@@ -768,9 +768,13 @@ fn bench_update_parts(
 
 fn render(a: &RenderArgs) -> Result<(), String> {
     let file = a.policy.as_ref().map(read_policy).transpose()?;
-    let cfg = file
-        .as_ref()
-        .map_or_else(|| a.tuning.env_config(), |f| f.env.clone());
+    let cfg = match &file {
+        None => a.tuning.env_config(),
+        Some(f) => f
+            .walker()
+            .cloned()
+            .ok_or("render draws the biped; for the quadruped use `walker quadruped --frames`")?,
+    };
     let mut env = WalkerEnv::new(cfg);
     let mut obs = env.reset(a.seed);
     for t in 0..=a.steps {

@@ -16,6 +16,15 @@ pub fn default_train_config() -> TrainConfig {
     train_config_for(Task::Torque)
 }
 
+/// The trainer settings of a course: the biped's task's, or the quadruped's
+/// ([`crate::quadruped::train::train_config`]).
+pub fn course_train_config(course: super::course::Course) -> TrainConfig {
+    match course {
+        super::course::Course::Biped(t) => train_config_for(t),
+        super::course::Course::Quadruped => crate::quadruped::train::train_config(),
+    }
+}
+
 /// The trainer settings the walker is trained with on `task`.
 pub fn train_config_for(task: Task) -> TrainConfig {
     match task {

@@ -54,10 +54,11 @@ pub fn evaluate(agent: &Agent, config: &WalkerConfig, episodes: usize) -> Evalua
 /// Most episodes a page may ask [`evaluate_file`] for: each is up to 20 simulated seconds.
 pub const MAX_PAGE_EPISODES: usize = 20;
 
-/// Evaluates a policy file's agent in the environment it was trained for (see [`evaluate`]),
-/// on `episodes` fixed episodes brought into 1..=[`MAX_PAGE_EPISODES`].
+/// Evaluates a policy file's agent in the environment it was trained for (see [`evaluate`];
+/// the quadruped's by [`crate::quadruped::train::evaluate`]), on `episodes` fixed episodes brought into 1..=[`MAX_PAGE_EPISODES`].
 pub fn evaluate_file(file: &PolicyFile, episodes: usize) -> Evaluation {
-    evaluate(&file.agent, &file.env, episodes.clamp(1, MAX_PAGE_EPISODES))
+    file.env
+        .evaluate(&file.agent, episodes.clamp(1, MAX_PAGE_EPISODES))
 }
 
 #[cfg(test)]
@@ -71,7 +72,8 @@ mod tests {
         let f = PolicyFile::untrained(Task::Torque, 4);
         let count = |n| evaluate_file(&f, n).episodes.len();
         assert_eq!((count(0), count(3), count(500)), (1, 3, MAX_PAGE_EPISODES));
-        assert_eq!(evaluate_file(&f, 3), evaluate(&f.agent, &f.env, 3));
+        let c = f.walker().expect("a biped's file");
+        assert_eq!(evaluate_file(&f, 3), evaluate(&f.agent, c, 3));
         assert_eq!(
             evaluate_file(&f, 2)
                 .episodes

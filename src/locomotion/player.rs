@@ -1,13 +1,15 @@
 //! Playback of a policy as the page shows it: one control step per call, episodes and falls
-//! counted, a new episode started after a fall or the time limit. Pure Rust, so the loop the
-//! page runs is tested natively; the wasm type only wraps it.
+//! counted, a new episode started after a fall or the time limit, for any course (the biped
+//! also records its gait and footprints). Pure Rust, so the loop the page runs is tested
+//! natively; the wasm type only wraps it.
 
+use super::course::{CourseConfig, CourseEnv};
 use super::policy_file::PolicyFile;
 use crate::envs::Env;
 use crate::rl::agent::Agent;
+use crate::walker::WalkerEnv;
 use crate::walker::body::FEET;
 use crate::walker::gait::GaitStats;
-use crate::walker::{WalkerConfig, WalkerEnv};
 use std::collections::VecDeque;
 
 /// What one call to [`Player::step`] did.
@@ -41,9 +43,9 @@ pub const MIN_SWING_S: f64 = 0.1;
 /// several times the 4.8 m a 2:1 frame shows, and drawing them stays cheap.
 pub const FOOTPRINTS_KEPT: usize = 24;
 
-/// A walker environment driven by a policy (or by zero actions before one is loaded).
+/// A course's environment driven by a policy (or by zero actions before one is loaded).
 pub struct Player {
-    env: WalkerEnv,
+    env: CourseEnv,
     agent: Option<Agent>,
     obs: Vec<f64>,
     episodes: u32,
@@ -88,11 +90,12 @@ pub fn drag_impulse(press: [f64; 2], release: [f64; 2]) -> [f64; 2] {
 }
 
 impl Player {
-    /// A player for the task `config` with no policy (every action zero: the ragdoll falls).
-    pub fn new(config: WalkerConfig) -> Self {
-        let mut env = WalkerEnv::new(config);
+    /// A player for the task `config` (a biped's [`crate::walker::WalkerConfig`] or any
+    /// [`CourseConfig`]) with no policy (every action zero: the body falls).
+    pub fn new(config: impl Into<CourseConfig>) -> Self {
+        let mut env = config.into().env();
         let obs = env.reset(0);
-        let contacts = env.body().foot_contacts();
+        let contacts = biped_contacts(&env);
         Player {
             env,
             agent: None,
@@ -112,8 +115,8 @@ impl Player {
     /// reward weights, come from the file); a new episode starts, and the returned text says
     /// how the policy was trained. A policy for the other task is refused.
     pub fn load(&mut self, file: PolicyFile) -> Result<String, String> {
-        file.check_task(self.env.config().task)?;
-        self.env = WalkerEnv::new(file.env.clone());
+        file.check_task(self.env.course())?;
+        self.env = file.env.env();
         let ev = file
             .training
             .evaluation
@@ -138,7 +141,7 @@ impl Player {
     /// Replaces only the agent (a snapshot from training), keeping the episode running.
     /// Refused, keeping the current agent, if the file is for a different task.
     pub fn update(&mut self, file: PolicyFile) -> Result<(), String> {
-        file.check_task(self.env.config().task)?;
+        file.check_task(self.env.course())?;
         self.agent = Some(file.agent);
         Ok(())
     }
@@ -149,7 +152,7 @@ impl Player {
         self.gait = GaitStats::default();
         self.camera = self.env.distance();
         // A foot already down at the start has not stepped: only touchdowns leave prints.
-        self.contacts = self.env.body().foot_contacts();
+        self.contacts = biped_contacts(&self.env);
         self.airborne = [0.0; 2];
         self.footprints.clear();
     }
@@ -179,31 +182,16 @@ impl Player {
             .as_ref()
             .map_or_else(|| vec![0.0; self.env.action_dim()], |g| g.act(&self.obs));
         let s = self.env.step(&a);
-        let [x, _, tilt, ..] = self.env.body().torso_state();
-        let dt = self.env.config().control_dt();
-        let contacts = self.env.body().foot_contacts();
-        self.gait
-            .record(dt, x, tilt, contacts, self.env.body().feet_x());
-        let stepped: [bool; 2] = std::array::from_fn(|k| {
-            contacts[k] && !self.contacts[k] && self.airborne[k] >= MIN_SWING_S
-        });
-        if stepped.contains(&true) {
-            let poses = self.env.part_poses();
-            for (k, _) in stepped.iter().enumerate().filter(|s| *s.1) {
-                if self.footprints.len() == FOOTPRINTS_KEPT {
-                    self.footprints.pop_front();
-                }
-                self.footprints.push_back(Footprint {
-                    foot: k,
-                    x: poses[FEET[k]].x,
-                    time: self.env.time(),
-                });
-            }
+        let [x, ..] = self.env.torso_pose();
+        if let CourseEnv::Biped(env) = &self.env {
+            let (contacts, feet_x, tilt) = (
+                env.body().foot_contacts(),
+                env.body().feet_x(),
+                env.body().torso_state()[2],
+            );
+            let (poses, time) = (env.part_poses(), env.time());
+            self.track_feet(x, tilt, contacts, feet_x, &poses, time);
         }
-        for (off, &down) in self.airborne.iter_mut().zip(&contacts) {
-            *off = if down { 0.0 } else { *off + dt };
-        }
-        self.contacts = contacts;
         if x.is_finite() {
             self.camera += CAMERA_FOLLOW * (x - self.camera);
         }
@@ -224,6 +212,38 @@ impl Player {
         }
     }
 
+    /// The biped's gait measures and footprints after a step: `x` and `tilt` the torso's, its
+    /// feet's `contacts` and centres `feet_x`, the parts' `poses`, `time` the episode's.
+    fn track_feet(
+        &mut self,
+        x: f64,
+        tilt: f64,
+        contacts: [bool; 2],
+        feet_x: [f64; 2],
+        poses: &[crate::walker::body::PartPose],
+        time: f64,
+    ) {
+        let dt = self.env.control_dt();
+        self.gait.record(dt, x, tilt, contacts, feet_x);
+        let stepped: [bool; 2] = std::array::from_fn(|k| {
+            contacts[k] && !self.contacts[k] && self.airborne[k] >= MIN_SWING_S
+        });
+        for (k, _) in stepped.iter().enumerate().filter(|s| *s.1) {
+            if self.footprints.len() == FOOTPRINTS_KEPT {
+                self.footprints.pop_front();
+            }
+            self.footprints.push_back(Footprint {
+                foot: k,
+                x: poses[FEET[k]].x,
+                time,
+            });
+        }
+        for (off, &down) in self.airborne.iter_mut().zip(&contacts) {
+            *off = if down { 0.0 } else { *off + dt };
+        }
+        self.contacts = contacts;
+    }
+
     /// Pushes the torso with the impulse of a drag from `press` to `release` (see
     /// [`drag_impulse`]); returns that impulse, N·s.
     pub fn push_drag(&mut self, press: [f64; 2], release: [f64; 2]) -> [f64; 2] {
@@ -233,12 +253,17 @@ impl Player {
     }
 
     /// The environment being played, for drawing and reading its state.
-    pub fn env(&self) -> &WalkerEnv {
+    pub fn env(&self) -> &CourseEnv {
         &self.env
     }
 
+    /// The biped being played, if the course is the biped's.
+    pub fn biped(&self) -> Option<&WalkerEnv> {
+        self.env.biped()
+    }
+
     /// Mutable access to the environment (pushing the walker).
-    pub fn env_mut(&mut self) -> &mut WalkerEnv {
+    pub fn env_mut(&mut self) -> &mut CourseEnv {
         &mut self.env
     }
 
@@ -261,6 +286,11 @@ impl Player {
     pub fn how(&self) -> &str {
         &self.how
     }
+}
+
+/// The biped's foot contacts (none down for another body: it leaves no footprints).
+fn biped_contacts(env: &CourseEnv) -> [bool; 2] {
+    env.biped().map_or([false; 2], |e| e.body().foot_contacts())
 }
 
 #[cfg(test)]

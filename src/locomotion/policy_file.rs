@@ -1,11 +1,14 @@
-//! The versioned walker policy file: the agent plus how it was made (task, trainer settings,
-//! training record and its evaluation), read back with every check a loaded file needs.
+//! The versioned walker policy file: the agent plus how it was made (body, task, trainer
+//! settings, training record and its evaluation), read back with every check a loaded file
+//! needs.
 
-use super::config::train_config_for;
+use super::config::course_train_config;
+use super::course::{Course, CourseConfig};
 use crate::envs::Env;
+use crate::quadruped::QuadrupedConfig;
 use crate::rl::agent::{Agent, TrainConfig, Trainer};
+use crate::walker::WalkerConfig;
 use crate::walker::walk_test::Evaluation;
-use crate::walker::{Task, WalkerConfig, WalkerEnv};
 use serde::{Deserialize, Serialize};
 
 /// Version of [`PolicyFile`].
@@ -31,14 +34,21 @@ pub struct TrainingRecord {
 }
 
 /// A saved walker policy: the agent plus everything needed to reproduce and judge it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// In JSON the environment's settings sit under the body's key: `env` for the biped (as in
+/// files written before the quadruped, which have no `body` field and are the biped's),
+/// `quadruped` for the quadruped, each read straight into its settings.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(try_from = "RawPolicyFile")]
 pub struct PolicyFile {
     /// Always [`POLICY_FILE_KIND`].
     pub kind: String,
     /// [`POLICY_FILE_FORMAT`] when written by this code.
     pub format: u32,
-    /// The environment the policy was trained in.
-    pub env: WalkerConfig,
+    /// The body, "biped" or "quadruped".
+    pub body: String,
+    /// The environment the policy was trained in (the biped's settings name its task).
+    pub env: CourseConfig,
     /// The trainer's settings.
     pub train: TrainConfig,
     /// How it was trained.
@@ -47,18 +57,108 @@ pub struct PolicyFile {
     pub agent: Agent,
 }
 
+/// A policy file as read: the settings under the key of its body.
+#[derive(Deserialize)]
+struct RawPolicyFile {
+    kind: String,
+    format: u32,
+    #[serde(default = "biped")]
+    body: String,
+    env: Option<WalkerConfig>,
+    quadruped: Option<QuadrupedConfig>,
+    train: TrainConfig,
+    training: TrainingRecord,
+    agent: Agent,
+}
+
+/// A policy file as written (borrowing it).
+#[derive(Serialize)]
+struct FileRef<'a> {
+    kind: &'a str,
+    format: u32,
+    body: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    env: Option<&'a WalkerConfig>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    quadruped: Option<&'a QuadrupedConfig>,
+    train: &'a TrainConfig,
+    training: &'a TrainingRecord,
+    agent: &'a Agent,
+}
+
+fn biped() -> String {
+    "biped".into()
+}
+
+impl TryFrom<RawPolicyFile> for PolicyFile {
+    type Error = String;
+    fn try_from(r: RawPolicyFile) -> Result<PolicyFile, String> {
+        let env = match (r.body.as_str(), r.env, r.quadruped) {
+            ("biped", Some(c), None) => CourseConfig::Biped(c),
+            ("quadruped", None, Some(c)) => CourseConfig::Quadruped(c),
+            ("biped" | "quadruped", ..) => {
+                return Err(format!(
+                    "a {} policy file holds its settings under \"{}\" and no other body's",
+                    r.body,
+                    if r.body == "biped" {
+                        "env"
+                    } else {
+                        "quadruped"
+                    }
+                ));
+            }
+            (other, ..) => {
+                return Err(format!(
+                    "unknown body {other:?}: this page has the \"biped\" and the \"quadruped\""
+                ));
+            }
+        };
+        Ok(PolicyFile {
+            env,
+            kind: r.kind,
+            format: r.format,
+            body: r.body,
+            train: r.train,
+            training: r.training,
+            agent: r.agent,
+        })
+    }
+}
+
+impl Serialize for PolicyFile {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let (env, quadruped) = match &self.env {
+            CourseConfig::Biped(c) => (Some(c), None),
+            CourseConfig::Quadruped(c) => (None, Some(c)),
+        };
+        FileRef {
+            kind: &self.kind,
+            format: self.format,
+            body: &self.body,
+            env,
+            quadruped,
+            train: &self.train,
+            training: &self.training,
+            agent: &self.agent,
+        }
+        .serialize(s)
+    }
+}
+
 impl PolicyFile {
     /// A file of the current format holding `agent`, trained in `env` with `train` as
     /// `training` records.
     pub fn new(
-        env: WalkerConfig,
+        env: impl Into<CourseConfig>,
         train: TrainConfig,
         training: TrainingRecord,
         agent: Agent,
     ) -> PolicyFile {
+        let env = env.into();
         PolicyFile {
             kind: POLICY_FILE_KIND.into(),
             format: POLICY_FILE_FORMAT,
+            body: env.course().body().into(),
             env,
             train,
             training,
@@ -66,12 +166,14 @@ impl PolicyFile {
         }
     }
 
-    /// A file holding freshly initialised networks (seed `seed`) for `task` with its default
-    /// settings: what training starts from, and a known file for tests.
-    pub fn untrained(task: Task, seed: u64) -> PolicyFile {
-        let env = WalkerConfig::for_task(task);
-        let train = train_config_for(task);
-        let trainer = Trainer::new(WalkerEnv::new(env.clone()), train.clone(), seed);
+    /// A file holding freshly initialised networks (seed `seed`) for `course` (a biped
+    /// [`crate::walker::Task`] or a [`Course`]) with its default settings: what training starts
+    /// from, and a known file for tests.
+    pub fn untrained(course: impl Into<Course>, seed: u64) -> PolicyFile {
+        let course = course.into();
+        let env = CourseConfig::for_course(course);
+        let train = course_train_config(course);
+        let trainer = Trainer::new(env.env(), train.clone(), seed);
         let agent = trainer.agent().clone();
         let training = TrainingRecord {
             seed,
@@ -89,22 +191,39 @@ impl PolicyFile {
         serde_json::to_string(self).expect("a policy file is plain data")
     }
 
-    /// `Ok` if the policy was trained on `task`; otherwise why it cannot drive that task.
-    pub fn check_task(&self, task: Task) -> Result<(), String> {
-        if self.env.task == task {
+    /// The course (body and task) the policy was trained on.
+    pub fn course(&self) -> Course {
+        self.env.course()
+    }
+
+    /// The biped's settings, if this is a biped's policy.
+    pub fn walker(&self) -> Option<&crate::walker::WalkerConfig> {
+        self.env.biped()
+    }
+
+    /// `Ok` if the policy was trained on `course` (a biped [`crate::walker::Task`] or a
+    /// [`Course`]); otherwise why it cannot drive that course.
+    pub fn check_task(&self, course: impl Into<Course>) -> Result<(), String> {
+        let (mine, theirs) = (self.course(), course.into());
+        if mine == theirs {
             return Ok(());
         }
-        let means = |t: Task| match t {
-            Task::Torque => "joint torques",
-            Task::PdTarget => "target angles for PD servos",
+        let what = |c: Course| match c {
+            Course::Biped(_) => format!("the biped's {} task", c.name()),
+            Course::Quadruped => "the quadruped".to_string(),
+        };
+        let tail = if mine.body() == theirs.body() {
+            "so the policy would not know what its outputs do"
+        } else {
+            "a different body, with other inputs and joints"
         };
         Err(format!(
-            "this policy was trained on the {} task, where its outputs are {}; the {} task reads \
-             actions as {}, so the policy would not know what its outputs do",
-            self.env.task.name(),
-            means(self.env.task),
-            task.name(),
-            means(task)
+            "this policy was trained on {}, where its outputs are {}; {} reads actions as {}: {}",
+            what(mine),
+            mine.outputs(),
+            what(theirs),
+            theirs.outputs(),
+            tail
         ))
     }
 
@@ -121,13 +240,24 @@ impl PolicyFile {
                 f.format
             ));
         }
-        let env = WalkerEnv::new(f.env.clone());
+        if f.body != f.env.course().body() {
+            return Err(format!(
+                "the file's body {:?} does not match its settings",
+                f.body
+            ));
+        }
+        let env = f.env.env();
         let p = &f.agent.policy;
         if p.obs_dim() != env.observation_dim() || p.act_dim() != env.action_dim() {
             return Err(format!(
-                "policy is {}→{}, the walker needs {}→{}",
+                "policy is {}→{}, the {} needs {}→{}",
                 p.obs_dim(),
                 p.act_dim(),
+                if f.body == "biped" {
+                    "walker"
+                } else {
+                    "quadruped"
+                },
                 env.observation_dim(),
                 env.action_dim()
             ));

@@ -1,9 +1,9 @@
 //! The walker page's replay: the walker's [`Player`] and, optionally, a faint ghost of an older
 //! policy walking beside it, whose episodes restart with the walker's.
 
+use super::course::CourseConfig;
 use super::player::{Player, StepOutcome};
 use super::policy_file::PolicyFile;
-use crate::walker::WalkerConfig;
 
 /// A player and its optional ghost.
 pub struct Replay {
@@ -12,8 +12,9 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// A replay of the task `config` with no policy and no ghost (the ragdoll falls).
-    pub fn new(config: WalkerConfig) -> Self {
+    /// A replay of the task `config` (a biped's [`crate::walker::WalkerConfig`] or any
+    /// [`CourseConfig`]) with no policy and no ghost (the body falls).
+    pub fn new(config: impl Into<CourseConfig>) -> Self {
         Replay {
             player: Player::new(config),
             ghost: None,
@@ -40,7 +41,7 @@ impl Replay {
             self.ghost = None;
             return Ok(());
         };
-        let mut g = Player::new(self.player.env().config().clone());
+        let mut g = Player::new(self.player.env().config());
         g.load(file)?;
         self.ghost = Some(g);
         Ok(())
@@ -88,7 +89,7 @@ impl Replay {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::walker::Task;
+    use crate::walker::{Task, WalkerConfig};
 
     fn torque() -> Replay {
         Replay::new(WalkerConfig::for_task(Task::Torque))

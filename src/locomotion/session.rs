@@ -2,16 +2,16 @@
 //! (keeping the weights), discarding of batches with non-finite numbers, one evaluation
 //! episode per iteration for the distance curve, and compact JSON messages.
 
-use super::config::train_config_for;
-use super::evaluation::{evaluate, run_episode};
+use super::config::{course_train_config, train_config_for};
+use super::course::{COURSES, Course, CourseConfig, CourseEnv};
 use super::policy_file::{PolicyFile, TrainingRecord};
 use super::study::RACE_LAMBDAS;
 use crate::rl::agent::{Agent, IterationReport, TrainConfig, Trainer};
 use crate::rl::policy::GaussianPolicy;
 use crate::rl::rollout::{BatchSize, Experience, RunningNorm};
 use crate::rl::segments::{self, SegmentSpec};
-use crate::walker::walk_test::{self, EVAL_EPISODES, Evaluation, WALK_TEST, eval_seeds, walked};
-use crate::walker::{Task, WalkerConfig, WalkerEnv, about};
+use crate::walker::walk_test::{EVAL_EPISODES, Evaluation, WALK_TEST, eval_seeds};
+use crate::walker::{Task, WalkerConfig};
 use serde::{Deserialize, Serialize};
 
 /// One number a reader can set, with its range: the page builds its form from these.
@@ -60,9 +60,9 @@ pub const RANGES: [Range; 4] = [
 pub struct Settings {
     /// Trainer seed (weights, episode starts, action noise).
     pub seed: u64,
-    /// The task trained on.
+    /// The task trained on (and the body: the biped's tasks or the quadruped).
     #[serde(default = "default_task")]
-    pub task: Task,
+    pub task: Course,
     /// Discount γ, in [0.9, 0.999].
     pub gamma: f64,
     /// GAE λ, in [0, 1].
@@ -73,26 +73,27 @@ pub struct Settings {
     pub batch: usize,
 }
 
-/// Every task, in the page's order.
-pub const TASKS: [Task; 2] = [Task::Torque, Task::PdTarget];
+/// Every task, in the page's order: the biped's two, then the quadruped.
+pub const TASKS: [Course; 3] = COURSES;
 
 /// What the page's form and words are built from: `{ranges: [{key, min, max, step}],
-/// default_task, tasks: {torque: Settings, "pd-target": Settings}, about: {task: text},
+/// default_task, tasks: {torque: Settings, "pd-target": Settings, quadruped: Settings},
+/// about: {task: text},
 /// walk_test: {task: text}, race_lambdas: [λ, λ]}`, so that the page holds none of these
 /// numbers itself.
 pub fn page_schema() -> serde_json::Value {
-    let per_task = |f: &dyn Fn(Task) -> serde_json::Value| -> serde_json::Map<_, _> {
+    let per_task = |f: &dyn Fn(Course) -> serde_json::Value| -> serde_json::Map<_, _> {
         TASKS
             .into_iter()
             .map(|t| (t.name().to_string(), f(t)))
             .collect()
     };
-    let words = |t: Task| walk_test::describe(WalkerConfig::for_task(t).time_limit);
+    let words = |t: Course| CourseConfig::for_course(t).walk_test_words();
     serde_json::json!({
         "ranges": RANGES,
         "default_task": Settings::default().task.name(),
         "tasks": per_task(&|t| serde_json::to_value(Settings::for_task(t)).unwrap_or_default()),
-        "about": per_task(&|t| about::describe(t).into()),
+        "about": per_task(&|t| t.about().into()),
         "walk_test": per_task(&|t| words(t).into()),
         "race_lambdas": RACE_LAMBDAS,
     })
@@ -105,14 +106,15 @@ pub fn page_schema() -> serde_json::Value {
 /// hidden layer sizes (`hidden.<name>`), the walk test's bounds (`walk_test`: [`WALK_TEST`]'s
 /// fields plus `episodes`), and the push a drag gives (`push`: `per_m` N·s per metre dragged,
 /// `max` N·s per axis, `click_m` the shortest drag, `click_drag_m` the drag a click stands for),
-/// and `segments`, the segments per batch (the most workers that can share one).
+/// and `segments`, the segments per batch (the most workers that can share one). The biped's
+/// tasks only: the quadruped's numbers are in its words ([`Course::about`]).
 pub fn page_facts() -> serde_json::Value {
     use crate::locomotion::player::{CLICK_DRAG_M, CLICK_M, PUSH_MAX, PUSH_PER_M};
     use crate::walker::OBS_DIM;
     use crate::walker::body::{JOINTS, PARTS, total_mass};
     let mut tasks = serde_json::Map::new();
     let mut hidden = serde_json::Map::new();
-    for t in TASKS {
+    for t in [Task::Torque, Task::PdTarget] {
         let c = WalkerConfig::for_task(t);
         let mut v = serde_json::to_value(&c).unwrap_or_default();
         v["control_hz"] = (1.0 / c.control_dt()).round().into();
@@ -138,8 +140,8 @@ pub fn page_facts() -> serde_json::Value {
     })
 }
 
-fn default_task() -> Task {
-    Task::Torque
+fn default_task() -> Course {
+    Course::Biped(Task::Torque)
 }
 
 impl Default for Settings {
@@ -149,9 +151,10 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The default settings for training on `task` (seed 1).
-    pub fn for_task(task: Task) -> Self {
-        let c = train_config_for(task);
+    /// The default settings for training on `task` (a biped [`Task`] or a [`Course`]; seed 1).
+    pub fn for_task(task: impl Into<Course>) -> Self {
+        let task = task.into();
+        let c = course_train_config(task);
         let batch = match c.batch {
             BatchSize::Steps(n) => n,
             BatchSize::Trajectories(_) => 5_000,
@@ -196,7 +199,7 @@ impl Settings {
 
     /// The trainer settings these amount to.
     pub fn train_config(&self) -> TrainConfig {
-        let mut c = train_config_for(self.task);
+        let mut c = course_train_config(self.task);
         c.gamma = self.gamma;
         c.lambda = self.lambda;
         c.trpo.max_kl = self.max_kl;
@@ -283,7 +286,7 @@ fn pair_nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CollectOrder {
     /// The task whose body collects.
-    pub task: Task,
+    pub task: Course,
     /// The policy that acts.
     pub policy: GaussianPolicy,
     /// The statistics its observations are normalised by.
@@ -294,7 +297,7 @@ pub struct CollectOrder {
 
 impl CollectOrder {
     /// Collects the order's segments with `env` (which must be the order's task's body).
-    pub fn collect(&self, env: &mut WalkerEnv) -> Vec<(usize, Experience)> {
+    pub fn collect(&self, env: &mut CourseEnv) -> Vec<(usize, Experience)> {
         segments::collect_all(
             &mut [env],
             &self.policy,
@@ -306,8 +309,8 @@ impl CollectOrder {
 
 /// The trainer with the page's bookkeeping around it.
 pub struct Session {
-    trainer: Trainer<WalkerEnv>,
-    env: WalkerConfig,
+    trainer: Trainer<CourseEnv>,
+    env: CourseConfig,
     settings: Settings,
     iteration: usize,
     total_steps: usize,
@@ -333,12 +336,8 @@ impl Session {
     /// changed.
     pub fn start(settings: Settings) -> (Self, Vec<String>) {
         let (settings, notes) = settings.clamped();
-        let env = WalkerConfig::for_task(settings.task);
-        let trainer = Trainer::new(
-            WalkerEnv::new(env.clone()),
-            settings.train_config(),
-            settings.seed,
-        );
+        let env = CourseConfig::for_course(settings.task);
+        let trainer = Trainer::new(env.env(), settings.train_config(), settings.seed);
         let session = Session {
             trainer,
             env,
@@ -382,12 +381,8 @@ impl Session {
     fn rebuild(&mut self, agent: Agent) {
         // A fresh noise stream per rebuild, still a pure function of the seed and the count.
         let seed = self.settings.seed ^ (self.iteration as u64).wrapping_mul(0x2545_F491_4F6C_DD1D);
-        self.trainer = Trainer::from_agent(
-            WalkerEnv::new(self.env.clone()),
-            self.settings.train_config(),
-            agent,
-            seed,
-        );
+        self.trainer =
+            Trainer::from_agent(self.env.env(), self.settings.train_config(), agent, seed);
     }
 
     /// Makes the next batch contain a non-finite observation (fault-injection for tests and
@@ -487,9 +482,11 @@ impl Session {
         }
         // The full walk test costs five episodes; the one episode run for the curve already
         // shows most policies fail it, so the test runs only when that episode alone passes.
-        let eval = run_episode(self.trainer.agent(), &self.env, eval_seeds(1)[0]);
-        let walks = walked(&Evaluation::of(vec![eval]))
-            && walked(&evaluate(self.trainer.agent(), &self.env, EVAL_EPISODES));
+        let eval = self.env.run_episode(self.trainer.agent(), eval_seeds(1)[0]);
+        let walks = self.env.walked(&Evaluation::of(vec![eval]))
+            && self
+                .env
+                .walked(&self.env.evaluate(self.trainer.agent(), EVAL_EPISODES));
         let dt = self.env.control_dt();
         let (ev, cons) = r
             .value
@@ -549,6 +546,10 @@ impl Session {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::walker::walk_test;
+
+    /// The biped's tasks.
+    const BIPED_TASKS: [Task; 2] = [Task::Torque, Task::PdTarget];
     use crate::locomotion::player::{CLICK_DRAG_M, CLICK_M, PUSH_MAX, PUSH_PER_M, drag_impulse};
     use serde_json::json;
 
@@ -573,7 +574,7 @@ mod tests {
     #[test]
     fn the_facts_give_each_task_its_settings_and_network() {
         let f = page_facts();
-        for t in TASKS {
+        for t in BIPED_TASKS {
             let c = WalkerConfig::for_task(t);
             let task = &f["tasks"][t.name()];
             assert_eq!(task["task"], json!(t.name()));
@@ -606,6 +607,10 @@ mod tests {
         assert_eq!(w["front_share"], json!([0.35, 0.65]));
         // The same bounds the page's words state.
         let words = &page_schema()["walk_test"]["torque"];
+        assert_eq!(
+            page_schema()["walk_test"]["quadruped"],
+            "5 × 20 s ≥ 10 m, no fall (the biped's gait bounds are for two feet and do not apply)"
+        );
         assert_eq!(
             words,
             "5 × 20 s ≥ 10 m, no fall; landing foot ahead ≥ 80 % of touchdowns, leading foot \

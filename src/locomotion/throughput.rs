@@ -1,9 +1,9 @@
 //! How fast the walker runs: the environment alone and a rollout as training collects it.
 
+use super::course::CourseConfig;
 use crate::envs::Env;
 use crate::rl::agent::{TrainConfig, Trainer};
 use crate::rl::rollout::BatchSize;
-use crate::walker::{WalkerConfig, WalkerEnv};
 use serde::{Deserialize, Serialize};
 
 /// Measured throughput of the walker, control steps per second (wall clock).
@@ -18,17 +18,19 @@ pub struct Throughput {
     pub policy_steps_per_s: f64,
 }
 
-/// Runs `steps` control steps of each kind on the walker `config`, the policy built as
+/// Runs `steps` control steps of each kind on the body of `config` (a biped's
+/// [`crate::walker::WalkerConfig`] or any [`CourseConfig`]), the policy built as
 /// `train` builds it, and times them with `now` (seconds): `Instant` natively,
 /// `performance.now()` in a worker.
 pub fn throughput(
-    config: &WalkerConfig,
+    config: impl Into<CourseConfig>,
     train: &TrainConfig,
     steps: usize,
     now: impl Fn() -> f64,
 ) -> Throughput {
     use rand::RngExt;
-    let mut env = WalkerEnv::new(config.clone());
+    let config = config.into();
+    let mut env = config.env();
     let mut rng = crate::rng::seeded(1);
     env.reset(0);
     let t0 = now();
@@ -42,9 +44,9 @@ pub fn throughput(
         }
     }
     let env_s = (now() - t0).max(1e-9);
-    let trainer = Trainer::new(WalkerEnv::new(config.clone()), train.clone(), 1);
+    let trainer = Trainer::new(config.env(), train.clone(), 1);
     let agent = trainer.agent();
-    let mut env = WalkerEnv::new(config.clone());
+    let mut env = config.env();
     let t0 = now();
     let batch = crate::rl::rollout::collect(
         &mut env,
@@ -57,7 +59,7 @@ pub fn throughput(
     let policy_s = (now() - t0).max(1e-9);
     Throughput {
         env_steps_per_s: steps as f64 / env_s,
-        physics_steps_per_s: (steps * config.action_repeat) as f64 / env_s,
+        physics_steps_per_s: (steps * config.action_repeat()) as f64 / env_s,
         policy_steps_per_s: batch.n as f64 / policy_s,
     }
 }

@@ -199,6 +199,13 @@ impl Quadruped {
         }
     }
 
+    /// Adds an instantaneous push to the torso: `impulse` (N·s) applied at its centre.
+    pub fn push(&mut self, impulse: [f64; 2]) {
+        if let Some(b) = self.world.bodies.get_mut(self.parts[TORSO]) {
+            b.apply_impulse(v2(impulse), true);
+        }
+    }
+
     /// Fault injection for tests: gives the torso a non-finite velocity.
     pub fn poison(&mut self) {
         if let Some(b) = self.world.bodies.get_mut(self.parts[TORSO]) {

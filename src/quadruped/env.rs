@@ -56,7 +56,11 @@ pub const ACT_DIM: usize = JOINT_COUNT;
 const GRAVITY: f64 = 9.81;
 
 /// Everything that defines the quadruped task; to be stored with a trained policy.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// In JSON an object of its twelve numbers, by field name, written and read by one loop over
+/// [`FIELDS`] rather than by serde's derived code, which inlines a number writer and reader
+/// per field (measured: about 8 KB of the walker page's wasm). Unknown names are refused.
+#[derive(Clone, Debug, PartialEq)]
 pub struct QuadrupedConfig {
     /// Physics steps per second, Hz.
     pub physics_hz: f64,
@@ -103,7 +107,113 @@ impl Default for QuadrupedConfig {
     }
 }
 
+/// The names of [`QuadrupedConfig`]'s fields, in order: its JSON keys.
+pub const FIELDS: [&str; 12] = [
+    "physics_hz",
+    "action_repeat",
+    "solver_iterations",
+    "time_limit",
+    "ctrl_cost",
+    "impact_cost",
+    "alive_bonus",
+    "fall_height",
+    "fall_tilt",
+    "init_noise",
+    "joint_damping",
+    "torque_scale",
+];
+/// The indices in [`FIELDS`] of the two counts (written as whole numbers).
+const COUNTS: [usize; 2] = [1, 2];
+
+impl Serialize for QuadrupedConfig {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(FIELDS.len()))?;
+        for (i, (k, v)) in FIELDS.iter().zip(self.numbers()).enumerate() {
+            if COUNTS.contains(&i) {
+                m.serialize_entry(k, &(v as u64))?;
+            } else {
+                m.serialize_entry(k, &v)?;
+            }
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for QuadrupedConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, MapAccess, Visitor};
+        struct Numbers;
+        impl<'de> Visitor<'de> for Numbers {
+            type Value = QuadrupedConfig;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the quadruped's settings")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<QuadrupedConfig, A::Error> {
+                let mut got = [None; FIELDS.len()];
+                while let Some(k) = map.next_key::<String>()? {
+                    let i = FIELDS
+                        .iter()
+                        .position(|f| *f == k)
+                        .ok_or_else(|| A::Error::unknown_field(&k, &FIELDS))?;
+                    got[i] = Some(map.next_value::<f64>()?);
+                }
+                let mut v = [0.0; FIELDS.len()];
+                for (i, slot) in v.iter_mut().enumerate() {
+                    *slot = got[i].ok_or_else(|| A::Error::missing_field(FIELDS[i]))?;
+                }
+                QuadrupedConfig::from_numbers(v).map_err(A::Error::custom)
+            }
+        }
+        d.deserialize_map(Numbers)
+    }
+}
+
 impl QuadrupedConfig {
+    /// The settings as numbers, in [`FIELDS`] order.
+    pub fn numbers(&self) -> [f64; 12] {
+        [
+            self.physics_hz,
+            self.action_repeat as f64,
+            self.solver_iterations as f64,
+            self.time_limit,
+            self.ctrl_cost,
+            self.impact_cost,
+            self.alive_bonus,
+            self.fall_height,
+            self.fall_tilt,
+            self.init_noise,
+            self.joint_damping,
+            self.torque_scale,
+        ]
+    }
+
+    /// The settings from numbers in [`FIELDS`] order; the two counts must be whole numbers.
+    pub fn from_numbers(v: [f64; 12]) -> Result<Self, String> {
+        let count = |i: usize| {
+            let x = v[i];
+            if x >= 0.0 && x.fract() == 0.0 && x <= f64::from(u32::MAX) {
+                Ok(x as usize)
+            } else {
+                Err(format!("the quadruped's {} is {x}, not a count", FIELDS[i]))
+            }
+        };
+        Ok(QuadrupedConfig {
+            physics_hz: v[0],
+            action_repeat: count(1)?,
+            solver_iterations: count(2)?,
+            time_limit: v[3],
+            ctrl_cost: v[4],
+            impact_cost: v[5],
+            alive_bonus: v[6],
+            fall_height: v[7],
+            fall_tilt: v[8],
+            init_noise: v[9],
+            joint_damping: v[10],
+            torque_scale: v[11],
+        })
+    }
+
     /// Duration of one control step, s.
     pub fn control_dt(&self) -> f64 {
         self.action_repeat.max(1) as f64 / self.physics_hz
@@ -203,6 +313,13 @@ impl QuadrupedEnv {
     /// a non-finite step).
     pub fn last_reward_terms(&self) -> Option<RewardTerms> {
         self.last_terms
+    }
+
+    /// Pushes the torso with an impulse, N·s (the page's click-and-drag).
+    pub fn push(&mut self, impulse: [f64; 2]) {
+        if impulse.iter().all(|v| v.is_finite()) {
+            self.body.push(impulse);
+        }
     }
 
     /// Fault injection for tests: makes the physics state non-finite at the next step, even

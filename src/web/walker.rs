@@ -10,17 +10,16 @@ use crate::locomotion::replay::Replay;
 use crate::locomotion::session::{
     CollectOrder, IterationStats, Session, Settings, page_facts, page_schema,
 };
-use crate::locomotion::{Player, PolicyFile, train_config_for};
+use crate::locomotion::{Course, CourseConfig, CourseEnv, Player, PolicyFile, course_train_config};
 use crate::rl::segments;
-use crate::walker::{Task, WalkerConfig, WalkerEnv};
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
-fn task(name: &str) -> Result<Task, JsError> {
-    Task::parse(name).map_err(|e| JsError::new(&e))
+fn task(name: &str) -> Result<Course, JsError> {
+    Course::parse(name).map_err(|e| JsError::new(&e))
 }
 
-fn settings(task: Task, seed: u32, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> Settings {
+fn settings(task: Course, seed: u32, gamma: f64, lambda: f64, max_kl: f64, batch: u32) -> Settings {
     Settings {
         seed: u64::from(seed),
         task,
@@ -58,7 +57,7 @@ pub struct WalkerTrainer {
 
 #[wasm_bindgen]
 impl WalkerTrainer {
-    /// A fresh run on `task` ("torque" or "pd-target") with new weights from `seed`;
+    /// A fresh run on `task` ("torque", "pd-target" or "quadruped") with new weights from `seed`;
     /// out-of-range settings are clamped ([`WalkerTrainer::report`] says which).
     #[wasm_bindgen(constructor)]
     pub fn new(
@@ -160,7 +159,7 @@ impl WalkerTrainer {
 /// Runs in a collecting Web Worker: collects the segments a learner's order names.
 #[wasm_bindgen]
 pub struct WalkerCollector {
-    env: Option<(Task, WalkerEnv)>,
+    env: Option<(Course, CourseEnv)>,
 }
 
 #[wasm_bindgen]
@@ -177,10 +176,7 @@ impl WalkerCollector {
         let order: CollectOrder =
             serde_json::from_str(order).map_err(|e| JsError::new(&e.to_string()))?;
         if self.env.as_ref().is_none_or(|(t, _)| *t != order.task) {
-            self.env = Some((
-                order.task,
-                WalkerEnv::new(WalkerConfig::for_task(order.task)),
-            ));
+            self.env = Some((order.task, CourseConfig::for_course(order.task).env()));
         }
         let (_, env) = self.env.as_mut().expect("set just above");
         Ok(segments::encode(&order.collect(env)))
@@ -209,7 +205,7 @@ impl WalkerPlayer {
     #[wasm_bindgen(constructor)]
     pub fn new(task_name: &str) -> Result<WalkerPlayer, JsError> {
         Ok(WalkerPlayer {
-            replay: Replay::new(WalkerConfig::for_task(task(task_name)?)),
+            replay: Replay::new(CourseConfig::for_course(task(task_name)?)),
         })
     }
 
@@ -260,12 +256,12 @@ impl WalkerPlayer {
 
     /// Simulated seconds per call of [`WalkerPlayer::step`].
     pub fn control_dt(&self) -> f64 {
-        self.player().env().config().control_dt()
+        self.player().env().control_dt()
     }
 
     /// The task's name.
     pub fn task(&self) -> String {
-        self.player().env().config().task.name().into()
+        self.player().env().course().name().into()
     }
 
     /// Torso distance from the start of the current episode, m.
@@ -288,8 +284,12 @@ impl WalkerPlayer {
         self.player().falls()
     }
 
-    /// The gait measures of the current episode as JSON ([`crate::walker::gait::GaitStats`]).
+    /// The gait measures of the current episode as JSON ([`crate::walker::gait::GaitStats`]);
+    /// `null` for a body other than the biped, whose two-footed measures do not apply.
     pub fn gait(&self) -> String {
+        if self.player().biped().is_none() {
+            return "null".into();
+        }
         serde_json::to_string(&self.player().gait()).unwrap_or_default()
     }
 
@@ -297,7 +297,8 @@ impl WalkerPlayer {
     /// camera, for turning a click into a push: `[camera x on screen, ground y on screen,
     /// pixels per metre]` in canvas pixels.
     pub fn view(&self, width: f64, height: f64) -> Vec<f64> {
-        let v = View::new(width, height, self.player().camera());
+        let f = Frame::of_player(self.player());
+        let v = View::new(width, height, self.player().camera(), f.view_height);
         vec![v.centre_px, v.ground_px, v.scale]
     }
 
@@ -307,7 +308,7 @@ impl WalkerPlayer {
 
     /// Draws the current frame on `canvas` (its backing size is set by the page).
     pub fn draw(&self, canvas: HtmlCanvasElement, dpr: f64) -> Result<(), JsError> {
-        let ghost = self.replay.ghost().map(|g| Frame::of(g.env()));
+        let ghost = self.replay.ghost().map(|g| Frame::of_course(g.env()));
         let frame = Frame::of_player(self.player());
         draw_on(&canvas, |area| {
             draw_frame(area, &frame, ghost.as_ref(), &Theme::new(dpr))
@@ -344,6 +345,12 @@ pub fn walker_fingerprint(seed: u32, steps: u32) -> String {
     crate::walker::env::trajectory_fingerprint(u64::from(seed), steps as usize).join(" ")
 }
 
+/// [`crate::quadruped::env::trajectory_fingerprint`] joined by spaces (native/wasm comparison).
+#[wasm_bindgen]
+pub fn quadruped_fingerprint(seed: u32, steps: u32) -> String {
+    crate::quadruped::env::trajectory_fingerprint(u64::from(seed), steps as usize).join(" ")
+}
+
 /// Evaluates a policy file on `episodes` (1 to 20) fixed 20 s episodes (the walk test's protocol):
 /// JSON of [`crate::walker::walk_test::Evaluation`], or the reason the file was refused.
 #[wasm_bindgen]
@@ -369,8 +376,8 @@ pub fn walker_throughput(task_name: &str, steps: u32) -> Result<String, JsError>
             / 1000.0
     };
     let p = crate::locomotion::throughput::throughput(
-        &WalkerConfig::for_task(t),
-        &train_config_for(t),
+        CourseConfig::for_course(t),
+        &course_train_config(t),
         steps.clamp(100, 1_000_000) as usize,
         now,
     );

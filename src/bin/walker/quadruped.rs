@@ -5,6 +5,8 @@
 use super::{Clock, cpu_seconds};
 use clap::Args;
 use gae_explained::envs::Env;
+use gae_explained::locomotion::train_log::TrainRow;
+use gae_explained::locomotion::{PolicyFile, TrainingRecord};
 use gae_explained::quadruped::train::{evaluate, train_config, walked};
 use gae_explained::quadruped::{QuadrupedConfig, QuadrupedEnv};
 use gae_explained::rl::agent::{Agent, TrainConfig, Trainer};
@@ -35,6 +37,13 @@ pub(crate) struct QuadrupedArgs {
     /// Write the trained agent (networks and observation statistics) here as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write the trained agent as a walker policy file (body, settings, training record and
+    /// the walk test's evaluation: what the walker page loads) here.
+    #[arg(long)]
+    policy: Option<PathBuf>,
+    /// Write one CSV row per iteration here (the biped's `walker train --csv` schema).
+    #[arg(long)]
+    csv: Option<PathBuf>,
     /// Load this agent (written by `--out`) instead of training, for `--frames`.
     #[arg(long)]
     agent: Option<PathBuf>,
@@ -243,12 +252,18 @@ pub(crate) fn run(a: &QuadrupedArgs) -> Result<(), String> {
             .map(|_| QuadrupedEnv::new(env_cfg.clone()))
             .collect(),
     );
+    let mut log = a.csv.as_ref().map(super::CsvLog::create).transpose()?;
     let clock = Clock::start();
     let mut walked_at = None;
+    let mut total_steps = 0;
     while trainer.iteration() < a.iters && clock.cpu() < a.cpu_secs {
         let r = trainer.iterate();
+        total_steps += r.steps;
         let eval = (a.eval_every > 0 && r.iteration % a.eval_every == 0)
             .then(|| evaluate(trainer.agent(), &env_cfg, EVAL_EPISODES));
+        if let Some(log) = log.as_mut() {
+            log.write(&TrainRow::new(&r, clock.wall(), clock.cpu(), eval.as_ref()))?;
+        }
         let (dist, falls) = eval.as_ref().map_or((f64::NAN, String::from("-")), |e| {
             (e.mean_distance, e.falls.to_string())
         });
@@ -269,7 +284,8 @@ pub(crate) fn run(a: &QuadrupedArgs) -> Result<(), String> {
         }
     }
     let (wall, cpu) = (clock.wall(), clock.cpu());
-    report(&evaluate(trainer.agent(), &env_cfg, EVAL_EPISODES));
+    let final_eval = evaluate(trainer.agent(), &env_cfg, EVAL_EPISODES);
+    report(&final_eval);
     println!(
         "quadruped seed {}: {} iterations, walked at {}, {wall:.1} s wall, {cpu:.1} s CPU",
         a.seed,
@@ -279,6 +295,31 @@ pub(crate) fn run(a: &QuadrupedArgs) -> Result<(), String> {
     if let Some(path) = &a.out {
         std::fs::write(path, trainer.agent().to_json())
             .map_err(|e| format!("--out {path:?}: {e}"))?;
+        println!("saved {}", path.display());
+    }
+    if let Some(path) = &a.policy {
+        let how = format!(
+            "native `walker quadruped` (release build, {}), seed {}: {wall:.0} s wall-clock, {cpu:.0} s CPU{}",
+            match a.threads.max(1) {
+                1 => "one thread".to_string(),
+                n => format!("{n} threads collecting"),
+            },
+            a.seed,
+            walked_at.map_or(String::new(), |i| format!(
+                ", first walked at iteration {i}"
+            )),
+        );
+        let training = TrainingRecord {
+            seed: a.seed,
+            iterations: trainer.iteration(),
+            total_steps,
+            wall_seconds: wall,
+            how,
+            evaluation: Some(final_eval),
+        };
+        let cfg = a.train_config();
+        let file = PolicyFile::new(env_cfg.clone(), cfg, training, trainer.agent().clone());
+        std::fs::write(path, file.to_json()).map_err(|e| format!("--policy {path:?}: {e}"))?;
         println!("saved {}", path.display());
     }
     if let Some(prefix) = &a.frames {

@@ -9,11 +9,18 @@
 //! A played episode leaves footprints: a mark on the ground at every touchdown, blue for the
 //! left foot and orange for the right (the Okabe–Ito pair, told apart in every common form of
 //! colour blindness, and named in a legend), so the reader sees whether the feet take turns.
+//!
+//! The quadruped ([`crate::quadruped`]) is drawn from its boxes: the torso as a bar with a
+//! small head at its front end (to show which way it faces), each leg as a thigh and a shin,
+//! the far legs paler, with a camera that frames its smaller height ([`QUADRUPED_VIEW_HEIGHT`]).
 
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::theme::INK;
+use crate::locomotion::CourseEnv;
 use crate::locomotion::player::{Footprint, Player};
+use crate::quadruped::QuadrupedEnv;
+use crate::quadruped::body as quad;
 use crate::walker::body::{FEET, JOINTS, PARTS, PartPose, TORSO};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -21,12 +28,15 @@ use plotters::prelude::*;
 /// What one frame shows: the parts' poses plus the numbers printed in the corner.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
-    /// Every part's pose, in [`crate::walker::body::PARTS`] order.
+    /// Every part's pose, in the body's part order ([`crate::walker::body::PARTS`] for the
+    /// biped, [`crate::quadruped::body::PARTS`] for the quadruped).
     pub parts: Vec<PartPose>,
-    /// Every joint's angle, rad, in [`crate::walker::body::JOINTS`] order.
-    pub joint_angles: [f64; 6],
-    /// Whether each foot touches the ground (left, right).
-    pub contacts: [bool; 2],
+    /// Every joint's angle, rad, in the body's joint order.
+    pub joint_angles: Vec<f64>,
+    /// Where each foot touching the ground touches it: x, m.
+    pub contacts: Vec<f64>,
+    /// Metres of world shown from the bottom to the top of the frame (the body's framing).
+    pub view_height: f64,
     /// Simulated time, s.
     pub time: f64,
     /// Where the camera looks, m (the torso's x unless a smoothed camera is given).
@@ -41,22 +51,63 @@ impl Frame {
     pub fn of(env: &crate::walker::WalkerEnv) -> Self {
         let parts = env.part_poses();
         let camera_x = parts.get(TORSO).map_or(0.0, |p| p.x);
+        let down = env.body().foot_contacts();
+        let contacts = FEET
+            .iter()
+            .zip(down)
+            .filter(|(_, d)| *d)
+            .filter_map(|(&f, _)| parts.get(f).map(|p| p.x))
+            .collect();
         Frame {
+            joint_angles: env.body().joint_angles().to_vec(),
             parts,
-            joint_angles: env.body().joint_angles(),
-            contacts: env.body().foot_contacts(),
+            contacts,
+            view_height: VIEW_HEIGHT,
             time: env.time(),
             camera_x,
             footprints: None,
         }
     }
 
-    /// The current frame of a player: its smoothed camera and its episode's footprints.
+    /// The current frame of the quadruped, the camera on its torso.
+    pub fn of_quadruped(env: &QuadrupedEnv) -> Self {
+        let parts = env.part_poses();
+        let camera_x = parts.first().map_or(0.0, |p| p.x);
+        let down = env.body().foot_contacts();
+        let contacts = quad::SHINS
+            .iter()
+            .zip(down)
+            .filter(|(_, d)| *d)
+            .filter_map(|(&s, _)| parts.get(s).map(|p| local(p, (0.0, -p.height / 2.0)).0))
+            .collect();
+        Frame {
+            joint_angles: env.body().joint_angles().to_vec(),
+            parts,
+            contacts,
+            view_height: QUADRUPED_VIEW_HEIGHT,
+            time: env.time(),
+            camera_x,
+            footprints: None,
+        }
+    }
+
+    /// The current frame of either body.
+    pub fn of_course(env: &CourseEnv) -> Self {
+        match env {
+            CourseEnv::Biped(e) => Frame::of(e),
+            CourseEnv::Quadruped(e) => Frame::of_quadruped(e),
+        }
+    }
+
+    /// The current frame of a player: its smoothed camera and, for the biped, its episode's
+    /// footprints.
     pub fn of_player(player: &Player) -> Self {
         Frame {
             camera_x: player.camera(),
-            footprints: Some(player.footprints().copied().collect()),
-            ..Frame::of(player.env())
+            footprints: player
+                .biped()
+                .map(|_| player.footprints().copied().collect()),
+            ..Frame::of_course(player.env())
         }
     }
 
@@ -66,8 +117,10 @@ impl Frame {
     }
 }
 
-/// Metres of world shown from the bottom to the top of the frame.
-const VIEW_HEIGHT: f64 = 2.4;
+/// Metres of world shown from the bottom to the top of the frame, for the biped.
+pub const VIEW_HEIGHT: f64 = 2.4;
+/// The same for the quadruped (0.7 m tall where the biped is 1.8 m).
+pub const QUADRUPED_VIEW_HEIGHT: f64 = 1.5;
 /// Height of the ground line above the frame's bottom edge, m.
 const GROUND_MARGIN: f64 = 0.35;
 
@@ -85,9 +138,10 @@ pub struct View {
 }
 
 impl View {
-    /// The view of a `width × height` pixel frame looking at world x = `camera_x`.
-    pub fn new(width: f64, height: f64, camera_x: f64) -> Self {
-        let scale = height / VIEW_HEIGHT;
+    /// The view of a `width × height` pixel frame looking at world x = `camera_x`, showing
+    /// `view_height` m from bottom to top.
+    pub fn new(width: f64, height: f64, camera_x: f64, view_height: f64) -> Self {
+        let scale = height / view_height;
         View {
             centre_px: width / 2.0,
             ground_px: height - GROUND_MARGIN * scale,
@@ -244,6 +298,9 @@ fn figure<DB: DrawingBackend>(
     pal: &Palette,
 ) -> DrawResult {
     let parts = &frame.parts;
+    if parts.len() == quad::PARTS.len() {
+        return quadruped(area, view, parts, pal);
+    }
     if parts.len() != PARTS.len() {
         return Ok(());
     }
@@ -333,6 +390,79 @@ fn figure<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The hinge point of the quadruped's joint `j` in world metres.
+fn quad_joint(parts: &[PartPose], j: usize) -> (f64, f64) {
+    let s = &quad::JOINTS[j];
+    local(&parts[s.parent], (s.anchor_parent[0], s.anchor_parent[1]))
+}
+
+/// Draws the quadruped: far legs (the right pair), torso and head, near legs (the left pair).
+fn quadruped<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    view: &View,
+    parts: &[PartPose],
+    pal: &Palette,
+) -> DrawResult {
+    // Leg k's hip is joint 2k; its thigh is part 2k + 1 and its shin part 2k + 2.
+    let leg = |k: usize, side: (RGBColor, RGBColor)| -> DrawResult {
+        let hip = quad_joint(parts, 2 * k);
+        let knee = quad_joint(parts, 2 * k + 1);
+        let shin = &parts[2 * k + 2];
+        let foot = local(shin, (0.0, -shin.height / 2.0 + 0.03));
+        limb(
+            area,
+            view,
+            hip,
+            knee,
+            quad::PARTS[2 * k + 1].width,
+            side,
+            pal.alpha,
+        )?;
+        limb(
+            area,
+            view,
+            knee,
+            foot,
+            quad::PARTS[2 * k + 2].width,
+            side,
+            pal.alpha,
+        )?;
+        let r = (0.025 * view.scale).max(2.0) as i32;
+        let q = view.px(knee.0, knee.1);
+        area.draw(&Circle::new(q, r, side.1.mix(pal.alpha).filled()))?;
+        Ok(())
+    };
+    // Legs: 0 front left, 1 front right, 2 hind left, 3 hind right.
+    leg(1, pal.far)?;
+    leg(3, pal.far)?;
+    let torso = &parts[quad::TORSO];
+    let (hw, hh) = (torso.width / 2.0, torso.height / 2.0);
+    let back = local(torso, (-hw + hh, 0.0));
+    let front = local(torso, (hw - hh, 0.0));
+    limb(area, view, back, front, torso.height, pal.trunk, pal.alpha)?;
+    let head = local(torso, (hw + 0.04, hh * 0.9));
+    let hc = view.px(head.0, head.1);
+    let hr = (0.09 * view.scale) as i32;
+    area.draw(&Circle::new(hc, hr, pal.trunk.1.mix(pal.alpha).filled()))?;
+    area.draw(&Circle::new(
+        hc,
+        (hr as f64 * 0.84) as i32,
+        pal.trunk.0.mix(pal.alpha).filled(),
+    ))?;
+    if pal.alpha >= 1.0 {
+        let eye = local(torso, (hw + 0.07, hh * 1.1));
+        let e = view.px(eye.0, eye.1);
+        area.draw(&Circle::new(
+            e,
+            (0.012 * view.scale).max(1.5) as i32,
+            INK.filled(),
+        ))?;
+    }
+    leg(0, pal.near)?;
+    leg(2, pal.near)?;
+    Ok(())
+}
+
 /// Draws `frame` filling `area` with the camera at `frame.camera_x`, and `ghost` (another
 /// policy's walker) faintly behind it.
 pub fn draw_frame<DB: DrawingBackend>(
@@ -343,7 +473,7 @@ pub fn draw_frame<DB: DrawingBackend>(
 ) -> DrawResult {
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as f64, h as f64);
-    let view = View::new(w, h, frame.camera_x);
+    let view = View::new(w, h, frame.camera_x, frame.view_height);
     area.fill(&theme.paper)?;
     let ground_y = view.ground_px.round() as i32;
     area.draw(&Rectangle::new(
@@ -381,15 +511,13 @@ pub fn draw_frame<DB: DrawingBackend>(
         figure(area, &view, g, &GHOST)?;
     }
     figure(area, &view, frame, &SOLID)?;
-    for (k, &foot) in FEET.iter().enumerate() {
-        if let (true, Some(p)) = (frame.contacts[k], frame.parts.get(foot)) {
-            let (x, y) = view.px(p.x, 0.0);
-            area.draw(&Circle::new(
-                (x, y),
-                theme.px(3.0),
-                theme.colour(1).filled(),
-            ))?;
-        }
+    for &x in &frame.contacts {
+        let (x, y) = view.px(x, 0.0);
+        area.draw(&Circle::new(
+            (x, y),
+            theme.px(3.0),
+            theme.colour(1).filled(),
+        ))?;
     }
     area.draw(&Text::new(
         format!(
@@ -460,7 +588,7 @@ mod tests {
         frame.footprints = Some(vec![print(0, -9.0), print(0, 0.5), print(1, 1.0)]);
         let drawn = svg(&frame);
         assert!(drawn.contains("footprints:") && drawn.contains("left foot"));
-        let view = View::new(600.0, 300.0, frame.camera_x);
+        let view = View::new(600.0, 300.0, frame.camera_x, frame.view_height);
         let centre = |x: f64| view.px(x, 0.0).0 as f64;
         // Each colour: one legend swatch, plus its prints in view, centred where they landed.
         let (l, r) = (rects(&drawn, blue), rects(&drawn, orange));
@@ -471,6 +599,43 @@ mod tests {
         };
         assert!(centred(&l, 0.5) && centred(&r, 1.0), "{l:?} {r:?}");
         assert!(!centred(&l, 1.0) && !centred(&r, 0.5));
+    }
+
+    #[test]
+    fn the_quadruped_is_drawn_from_its_parts_framed_for_its_height() {
+        use crate::envs::Env;
+        use crate::quadruped::{QuadrupedConfig, QuadrupedEnv};
+        let mut env = QuadrupedEnv::new(QuadrupedConfig::default());
+        for _ in 0..5 {
+            env.step(&[0.0; 8]);
+        }
+        let frame = Frame::of_quadruped(&env);
+        assert_eq!(frame.parts.len(), 9);
+        assert_eq!(frame.contacts.len(), 4, "standing on four feet");
+        assert_eq!(frame.view_height, QUADRUPED_VIEW_HEIGHT);
+        let drawn = svg(&frame);
+        let empty = svg(&Frame {
+            parts: Vec::new(),
+            contacts: Vec::new(),
+            ..frame.clone()
+        });
+        // Eight leg segments and the torso, each a rim and a body stroke (plus highlights).
+        let strokes = |s: &str| s.matches("<polyline").count();
+        assert!(
+            strokes(&drawn) >= strokes(&empty) + 18,
+            "{} strokes, {} without the body",
+            strokes(&drawn),
+            strokes(&empty)
+        );
+        // Every foot on the ground gets its contact marker, under the shin's lower end.
+        let view = View::new(600.0, 300.0, frame.camera_x, frame.view_height);
+        for &x in &frame.contacts {
+            let (px, _) = view.px(x, 0.0);
+            assert!(
+                drawn.contains(&format!("cx=\"{px}\"")),
+                "no marker at {px} px"
+            );
+        }
     }
 
     /// The two feet's colours in the default theme.
