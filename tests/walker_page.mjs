@@ -4,7 +4,7 @@
 // race runs two workers, worker failures show an error, frame times are measured, and with
 // prefers-reduced-motion the replay starts paused until Play is pressed. Then the bugs of issue
 // 18: blocked storage, Reset during training and during a race, a task change mid-iteration,
-// and the download's blob URL revoked at once.
+// and the download's blob URL revoked at once. Last, the quadruped task (issue 17).
 // Usage: node tests/walker_page.mjs SITE_DIR
 //
 // The browser trains until it has the first COMPARED iterations of the native seed-1 record, however
@@ -49,6 +49,17 @@ if (facts.length < 30 || unfilled.length) problems.push("prose placeholders not 
   const msg = await page.textContent("#note");
   if (!/refused/.test(msg) || !/pd-target task/.test(msg)) problems.push("a PD policy was not refused by the torque task: " + msg);
   console.log("wrong task:", msg.slice(0, 160));
+  await page.evaluate(() => { document.getElementById("note").textContent = ""; });
+}
+
+// A quadruped policy offered to the torque task is refused too: another body.
+{
+  const quad = await readFile(new URL("../www/assets/walker-policy-quadruped.json", import.meta.url));
+  await page.setInputFiles("#load", { name: "quadruped.json", mimeType: "application/json", buffer: quad });
+  await page.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
+  const msg = await page.textContent("#note");
+  if (!/refused/.test(msg) || !/quadruped/.test(msg) || !/different body/.test(msg)) problems.push("a quadruped policy was not refused by the torque task: " + msg);
+  console.log("wrong body:", msg.slice(0, 160));
   await page.evaluate(() => { document.getElementById("note").textContent = ""; });
 }
 
@@ -361,6 +372,63 @@ const untilDropped = (p, i) => p.waitForFunction((i) => window.walkerProbe.dropp
   const text = await downloadText(download);
   if (!/walker-policy/.test(text)) problems.push("Save policy downloaded no policy file");
   console.log(`save: ${atOnce} blob URL(s) revoked with the click; downloaded ${text.length} bytes`);
+  await p.close();
+}
+// The quadruped: picked in the task selector it loads its shipped policy, shows its own words
+// and no biped gait measures, refuses a biped policy, and trains in the workers to the bits of
+// the native record (`walker quadruped --seed 1 --csv`), with 2 and with 3 workers; its physics
+// alone matches the native trajectory (`cargo test` writes it).
+{
+  try {
+    const native = (await readFile(new URL("../target/quadruped-fingerprint-native.txt", import.meta.url), "utf8")).split(" ");
+    const web = (await page.evaluate(async () => (await import("./pkg/gae_walker.js")).quadruped_fingerprint(7, 60))).split(" ");
+    const first = native.findIndex((v, i) => v !== web[i]);
+    if (first < 0 && native.length === web.length) console.log(`quadruped physics: native and browser trajectories identical over ${native.length} steps`);
+    else problems.push(`quadruped physics: native and browser trajectories first differ at control step ${first + 1}`);
+  } catch (e) {
+    problems.push("quadruped physics comparison could not run: " + e.message);
+  }
+  const p = await freshPage();
+  p.on("console", (m) => { if (m.type() === "error") problems.push("quadruped page console: " + m.text()); });
+  await p.selectOption("#task", "quadruped");
+  await p.waitForFunction(() => /Shipped policy: native `walker quadruped`/.test(document.getElementById("how").textContent), null, { timeout: 30000 })
+    .catch(() => problems.push("the quadruped's shipped policy did not load"));
+  console.log("quadruped policy:", (await p.textContent("#how")).slice(0, 160));
+  const about = await p.textContent("#task-about");
+  if (!/second locomotion task/.test(about)) problems.push("the quadruped's words are not shown: " + about);
+  await p.waitForTimeout(1500);
+  const gait = await p.textContent("#gait");
+  if (!/gait measures n\/a/.test(gait) || /touch-downs/.test(gait)) problems.push("the quadruped shows biped gait measures: " + gait);
+  const replay = await p.evaluate(() => window.walkerProbe.replay());
+  if (!(replay.time > 0.5)) problems.push("the quadruped's replay does not run: " + JSON.stringify(replay));
+  console.log("quadruped replay:", gait.slice(0, 120));
+  await p.screenshot({ path: "/tmp/walker-quadruped.png" });
+  const torque = await readFile(new URL("../www/assets/walker-policy.json", import.meta.url));
+  await p.setInputFiles("#load", { name: "torque.json", mimeType: "application/json", buffer: torque });
+  await p.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
+  const refusedBiped = await p.textContent("#note");
+  if (!/refused/.test(refusedBiped) || !/biped's torque task/.test(refusedBiped)) problems.push("the quadruped did not refuse a biped policy: " + refusedBiped);
+  console.log("quadruped, biped file:", refusedBiped.slice(0, 160));
+  const qcsv = (await readFile(new URL("../www/assets/walker-train-quadruped-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
+  const qcols = qcsv[0].split(",");
+  const qnative = qcsv.slice(1).map((l) => Number(l.split(",")[qcols.indexOf("mean_return")]));
+  await p.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
+  for (const [workers, FIRST] of [[2, 6], [3, 4]]) {
+    await p.fill("#collectors", String(workers));
+    await p.dispatchEvent("#collectors", "change");
+    await p.click("#reset");
+    await p.click("#train");
+    await p.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
+      .catch(() => problems.push(`quadruped with ${workers} workers: fewer than ${FIRST} iterations within 120 s`));
+    const got = await p.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => s.mean_return), FIRST);
+    const same = got.filter((v, i) => v === qnative[i]).length;
+    console.log(`quadruped, ${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record; ${(await p.textContent("#update")).split("\n").at(-1)}`);
+    if (same !== FIRST) problems.push(`quadruped with ${workers} workers: only ${same} of the first ${FIRST} iterations match the native record (${got} vs ${qnative.slice(0, FIRST)})`);
+  }
+  await p.click("#pause");
+  const saved = await p.evaluate(() => localStorage.getItem("gae-walker-policy-quadruped"));
+  const body = saved ? JSON.parse(saved).body : "nothing";
+  if (body !== "quadruped") problems.push(`the quadruped's training saved a ${body} policy under its key`);
   await p.close();
 }
 await browser.close();

@@ -255,7 +255,8 @@ async function main() {
     }
   }
   async function shipped() {
-    const file = task === "torque" ? "assets/walker-policy.json" : "assets/walker-policy-pd.json";
+    const files = { torque: "walker-policy.json", "pd-target": "walker-policy-pd.json", quadruped: "walker-policy-quadruped.json" };
+    const file = "assets/" + (files[task] || files.torque);
     try {
       const r = await fetch(file);
       if (!r.ok) throw new Error("HTTP " + r.status);
@@ -423,9 +424,12 @@ async function main() {
     last = now;
     if (playing) main_.advance(dt * Number($("speed").value));
     try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
+    // The gait measures are the biped's two-footed ones: null for another body.
     const g = JSON.parse(main_.player.gait());
-    setText($("gait"), `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
-      `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? `landing foot ahead ${Math.round(100 * g.ahead_fraction)} %, leading foot changes ${Math.round(100 * g.lead_change_fraction)} %, left foot in front ${Math.round(100 * g.front_share[0])} % of the time` : "no steps yet"}; ` +
+    const p = main_.player, t = p.time();
+    setText($("gait"), (g ? `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
+      `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? `landing foot ahead ${Math.round(100 * g.ahead_fraction)} %, leading foot changes ${Math.round(100 * g.lead_change_fraction)} %, left foot in front ${Math.round(100 * g.front_share[0])} % of the time` : "no steps yet"}; `
+      : `this episode: ${num(p.distance(), 1)} m in ${num(t, 1)} s (speed ${num(t > 0 ? p.distance() / t : NaN, 2)} m/s); gait measures n/a (the biped's, for two feet); `) +
       `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : ""));
     for (const [i, k] of ["a", "b"].entries()) {
       if (!race[i] || !race[i].history.length) continue;
