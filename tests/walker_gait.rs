@@ -7,7 +7,7 @@ use gae_explained::locomotion::{PolicyFile, evaluate};
 use gae_explained::walker::WalkerEnv;
 use gae_explained::walker::gait::GaitStats;
 use gae_explained::walker::walk_test::WALK_TEST;
-use gae_explained::walker::walk_test::{eval_seeds, failures, walked};
+use gae_explained::walker::walk_test::{Evaluation, eval_seeds, failures, walked};
 
 /// Feeds `(contacts, feet_x)` steps of 0.1 s, the torso moving 0.1 m a step.
 fn gait_of(steps: &[([bool; 2], [f64; 2])]) -> GaitStats {
@@ -330,14 +330,11 @@ fn the_step_reward_candidate_takes_turns_but_limps() {
     assert!(why[0].starts_with("left foot in front 72 %"), "{why:?}");
 }
 
-/// The shipped torque policy (seed 5, 520 iterations of the torque task's defaults: the
-/// symmetric policy, the gait clock, the step reward and the wider starting poses) walks, and
-/// meets the shipped policy's targets: its legs take turns in front.
-#[test]
-fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
-    let f = policy_file("www/assets/walker-policy.json");
+/// A shipped policy's evaluation, after checking the targets set for shipped policies: a
+/// symmetric policy that passes the walk test with no fall, ≥ 15 m, the landing foot ahead and
+/// the leading foot changing at ≥ 90 %, each foot in front 40–60 % of the time, tilt ≤ 15°.
+fn meets_the_shipped_targets(f: &PolicyFile) -> Evaluation {
     assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
-    assert_eq!((f.training.seed, f.training.iterations), (5, 520));
     let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
     assert!(walked(&ev), "{:?}", failures(&ev));
     let g = &ev.gait;
@@ -347,6 +344,18 @@ fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
     assert!(g.lead_change_fraction >= 0.9, "{g:?}");
     assert!((0.4..=0.6).contains(&g.front_share[0]), "{g:?}");
     assert!(g.mean_tilt_deg <= 15.0, "{g:?}");
+    ev
+}
+
+/// The shipped torque policy (seed 5, 520 iterations of the torque task's defaults: the
+/// symmetric policy, the gait clock, the step reward and the wider starting poses) walks, and
+/// meets the shipped policy's targets: its legs take turns in front.
+#[test]
+fn the_shipped_torque_policy_walks_with_its_legs_taking_turns() {
+    let f = policy_file("www/assets/walker-policy.json");
+    assert_eq!((f.training.seed, f.training.iterations), (5, 520));
+    let ev = meets_the_shipped_targets(&f);
+    let g = &ev.gait;
     // 420 touchdowns, the landing foot ahead at 409 (97.4 %); of the 404 front-foot pairs, 369
     // (91.3 %) by the other foot than the previous one.
     assert_eq!(
@@ -392,19 +401,8 @@ fn the_shipped_pd_policy_walks_with_its_legs_taking_turns() {
         f.walker().unwrap().task,
         gae_explained::walker::Task::PdTarget
     );
-    assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
     assert_eq!((f.training.seed, f.training.iterations), (1, 200));
-    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
-    assert!(walked(&ev), "{:?}", failures(&ev));
-    let g = &ev.gait;
-    assert_eq!(ev.falls, 0);
-    assert!(ev.mean_distance >= 15.0, "{}", ev.mean_distance);
-    assert!(
-        g.ahead_fraction >= 0.9 && g.lead_change_fraction >= 0.9,
-        "{g:?}"
-    );
-    assert!((0.4..=0.6).contains(&g.front_share[0]), "{g:?}");
-    assert!(g.mean_tilt_deg <= 15.0, "{g:?}");
+    let g = meets_the_shipped_targets(&f).gait;
     assert_eq!((g.touchdowns, g.front_touchdowns), (571, 564), "{g:?}");
 }
 
