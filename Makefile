@@ -42,8 +42,9 @@ clean:
 # Its runs collect each batch as one stream of episodes (`--segments 1`), as every run did before
 # the page collected in parallel; chapter 8 says so beside its figure.
 # scripts/cluster/ runs it in shards (every core, Slurm, Kubernetes): README, "The λ study on a cluster".
-# `make walker-study-pd` runs the PD-target variant (150 iterations).
-.PHONY: walker-study walker-study-pd
+# `make walker-study-pd` runs the PD-target variant (150 iterations), `make walker-study-quadruped`
+# the quadruped's (100 iterations, evaluated every 5, its own settings).
+.PHONY: walker-study walker-study-pd walker-study-quadruped
 walker-study:
 	cargo build --release --bin walker
 	nice -n 10 target/release/walker lambda-study --task torque --iters 400 --eval-every 10 --segments 1
@@ -51,6 +52,10 @@ walker-study:
 walker-study-pd:
 	cargo build --release --bin walker
 	nice -n 10 target/release/walker lambda-study --task pd-target --iters 150 --eval-every 10 --segments 1
+
+walker-study-quadruped:
+	cargo build --release --bin walker
+	nice -n 10 target/release/walker lambda-study --quadruped --iters 100 --eval-every 5
 
 # The teacher's kit (README, "Teaching with it"). `make course-pack` writes SCORM 1.2 and 2004
 # packages of the whole book and of each chapter to site/course/; the mastery score (percent of

@@ -10,7 +10,8 @@ use gae_explained::charts::walker::draw_frame;
 use gae_explained::envs::Env;
 use gae_explained::locomotion::train_log::TrainRow;
 use gae_explained::locomotion::{
-    PolicyFile, TrainingRecord, evaluate, study, throughput, train_config_for,
+    Course, CourseConfig, PolicyFile, TrainingRecord, course_train_config, evaluate, study,
+    throughput, train_config_for,
 };
 use gae_explained::progress::Progress;
 use gae_explained::rl::agent::{TrainConfig, Trainer};
@@ -338,6 +339,10 @@ struct RenderArgs {
 struct StudyArgs {
     #[command(flatten)]
     tuning: Tuning,
+    /// Study the quadruped (its own settings) instead of the biped; the biped's task and
+    /// tuning flags are then not used.
+    #[arg(long)]
+    quadruped: bool,
     /// Seeds per λ.
     #[arg(long, default_value_t = 5)]
     seeds: usize,
@@ -457,7 +462,9 @@ fn train(a: &TrainArgs) -> Result<(), String> {
     // One run, its iteration out of the budget (a run that walks stops early), on stderr when
     // it is a terminal. Without --iters the budget shown is the λ study's for the task, the
     // count by which a run is expected to have walked.
-    let shown = a.iters.min(study::default_budget(a.tuning.task).max(1)) as u64;
+    let shown = a
+        .iters
+        .min(study::default_budget(Course::Biped(a.tuning.task)).max(1)) as u64;
     let shown = if a.iters < usize::MAX {
         a.iters as u64
     } else {
@@ -859,9 +866,16 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
                 .ok_or_else(|| format!("--lambdas: {s:?} is not a λ in [0, 1]"))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let env = a.tuning.env_config();
-    let train = a.tuning.train_config();
-    let iters = a.iters.unwrap_or(study::default_budget(env.task));
+    // The quadruped has its own settings; the biped's tuning flags apply to the biped alone.
+    let (env, train): (CourseConfig, _) = if a.quadruped {
+        (
+            CourseConfig::for_course(Course::Quadruped),
+            course_train_config(Course::Quadruped),
+        )
+    } else {
+        (a.tuning.env_config().into(), a.tuning.train_config())
+    };
+    let iters = a.iters.unwrap_or(study::default_budget(env.course()));
     let plan = study::Plan {
         env,
         train,
@@ -870,7 +884,7 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
         iterations: iters,
         eval_every: a.eval_every.max(1),
     };
-    let name = format!("walker-lambda-{}", plan.env.task.name());
+    let name = format!("walker-lambda-{}", plan.env.course().name());
     std::fs::create_dir_all(&a.out).map_err(|e| format!("--out {:?}: {e}", a.out))?;
     std::fs::create_dir_all(&a.md).map_err(|e| format!("--md {:?}: {e}", a.md))?;
     if let Some(shard) = a.shard {

@@ -9,11 +9,11 @@
 //! as a part CSV, and [`merge`] puts the parts back together: the merged CSV is byte for byte the
 //! one a single process writes.
 
-use super::evaluation::evaluate;
+use super::course::{Course, CourseConfig};
 use crate::rl::agent::{TrainConfig, Trainer};
 use crate::rl::experiment::{CurveStats, summarize};
-use crate::walker::walk_test::{EVAL_EPISODES, walked};
-use crate::walker::{Task, WalkerConfig, WalkerEnv};
+use crate::walker::Task;
+use crate::walker::walk_test::EVAL_EPISODES;
 
 /// The λ pair the page's race starts with. Run natively the way the page trains (segmented
 /// batches), seed 1 walks at iteration 290 with 0.96 and not by 400 with 1 (book chapter 8; the
@@ -21,18 +21,19 @@ use crate::walker::{Task, WalkerConfig, WalkerEnv};
 pub const RACE_LAMBDAS: [f64; 2] = [0.96, 1.0];
 
 /// The iteration budget the study uses for `task` unless told otherwise.
-pub fn default_budget(task: Task) -> usize {
-    match task {
-        Task::Torque => 400,
-        Task::PdTarget => 150,
+pub fn default_budget(course: Course) -> usize {
+    match course {
+        Course::Biped(Task::Torque) => 400,
+        Course::Biped(Task::PdTarget) => 150,
+        Course::Quadruped => 100,
     }
 }
 
 /// What the study runs.
 #[derive(Clone, Debug)]
 pub struct Plan {
-    /// The task and its settings.
-    pub env: WalkerConfig,
+    /// The course (body and task) and its settings.
+    pub env: CourseConfig,
     /// Trainer settings; λ is overridden per run.
     pub train: TrainConfig,
     /// The λ values compared.
@@ -163,7 +164,7 @@ pub fn run(plan: &Plan, lambda: f64, seed: u64) -> Run {
 pub fn run_observed(plan: &Plan, lambda: f64, seed: u64, mut iteration_done: impl FnMut()) -> Run {
     let mut train = plan.train.clone();
     train.lambda = lambda;
-    let mut trainer = Trainer::new(WalkerEnv::new(plan.env.clone()), train, seed);
+    let mut trainer = Trainer::new(plan.env.env(), train, seed);
     let mut r = Run {
         lambda,
         seed,
@@ -174,8 +175,8 @@ pub fn run_observed(plan: &Plan, lambda: f64, seed: u64, mut iteration_done: imp
     for i in 1..=plan.iterations {
         r.returns.push(trainer.iterate().mean_return);
         if i % plan.eval_every == 0 {
-            let ev = evaluate(trainer.agent(), &plan.env, EVAL_EPISODES);
-            if r.walked_at.is_none() && walked(&ev) {
+            let ev = plan.env.evaluate(trainer.agent(), EVAL_EPISODES);
+            if r.walked_at.is_none() && plan.env.walked(&ev) {
                 r.walked_at = Some(i);
             }
             r.evals.push((i, ev.mean_distance, ev.falls));
@@ -372,8 +373,8 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
     s.push_str(&format!(
         "\n{} task, {} iterations of {} steps per run, seeds 1–{}, γ {}, evaluation every {} iterations; \
          mean ± standard error over seeds. Regenerate with \
-         `walker lambda-study --task {} --iters {} --eval-every {}`{}.\n",
-        plan.env.task.name(),
+         `walker lambda-study {} --iters {} --eval-every {}`{}.\n",
+        plan.env.course().name(),
         plan.iterations,
         match plan.train.batch {
             crate::rl::rollout::BatchSize::Steps(n) => n,
@@ -382,7 +383,10 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
         plan.seeds,
         plan.train.gamma,
         plan.eval_every,
-        plan.env.task.name(),
+        match plan.env.course() {
+            Course::Quadruped => "--quadruped".to_string(),
+            c => format!("--task {}", c.name()),
+        },
         plan.iterations,
         plan.eval_every,
         timing.map_or(String::new(), |(wall_s, threads)| format!(
@@ -395,6 +399,7 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::walker::WalkerConfig;
 
     fn sample() -> Vec<Run> {
         vec![
@@ -434,7 +439,7 @@ mod tests {
         train.value_hidden = vec![4];
         train.batch = crate::rl::rollout::BatchSize::Steps(200);
         Plan {
-            env,
+            env: env.into(),
             train,
             lambdas: vec![0.9, 0.0],
             seeds: 2,
@@ -552,7 +557,7 @@ mod tests {
     #[test]
     fn the_table_has_a_row_per_lambda_and_says_how_it_was_made() {
         let plan = Plan {
-            env: WalkerConfig::default(),
+            env: WalkerConfig::default().into(),
             train: TrainConfig::default(),
             lambdas: vec![0.96, 1.0],
             seeds: 2,
@@ -564,5 +569,44 @@ mod tests {
         assert!(md.contains("| 1 | 1 of 1 | 2 |"), "{md}");
         assert!(md.contains("(12 s wall-clock on 2 threads)"), "{md}");
         assert!(!markdown(&plan, &sample(), None).contains("wall-clock"));
+    }
+
+    /// The quadruped's study runs through the same code: its runs are its own trainer's (the
+    /// same bits as training it directly), judged by its walk test, and its table names it and
+    /// how to regenerate it.
+    #[test]
+    fn a_quadruped_study_trains_the_quadruped() {
+        use crate::quadruped::env::QuadrupedConfig;
+        let env = QuadrupedConfig {
+            time_limit: 0.4,
+            ..QuadrupedConfig::default()
+        };
+        let mut train = crate::locomotion::course_train_config(Course::Quadruped);
+        train.policy_hidden = vec![4];
+        train.value_hidden = vec![4];
+        train.batch = crate::rl::rollout::BatchSize::Steps(200);
+        let plan = Plan {
+            env: env.clone().into(),
+            train: train.clone(),
+            lambdas: vec![0.9],
+            seeds: 1,
+            iterations: 2,
+            eval_every: 1,
+        };
+        let r = run(&plan, 0.9, 1);
+        train.lambda = 0.9;
+        let mut direct = Trainer::new(crate::quadruped::env::QuadrupedEnv::new(env), train, 1);
+        let want: Vec<f64> = (0..2).map(|_| direct.iterate().mean_return).collect();
+        assert_eq!(r.returns, want);
+        // 0.4 s episodes cannot cover 10 m: evaluated, and not walked.
+        assert_eq!(r.evals.len(), 2);
+        assert_eq!(r.walked_at, None);
+        let md = markdown(&plan, &[r], None);
+        assert!(
+            md.contains("quadruped task")
+                && md.contains("`walker lambda-study --quadruped --iters 2"),
+            "{md}"
+        );
+        assert_eq!(default_budget(Course::Quadruped), 100);
     }
 }

@@ -111,7 +111,7 @@ pub fn draw<DB: DrawingBackend>(
         t,
         &format!(
             "evaluation distance ({EVAL_EPISODES} × {} s)",
-            plan.env.time_limit
+            plan.env.time_limit()
         ),
         "metres",
         x_max,
