@@ -9,6 +9,8 @@
 pub mod envs;
 pub mod estimators;
 #[cfg(feature = "walker")]
+pub mod getup;
+#[cfg(feature = "walker")]
 pub mod locomotion;
 pub mod mdp;
 pub mod normal;

@@ -355,6 +355,7 @@ fn episode(distance: f64, fell: bool) -> EpisodeResult {
         fell,
         time: 20.0,
         total_reward: 0.0,
+        head_low: None,
     }
 }
 

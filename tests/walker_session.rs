@@ -79,7 +79,12 @@ fn the_curves_draw_three_labelled_panels() {
     let mut s = Session::new(small());
     let history = vec![s.iterate(), s.iterate()];
     let svg = gae_explained::render::svg_with(900, 250, |area| {
-        draw_curves(area, &history, &gae_explained::charts::Theme::default())
+        draw_curves(
+            area,
+            &history,
+            gae_explained::locomotion::Course::Biped(gae_explained::walker::Task::Torque),
+            &gae_explained::charts::Theme::default(),
+        )
     })
     .expect("the curves draw");
     for label in [

@@ -119,7 +119,7 @@ function makeLane(ctx, opts) {
     try { lane.onIteration(m); } finally { lane.drawCurves(); }
   };
   lane.drawCurves = () => {
-    try { ctx.glue.walker_draw_curves(opts.curves, JSON.stringify(lane.history), fit(opts.curves), !!opts.race); }
+    try { ctx.glue.walker_draw_curves(opts.curves, JSON.stringify(lane.history), fit(opts.curves), !!opts.race, task); }
     catch (err) { opts.onError(String(err.message || err), false); }
   };
   lane.post = (type, settings) => w.postMessage({ type, ...settings, run: lane.run });
@@ -456,7 +456,7 @@ async function main() {
   main_.drawCurves();
   // The race's empty axes, until its lanes exist and draw their own.
   for (const k of ["a", "b"]) {
-    try { ctx.glue.walker_draw_curves($("race-curves-" + k), "[]", fit($("race-curves-" + k)), true); }
+    try { ctx.glue.walker_draw_curves($("race-curves-" + k), "[]", fit($("race-curves-" + k)), true, task); }
     catch (err) { say($("race-note"), String(err.message || err)); }
   }
   standing();

@@ -25,7 +25,11 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 
-// The quadruped's subcommand, in a file of its own beside this one.
+// The other courses' subcommands, in files of their own beside this one, and what they share.
+#[path = "walker/course.rs"]
+mod course;
+#[path = "walker/getup.rs"]
+mod getup;
 #[path = "walker/quadruped.rs"]
 mod quadruped;
 
@@ -53,6 +57,8 @@ enum Command {
     LambdaStudy(StudyArgs),
     /// Train the 2D quadruped (8 torque-driven joints) until it walks, or bench it.
     Quadruped(quadruped::QuadrupedArgs),
+    /// Train the biped to get up from lying on the ground until it stands, or bench it.
+    GetUp(getup::GetUpArgs),
 }
 
 /// Comma-separated layer widths, e.g. `64,64`.
@@ -978,6 +984,7 @@ fn main() {
         Command::Render(a) => render(a),
         Command::LambdaStudy(a) => lambda_study(a),
         Command::Quadruped(a) => quadruped::run(a),
+        Command::GetUp(a) => getup::run(a),
     };
     if let Err(e) = result {
         eprintln!("walker: {e}");

@@ -22,6 +22,7 @@ pub fn course_train_config(course: super::course::Course) -> TrainConfig {
     match course {
         super::course::Course::Biped(t) => train_config_for(t),
         super::course::Course::Quadruped => crate::quadruped::train::train_config(),
+        super::course::Course::GetUp => crate::getup::train::train_config(),
     }
 }
 

@@ -1,11 +1,14 @@
 //! What the page trains: a body and the task it learns (a [`Course`]), its environment settings
 //! ([`CourseConfig`], stored in a policy file) and its environment ([`CourseEnv`], one `Env`
 //! for the trainer, the collectors and the player), each dispatching to the biped of
-//! [`crate::walker`] or the quadruped of [`crate::quadruped`]. The walk test follows the body:
-//! the biped's includes its two-footed gait bounds, the quadruped's is distance and no fall.
+//! [`crate::walker`], the quadruped of [`crate::quadruped`] or the biped getting up
+//! ([`crate::getup`]). The walk test follows the course: the biped's includes its two-footed
+//! gait bounds, the quadruped's is distance and no fall, and getting up has its own (the head
+//! held up at the end of every evaluation episode).
 
 use super::evaluation;
 use crate::envs::{Env, Step};
+use crate::getup::{GetUpConfig, GetUpEnv};
 use crate::quadruped::{QuadrupedConfig, QuadrupedEnv, train as quad};
 use crate::rl::agent::Agent;
 use crate::walker::body::PartPose;
@@ -21,38 +24,46 @@ pub enum Course {
     Biped(Task),
     /// The quadruped, torque-driven.
     Quadruped,
+    /// The torque-driven biped getting up from the ground.
+    GetUp,
 }
 
 /// Every course, in the page's order (the torque biped first: the default).
-pub const COURSES: [Course; 3] = [
+pub const COURSES: [Course; 4] = [
     Course::Biped(Task::Torque),
     Course::Biped(Task::PdTarget),
     Course::Quadruped,
+    Course::GetUp,
 ];
 
 impl Course {
-    /// The name the page and the CLI use: "torque", "pd-target" or "quadruped".
+    /// The name the page and the CLI use: "torque", "pd-target", "quadruped" or "get-up".
     pub fn name(self) -> &'static str {
         match self {
             Course::Biped(t) => t.name(),
             Course::Quadruped => "quadruped",
+            Course::GetUp => "get-up",
         }
     }
 
-    /// The course named `name` (the biped's task names, or "quadruped").
+    /// The course named `name` (the biped's task names, "quadruped" or "get-up").
     pub fn parse(name: &str) -> Result<Course, String> {
-        if name == "quadruped" {
-            return Ok(Course::Quadruped);
+        match name {
+            "quadruped" => return Ok(Course::Quadruped),
+            "get-up" => return Ok(Course::GetUp),
+            _ => {}
         }
         Task::parse(name).map(Course::Biped).map_err(|_| {
-            format!("unknown task {name:?}: use \"torque\", \"pd-target\" or \"quadruped\"")
+            format!(
+                "unknown task {name:?}: use \"torque\", \"pd-target\", \"quadruped\" or \"get-up\""
+            )
         })
     }
 
     /// The body's name: "biped" or "quadruped".
     pub fn body(self) -> &'static str {
         match self {
-            Course::Biped(_) => "biped",
+            Course::Biped(_) | Course::GetUp => "biped",
             Course::Quadruped => "quadruped",
         }
     }
@@ -62,6 +73,7 @@ impl Course {
         match self {
             Course::Biped(t) => crate::walker::about::describe(t),
             Course::Quadruped => crate::quadruped::about::describe(),
+            Course::GetUp => crate::getup::about::describe(),
         }
     }
 
@@ -71,6 +83,7 @@ impl Course {
             Course::Biped(Task::Torque) => "the biped's 6 joint torques",
             Course::Biped(Task::PdTarget) => "the biped's 6 target angles for PD servos",
             Course::Quadruped => "the quadruped's 8 joint torques",
+            Course::GetUp => "the biped's 6 joint torques, with lying on the ground in its inputs",
         }
     }
 }
@@ -94,8 +107,8 @@ impl From<Course> for String {
     }
 }
 
-/// The environment settings of a course: the biped's [`WalkerConfig`] (which names its task) or
-/// the quadruped's [`QuadrupedConfig`]. Serialised as the inner settings alone (a policy file
+/// The environment settings of a course: the biped's [`WalkerConfig`] (which names its task),
+/// the quadruped's [`QuadrupedConfig`] or getting up's [`GetUpConfig`]. Serialised as the inner settings alone (a policy file
 /// keeps them under its body's key, [`super::policy_file`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
@@ -104,6 +117,8 @@ pub enum CourseConfig {
     Biped(WalkerConfig),
     /// The quadruped's settings.
     Quadruped(QuadrupedConfig),
+    /// Getting up's settings.
+    GetUp(GetUpConfig),
 }
 
 impl From<WalkerConfig> for CourseConfig {
@@ -124,12 +139,19 @@ impl From<QuadrupedConfig> for CourseConfig {
     }
 }
 
+impl From<GetUpConfig> for CourseConfig {
+    fn from(c: GetUpConfig) -> Self {
+        CourseConfig::GetUp(c)
+    }
+}
+
 impl CourseConfig {
     /// The default settings of `course`.
     pub fn for_course(course: Course) -> Self {
         match course {
             Course::Biped(t) => WalkerConfig::for_task(t).into(),
             Course::Quadruped => QuadrupedConfig::default().into(),
+            Course::GetUp => GetUpConfig::default().into(),
         }
     }
 
@@ -138,14 +160,15 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => Course::Biped(c.task),
             CourseConfig::Quadruped(_) => Course::Quadruped,
+            CourseConfig::GetUp(_) => Course::GetUp,
         }
     }
 
-    /// The biped's settings, if these are the biped's.
+    /// The biped's walking settings, if these are the biped's on a walking task.
     pub fn biped(&self) -> Option<&WalkerConfig> {
         match self {
             CourseConfig::Biped(c) => Some(c),
-            CourseConfig::Quadruped(_) => None,
+            _ => None,
         }
     }
 
@@ -154,6 +177,7 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => c.control_dt(),
             CourseConfig::Quadruped(c) => c.control_dt(),
+            CourseConfig::GetUp(c) => c.control_dt(),
         }
     }
 
@@ -162,6 +186,7 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => c.action_repeat,
             CourseConfig::Quadruped(c) => c.action_repeat,
+            CourseConfig::GetUp(_) => 1,
         }
     }
 
@@ -170,6 +195,7 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => c.time_limit,
             CourseConfig::Quadruped(c) => c.time_limit,
+            CourseConfig::GetUp(c) => c.time_limit,
         }
     }
 
@@ -178,6 +204,7 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => CourseEnv::Biped(WalkerEnv::new(c.clone())),
             CourseConfig::Quadruped(c) => CourseEnv::Quadruped(QuadrupedEnv::new(c.clone())),
+            CourseConfig::GetUp(c) => CourseEnv::GetUp(GetUpEnv::new(c.clone())),
         }
     }
 
@@ -192,6 +219,7 @@ impl CourseConfig {
                 c.time_limit,
                 walk_test::TARGET_M
             ),
+            CourseConfig::GetUp(c) => crate::getup::train::describe_test(c),
         }
     }
 
@@ -201,6 +229,7 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => evaluation::run_episode(agent, c, seed),
             CourseConfig::Quadruped(c) => quad::run_episode(agent, c, seed),
+            CourseConfig::GetUp(c) => crate::getup::train::run_episode(agent, c, seed),
         }
     }
 
@@ -209,6 +238,7 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(c) => evaluation::evaluate(agent, c, episodes),
             CourseConfig::Quadruped(c) => quad::evaluate(agent, c, episodes),
+            CourseConfig::GetUp(c) => crate::getup::train::evaluate(agent, c, episodes),
         }
     }
 
@@ -217,16 +247,23 @@ impl CourseConfig {
         match self {
             CourseConfig::Biped(_) => walk_test::walked(ev),
             CourseConfig::Quadruped(_) => quad::walked(ev),
+            CourseConfig::GetUp(c) => crate::getup::train::stood(c, ev),
         }
     }
 }
 
-/// A course's environment: the biped's or the quadruped's, one `Env` for the trainer.
+/// A course's environment: the biped's, the quadruped's or getting up's, one `Env` for the
+/// trainer.
+// Every variant is a whole physics world of a few kilobytes, held once per collector; boxing
+// the largest would add an indirection to every step and save nothing that matters.
+#[allow(clippy::large_enum_variant)]
 pub enum CourseEnv {
     /// The biped.
     Biped(WalkerEnv),
     /// The quadruped.
     Quadruped(QuadrupedEnv),
+    /// The biped getting up.
+    GetUp(GetUpEnv),
 }
 
 /// Calls the same method on whichever body `$env` holds.
@@ -235,6 +272,7 @@ macro_rules! each {
         match $env {
             CourseEnv::Biped($e) => $body,
             CourseEnv::Quadruped($e) => $body,
+            CourseEnv::GetUp($e) => $body,
         }
     };
 }
@@ -245,6 +283,7 @@ impl CourseEnv {
         match self {
             CourseEnv::Biped(e) => e.config().clone().into(),
             CourseEnv::Quadruped(e) => e.config().clone().into(),
+            CourseEnv::GetUp(e) => e.config().clone().into(),
         }
     }
 
@@ -253,22 +292,28 @@ impl CourseEnv {
         match self {
             CourseEnv::Biped(e) => Course::Biped(e.config().task),
             CourseEnv::Quadruped(_) => Course::Quadruped,
+            CourseEnv::GetUp(_) => Course::GetUp,
         }
     }
 
-    /// The biped, if this is the biped.
+    /// The walking biped, if this is the biped on a walking task.
     pub fn biped(&self) -> Option<&WalkerEnv> {
         match self {
             CourseEnv::Biped(e) => Some(e),
-            CourseEnv::Quadruped(_) => None,
+            _ => None,
         }
     }
 
     /// Duration of one control step, s.
     pub fn control_dt(&self) -> f64 {
+        each!(self, e => e.config().control_dt())
+    }
+
+    /// The head's height above the ground, m, on the getting-up course (else `None`).
+    pub fn head_height(&self) -> Option<f64> {
         match self {
-            CourseEnv::Biped(e) => e.config().control_dt(),
-            CourseEnv::Quadruped(e) => e.config().control_dt(),
+            CourseEnv::GetUp(e) => Some(e.head_height()),
+            _ => None,
         }
     }
 
@@ -292,6 +337,7 @@ impl CourseEnv {
         let [x, y, a, ..] = match self {
             CourseEnv::Biped(e) => e.body().torso_state(),
             CourseEnv::Quadruped(e) => e.body().torso_state(),
+            CourseEnv::GetUp(e) => e.body().torso_state(),
         };
         [x, y, a]
     }
@@ -301,6 +347,7 @@ impl CourseEnv {
         match self {
             CourseEnv::Biped(e) => e.body().joint_angles().to_vec(),
             CourseEnv::Quadruped(e) => e.body().joint_angles().to_vec(),
+            CourseEnv::GetUp(e) => e.body().joint_angles(),
         }
     }
 
@@ -309,6 +356,7 @@ impl CourseEnv {
         match self {
             CourseEnv::Biped(e) => e.body().foot_contacts().to_vec(),
             CourseEnv::Quadruped(e) => e.body().foot_contacts().to_vec(),
+            CourseEnv::GetUp(e) => e.foot_contacts().to_vec(),
         }
     }
 

@@ -8,17 +8,36 @@ use crate::walker::gait::GaitStats;
 use crate::walker::walk_test::{EpisodeResult, Evaluation, eval_seeds};
 use crate::walker::{WalkerConfig, WalkerEnv};
 
-/// Runs one episode of the deterministic policy (the mean action) in the real environment.
-pub fn run_episode(agent: &Agent, config: &WalkerConfig, seed: u64) -> EpisodeResult {
-    let mut env = WalkerEnv::new(config.clone());
-    let mut obs = env.reset(seed);
-    let x0 = env.distance();
-    let dt = config.control_dt();
+/// Plays `agent`'s deterministic policy (the mean action) in `env` from observation `obs` (the
+/// one its reset returned) to the episode's end, calling `watch` after every step: the one
+/// episode loop every course's evaluation shares. Returns the undiscounted return and whether
+/// the episode terminated (rather than reaching its time limit).
+pub fn play_out<E: Env>(
+    agent: &Agent,
+    env: &mut E,
+    mut obs: Vec<f64>,
+    mut watch: impl FnMut(&E),
+) -> (f64, bool) {
     let mut total = 0.0;
-    let mut gait = GaitStats::default();
     loop {
         let s = env.step(&agent.act(&obs));
         total += s.reward;
+        watch(env);
+        if s.terminated || s.truncated {
+            return (total, s.terminated);
+        }
+        obs = s.observation;
+    }
+}
+
+/// Runs one episode of the deterministic policy (the mean action) in the real environment.
+pub fn run_episode(agent: &Agent, config: &WalkerConfig, seed: u64) -> EpisodeResult {
+    let mut env = WalkerEnv::new(config.clone());
+    let obs = env.reset(seed);
+    let x0 = env.distance();
+    let dt = config.control_dt();
+    let mut gait = GaitStats::default();
+    let (total_reward, fell) = play_out(agent, &mut env, obs, |env| {
         let body = env.body();
         gait.record(
             dt,
@@ -27,17 +46,15 @@ pub fn run_episode(agent: &Agent, config: &WalkerConfig, seed: u64) -> EpisodeRe
             body.foot_contacts(),
             body.feet_x(),
         );
-        if s.terminated || s.truncated {
-            return EpisodeResult {
-                gait,
-                seed,
-                distance: env.distance() - x0,
-                fell: s.terminated,
-                time: env.time(),
-                total_reward: total,
-            };
-        }
-        obs = s.observation;
+    });
+    EpisodeResult {
+        gait,
+        seed,
+        distance: env.distance() - x0,
+        fell,
+        time: env.time(),
+        total_reward,
+        head_low: None,
     }
 }
 

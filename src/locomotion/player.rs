@@ -57,6 +57,9 @@ pub struct Player {
     /// Time each foot has been off the ground, s (0 while down).
     airborne: [f64; 2],
     footprints: VecDeque<Footprint>,
+    /// On the getting-up course, how long the head has been at or above the standing line
+    /// without a break, s.
+    head_up_s: f64,
 }
 
 /// How far the camera closes the gap to the torso per control step: smooth, never far behind.
@@ -108,6 +111,7 @@ impl Player {
             contacts,
             airborne: [0.0; 2],
             footprints: VecDeque::with_capacity(FOOTPRINTS_KEPT),
+            head_up_s: 0.0,
         }
     }
 
@@ -121,13 +125,21 @@ impl Player {
             .training
             .evaluation
             .as_ref()
-            .map_or(String::new(), |e| {
-                format!(
+            .map_or(String::new(), |e| match &file.env {
+                CourseConfig::GetUp(c) => format!(
+                    "; evaluation: stood up in {} of {} episodes",
+                    e.episodes
+                        .iter()
+                        .filter(|x| x.head_low.is_some_and(|h| h >= c.stand_height()))
+                        .count(),
+                    e.episodes.len()
+                ),
+                _ => format!(
                     "; evaluation: {:.1} m mean over {} episodes, {} falls",
                     e.mean_distance,
                     e.episodes.len(),
                     e.falls
-                )
+                ),
             });
         self.how = format!(
             "{} ({} iterations, {} steps{ev})",
@@ -155,6 +167,21 @@ impl Player {
         self.contacts = biped_contacts(&self.env);
         self.airborne = [0.0; 2];
         self.footprints.clear();
+        self.head_up_s = 0.0;
+    }
+
+    /// On the getting-up course, the head's height (m), the standing line (m) and how long the
+    /// head has been at or above it without a break this episode (s); `None` on the others.
+    pub fn head_up(&self) -> Option<crate::getup::env::Standing> {
+        let CourseEnv::GetUp(env) = &self.env else {
+            return None;
+        };
+        Some(crate::getup::env::Standing {
+            head_m: env.head_height(),
+            line_m: env.config().stand_height(),
+            up_s: self.head_up_s,
+            hold_s: crate::getup::env::HOLD_S,
+        })
     }
 
     /// The current episode's last touchdowns (at most [`FOOTPRINTS_KEPT`]), oldest first: one
@@ -191,6 +218,14 @@ impl Player {
             );
             let (poses, time) = (env.part_poses(), env.time());
             self.track_feet(x, tilt, contacts, feet_x, &poses, time);
+        }
+        if let CourseEnv::GetUp(env) = &self.env {
+            let up = env.head_height() >= env.config().stand_height();
+            self.head_up_s = if up {
+                self.head_up_s + env.config().control_dt()
+            } else {
+                0.0
+            };
         }
         if x.is_finite() {
             self.camera += CAMERA_FOLLOW * (x - self.camera);

@@ -5,6 +5,7 @@
 use super::config::course_train_config;
 use super::course::{Course, CourseConfig};
 use crate::envs::Env;
+use crate::getup::GetUpConfig;
 use crate::quadruped::QuadrupedConfig;
 use crate::rl::agent::{Agent, TrainConfig, Trainer};
 use crate::walker::WalkerConfig;
@@ -35,9 +36,10 @@ pub struct TrainingRecord {
 
 /// A saved walker policy: the agent plus everything needed to reproduce and judge it.
 ///
-/// In JSON the environment's settings sit under the body's key: `env` for the biped (as in
-/// files written before the quadruped, which have no `body` field and are the biped's),
-/// `quadruped` for the quadruped, each read straight into its settings.
+/// In JSON the environment's settings sit under the course's key: `env` for the walking biped
+/// (as in files written before the quadruped, which have no `body` field and are the biped's),
+/// `quadruped` for the quadruped and `get_up` for the biped getting up, each read straight into
+/// its settings.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(try_from = "RawPolicyFile")]
 pub struct PolicyFile {
@@ -66,6 +68,7 @@ struct RawPolicyFile {
     body: String,
     env: Option<WalkerConfig>,
     quadruped: Option<QuadrupedConfig>,
+    get_up: Option<GetUpConfig>,
     train: TrainConfig,
     training: TrainingRecord,
     agent: Agent,
@@ -81,6 +84,8 @@ struct FileRef<'a> {
     env: Option<&'a WalkerConfig>,
     #[serde(skip_serializing_if = "Option::is_none")]
     quadruped: Option<&'a QuadrupedConfig>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    get_up: Option<&'a GetUpConfig>,
     train: &'a TrainConfig,
     training: &'a TrainingRecord,
     agent: &'a Agent,
@@ -93,19 +98,23 @@ fn biped() -> String {
 impl TryFrom<RawPolicyFile> for PolicyFile {
     type Error = String;
     fn try_from(r: RawPolicyFile) -> Result<PolicyFile, String> {
-        let env = match (r.body.as_str(), r.env, r.quadruped) {
-            ("biped", Some(c), None) => CourseConfig::Biped(c),
-            ("quadruped", None, Some(c)) => CourseConfig::Quadruped(c),
-            ("biped" | "quadruped", ..) => {
-                return Err(format!(
-                    "a {} policy file holds its settings under \"{}\" and no other body's",
-                    r.body,
-                    if r.body == "biped" {
-                        "env"
-                    } else {
-                        "quadruped"
-                    }
-                ));
+        let env = match (r.body.as_str(), r.env, r.quadruped, r.get_up) {
+            ("biped", Some(c), None, None) => CourseConfig::Biped(c),
+            ("biped", None, None, Some(c)) => CourseConfig::GetUp(c),
+            ("quadruped", None, Some(c), None) => CourseConfig::Quadruped(c),
+            ("biped", ..) => {
+                return Err(
+                    "a biped policy file holds its settings under \"env\" (walking) or \
+                     \"get_up\" (getting up), one of the two, and no other body's"
+                        .into(),
+                );
+            }
+            ("quadruped", ..) => {
+                return Err(
+                    "a quadruped policy file holds its settings under \"quadruped\" and no \
+                     other body's"
+                        .into(),
+                );
             }
             (other, ..) => {
                 return Err(format!(
@@ -127,9 +136,10 @@ impl TryFrom<RawPolicyFile> for PolicyFile {
 
 impl Serialize for PolicyFile {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let (env, quadruped) = match &self.env {
-            CourseConfig::Biped(c) => (Some(c), None),
-            CourseConfig::Quadruped(c) => (None, Some(c)),
+        let (env, quadruped, get_up) = match &self.env {
+            CourseConfig::Biped(c) => (Some(c), None, None),
+            CourseConfig::Quadruped(c) => (None, Some(c), None),
+            CourseConfig::GetUp(c) => (None, None, Some(c)),
         };
         FileRef {
             kind: &self.kind,
@@ -137,6 +147,7 @@ impl Serialize for PolicyFile {
             body: &self.body,
             env,
             quadruped,
+            get_up,
             train: &self.train,
             training: &self.training,
             agent: &self.agent,
@@ -211,6 +222,7 @@ impl PolicyFile {
         let what = |c: Course| match c {
             Course::Biped(_) => format!("the biped's {} task", c.name()),
             Course::Quadruped => "the quadruped".to_string(),
+            Course::GetUp => "the biped's getting-up task".to_string(),
         };
         let tail = if mine.body() == theirs.body() {
             "so the policy would not know what its outputs do"

@@ -73,8 +73,10 @@ pub struct Settings {
     pub batch: usize,
 }
 
-/// Every task, in the page's order: the biped's two, then the quadruped.
-pub const TASKS: [Course; 3] = COURSES;
+/// Every task on the page, in its order: the biped's two, then the quadruped. Getting up
+/// ([`Course::GetUp`]) trains natively (`walker get-up`) but is not on the page: no run of ours
+/// has stood up yet (book chapter 8), and a page course that never succeeds teaches nothing.
+pub const TASKS: [Course; 3] = [COURSES[0], COURSES[1], COURSES[2]];
 
 /// What the page's form and words are built from: `{ranges: [{key, min, max, step}],
 /// default_task, tasks: {torque: Settings, "pd-target": Settings, quadruped: Settings},

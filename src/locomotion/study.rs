@@ -26,6 +26,7 @@ pub fn default_budget(course: Course) -> usize {
         Course::Biped(Task::Torque) => 400,
         Course::Biped(Task::PdTarget) => 150,
         Course::Quadruped => 100,
+        Course::GetUp => 300,
     }
 }
 

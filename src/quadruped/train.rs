@@ -10,6 +10,7 @@
 
 use super::env::{QuadrupedConfig, QuadrupedEnv};
 use crate::envs::Env;
+use crate::locomotion::evaluation::play_out;
 use crate::rl::agent::{Agent, TrainConfig};
 use crate::walker::walk_test::{EpisodeResult, Evaluation, TARGET_M, eval_seeds};
 
@@ -28,23 +29,17 @@ pub fn train_config() -> TrainConfig {
 /// measures are the biped's two-footed ones and stay empty.
 pub fn run_episode(agent: &Agent, config: &QuadrupedConfig, seed: u64) -> EpisodeResult {
     let mut env = QuadrupedEnv::new(config.clone());
-    let mut obs = env.reset(seed);
+    let obs = env.reset(seed);
     let x0 = env.distance();
-    let mut total = 0.0;
-    loop {
-        let s = env.step(&agent.act(&obs));
-        total += s.reward;
-        if s.terminated || s.truncated {
-            return EpisodeResult {
-                gait: Default::default(),
-                seed,
-                distance: env.distance() - x0,
-                fell: s.terminated,
-                time: env.time(),
-                total_reward: total,
-            };
-        }
-        obs = s.observation;
+    let (total_reward, fell) = play_out(agent, &mut env, obs, |_| {});
+    EpisodeResult {
+        gait: Default::default(),
+        seed,
+        distance: env.distance() - x0,
+        fell,
+        time: env.time(),
+        total_reward,
+        head_low: None,
     }
 }
 

@@ -208,6 +208,8 @@ pub struct Ragdoll {
     ground: ColliderHandle,
     actuation: Actuation,
     torques: [f64; 6],
+    /// The joints as built: [`JOINTS`], or a variant with other ranges of motion.
+    specs: [JointSpec; 6],
 }
 
 /// Collision groups: the torso meets both legs and the ground; a leg meets the torso and the
@@ -286,8 +288,12 @@ pub fn insert_hinge(
 
 /// The poses of all parts for a torso pose and joint angles (forward kinematics through the
 /// joint anchors), before lifting onto the ground.
-fn forward_kinematics(torso: (f64, f64, f64), angles: &[f64; 6]) -> Vec<PartPose> {
-    chain_poses(&PARTS, &JOINTS, torso, angles)
+fn forward_kinematics(
+    specs: &[JointSpec; 6],
+    torso: (f64, f64, f64),
+    angles: &[f64; 6],
+) -> Vec<PartPose> {
+    chain_poses(&PARTS, specs, torso, angles)
 }
 
 /// The poses of `parts` for the pose of part 0 (x, y in m, angle in rad) and the angles of
@@ -414,11 +420,23 @@ impl Ragdoll {
     /// A ragdoll with torso tilt `tilt` rad and joint angles `angles` (clamped to the limits),
     /// lowered until its lowest corner is 5 mm above the ground, moving at `velocity` m/s.
     pub fn new(tilt: f64, angles: &[f64; 6], velocity: [f64; 2], actuation: Actuation) -> Self {
+        Ragdoll::with_joints(JOINTS, tilt, angles, velocity, actuation)
+    }
+
+    /// [`Ragdoll::new`] with joints `specs` in place of [`JOINTS`] (the same hinges with other
+    /// limits or strengths, as the getting-up course's wider hips).
+    pub fn with_joints(
+        specs: [JointSpec; 6],
+        tilt: f64,
+        angles: &[f64; 6],
+        velocity: [f64; 2],
+        actuation: Actuation,
+    ) -> Self {
         let mut q = *angles;
-        for (qi, spec) in q.iter_mut().zip(&JOINTS) {
+        for (qi, spec) in q.iter_mut().zip(&specs) {
             *qi = qi.clamp(spec.limits[0], spec.limits[1]);
         }
-        let mut poses = forward_kinematics((0.0, 0.0, tilt), &q);
+        let mut poses = forward_kinematics(&specs, (0.0, 0.0, tilt), &q);
         lift_onto_ground(&mut poses);
 
         let (mut world, ground) = world_with_ground();
@@ -432,7 +450,7 @@ impl Ragdoll {
                 b.set_linvel(v2(velocity), true);
             }
         }
-        let joints = JOINTS
+        let joints = specs
             .iter()
             .zip(&q)
             .map(|(spec, &target)| insert_hinge(&mut world, &parts, spec, &actuation, target))
@@ -445,6 +463,7 @@ impl Ragdoll {
             ground,
             actuation,
             torques: [0.0; 6],
+            specs,
         }
     }
 
@@ -464,7 +483,7 @@ impl Ragdoll {
         let Actuation::Servo(gains) = self.actuation else {
             return;
         };
-        for ((&h, spec), &t) in self.joints.iter().zip(&JOINTS).zip(targets) {
+        for ((&h, spec), &t) in self.joints.iter().zip(&self.specs).zip(targets) {
             let t = t.clamp(spec.limits[0], spec.limits[1]);
             if let Some(j) = self.world.impulse_joints.get_mut(h, true) {
                 j.data.set_motor_position(
@@ -490,7 +509,7 @@ impl Ragdoll {
 
     fn apply_torques(&mut self) {
         let q = self.joint_angles();
-        apply_hinge_torques(&mut self.world, &self.parts, &JOINTS, &self.torques, &q);
+        apply_hinge_torques(&mut self.world, &self.parts, &self.specs, &self.torques, &q);
     }
 
     /// Adds an instantaneous push to the torso: `impulse` (N·s) applied at its centre.
@@ -557,7 +576,7 @@ impl Ragdoll {
     /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad.
     pub fn joint_angles(&self) -> [f64; 6] {
         std::array::from_fn(|i| {
-            let j = &JOINTS[i];
+            let j = &self.specs[i];
             relative_angle(&self.world, self.parts[j.parent], self.parts[j.child])
         })
     }
@@ -565,7 +584,7 @@ impl Ragdoll {
     /// Every joint's angular speed (child minus parent), rad/s.
     pub fn joint_speeds(&self) -> [f64; 6] {
         std::array::from_fn(|i| {
-            let j = &JOINTS[i];
+            let j = &self.specs[i];
             relative_speed(&self.world, self.parts[j.parent], self.parts[j.child])
         })
     }

@@ -4,6 +4,7 @@
 //! Training it lives in [`crate::locomotion`]; drawing it in [`crate::charts::walker`].
 
 pub mod about;
+pub mod articulated;
 pub mod body;
 pub mod contacts;
 pub mod env;

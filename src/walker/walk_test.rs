@@ -28,6 +28,10 @@ pub struct EpisodeResult {
     pub time: f64,
     /// Undiscounted return.
     pub total_reward: f64,
+    /// On the getting-up course, the head's lowest height over the episode's last
+    /// [`crate::getup::env::HOLD_S`] seconds, m (absent on the walking courses).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub head_low: Option<f64>,
 }
 
 /// The summary of an evaluation: every episode plus the means the target is stated in.
@@ -192,6 +196,7 @@ mod tests {
             fell,
             time: 20.0,
             total_reward: 0.0,
+            head_low: None,
         }
     }
 

@@ -317,23 +317,25 @@ impl WalkerPlayer {
     }
 }
 
-/// Draws the training curves from a JSON array of iteration statistics: three panels side by
-/// side, or (`race`) a racer's two panels stacked.
+/// Draws the training curves on task `task_name` from a JSON array of iteration statistics:
+/// three panels side by side, or (`race`) a racer's two panels stacked.
 #[wasm_bindgen]
 pub fn walker_draw_curves(
     canvas: HtmlCanvasElement,
     history: &str,
     dpr: f64,
     race: bool,
+    task_name: &str,
 ) -> Result<(), JsError> {
+    let course = task(task_name)?;
     let h: Vec<IterationStats> =
         serde_json::from_str(history).map_err(|e| JsError::new(&e.to_string()))?;
     let theme = Theme::new(dpr);
     draw_on(&canvas, |area| {
         if race {
-            draw_race_curves(area, &h, &theme)
+            draw_race_curves(area, &h, course, &theme)
         } else {
-            draw_curves(area, &h, &theme)
+            draw_curves(area, &h, course, &theme)
         }
     })?;
     Ok(())

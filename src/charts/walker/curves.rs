@@ -1,11 +1,13 @@
 //! The live training curves: mean return, episode length and evaluation distance per
-//! iteration, as three panels side by side (or, for a racer, two stacked), with a mark at the
-//! first iteration whose policy walked.
+//! iteration (on the getting-up course the head's lowest height over an evaluation episode's
+//! last 2 s), as three panels side by side (or, for a racer, two stacked), with a mark at the
+//! first iteration whose policy passed its course's test.
 
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::frame as chart;
 use crate::charts::theme::PALETTE;
+use crate::locomotion::Course;
 use crate::locomotion::session::IterationStats;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -39,6 +41,24 @@ const PANELS: [Panel; 3] = [
     },
 ];
 
+/// The third panel on the getting-up course (the λ race's second).
+const HEAD_PANEL: Panel = Panel {
+    title: "head: lowest of the last 2 s",
+    y_label: "metres",
+    value: |s| s.eval_distance,
+    colour: PALETTE[2],
+};
+
+/// The panels shown for `course`: return, episode length and its evaluation measure.
+fn panels(course: Course) -> [&'static Panel; 3] {
+    let last = if course == Course::GetUp {
+        &HEAD_PANEL
+    } else {
+        &PANELS[2]
+    };
+    [&PANELS[0], &PANELS[1], last]
+}
+
 fn range(values: &[f64]) -> (f64, f64) {
     let finite = values.iter().copied().filter(|v| v.is_finite());
     let lo = finite.clone().fold(f64::INFINITY, f64::min);
@@ -55,6 +75,7 @@ fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     history: &[IterationStats],
     p: &Panel,
+    passed: &'static str,
     theme: &Theme,
 ) -> DrawResult {
     let ys: Vec<f64> = history.iter().map(p.value).collect();
@@ -95,7 +116,7 @@ fn panel<DB: DrawingBackend>(
             theme.ink.mix(0.55).stroke_width(theme.px(1.0)),
         )))?;
         chart.draw_series(std::iter::once(Text::new(
-            "walks",
+            passed,
             (x, hi),
             theme.tick().pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Right,
@@ -106,30 +127,43 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws the three curves of `history` side by side filling `area`.
+/// What the mark at the first passing iteration says on `course`.
+fn passed(course: Course) -> &'static str {
+    if course == Course::GetUp {
+        "stands"
+    } else {
+        "walks"
+    }
+}
+
+/// Draws the three curves of `history` on `course` side by side filling `area`.
 pub fn draw_curves<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     history: &[IterationStats],
+    course: Course,
     theme: &Theme,
 ) -> DrawResult {
     area.fill(&theme.paper)?;
-    let cells = area.split_evenly((1, PANELS.len()));
-    for (cell, p) in cells.iter().zip(&PANELS) {
-        panel(cell, history, p, theme)?;
+    let cells = area.split_evenly((1, 3));
+    for (cell, p) in cells.iter().zip(panels(course)) {
+        panel(cell, history, p, passed(course), theme)?;
     }
     Ok(())
 }
 
-/// Draws a racer's mean return and evaluation distance, one above the other, filling `area`.
+/// Draws a racer's mean return and evaluation measure on `course`, one above the other,
+/// filling `area`.
 pub fn draw_race_curves<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     history: &[IterationStats],
+    course: Course,
     theme: &Theme,
 ) -> DrawResult {
     area.fill(&theme.paper)?;
     let cells = area.split_evenly((2, 1));
-    for (cell, p) in cells.iter().zip([&PANELS[0], &PANELS[2]]) {
-        panel(cell, history, p, theme)?;
+    let [ret, _, last] = panels(course);
+    for (cell, p) in cells.iter().zip([ret, last]) {
+        panel(cell, history, p, passed(course), theme)?;
     }
     Ok(())
 }

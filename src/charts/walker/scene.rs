@@ -17,6 +17,8 @@
 use crate::charts::DrawResult;
 use crate::charts::Theme;
 use crate::charts::theme::INK;
+use crate::getup::body::HUMANOID_PARTS;
+use crate::getup::env::Standing;
 use crate::locomotion::CourseEnv;
 use crate::locomotion::player::{Footprint, Player};
 use crate::quadruped::QuadrupedEnv;
@@ -44,14 +46,32 @@ pub struct Frame {
     /// The episode's last touchdowns, oldest first, with their legend; `None` (a bare
     /// environment) draws neither.
     pub footprints: Option<Vec<Footprint>>,
+    /// On the getting-up course, the head against the standing line (drawn as a dashed line,
+    /// green while the head is above it, with how long it has stayed there).
+    pub standing: Option<Standing>,
 }
 
 impl Frame {
     /// The current frame of a walker environment, the camera on its torso.
     pub fn of(env: &crate::walker::WalkerEnv) -> Self {
-        let parts = env.part_poses();
+        Frame::of_ragdoll(env.body(), env.time())
+    }
+
+    /// The current frame of the biped `body` at simulated time `time` (s), the camera on its
+    /// torso.
+    pub fn of_ragdoll(body: &crate::walker::body::Ragdoll, time: f64) -> Self {
+        Frame::of_two_feet(
+            body.poses(),
+            body.joint_angles().to_vec(),
+            body.foot_contacts(),
+            time,
+        )
+    }
+
+    /// A frame of a two-footed body: its parts' `poses` (feet at [`FEET`]), its joint `angles`,
+    /// which feet are `down`, at simulated time `time` (s), the camera on its torso.
+    fn of_two_feet(parts: Vec<PartPose>, angles: Vec<f64>, down: [bool; 2], time: f64) -> Self {
         let camera_x = parts.get(TORSO).map_or(0.0, |p| p.x);
-        let down = env.body().foot_contacts();
         let contacts = FEET
             .iter()
             .zip(down)
@@ -59,13 +79,33 @@ impl Frame {
             .filter_map(|(&f, _)| parts.get(f).map(|p| p.x))
             .collect();
         Frame {
-            joint_angles: env.body().joint_angles().to_vec(),
+            joint_angles: angles,
             parts,
             contacts,
             view_height: VIEW_HEIGHT,
-            time: env.time(),
+            time,
             camera_x,
             footprints: None,
+            standing: None,
+        }
+    }
+
+    /// The current frame of the getting-up humanoid, its head against the standing line.
+    pub fn of_getup(env: &crate::getup::GetUpEnv) -> Self {
+        let body = env.body();
+        Frame {
+            standing: Some(Standing {
+                head_m: env.head_height(),
+                line_m: env.config().stand_height(),
+                up_s: 0.0,
+                hold_s: crate::getup::env::HOLD_S,
+            }),
+            ..Frame::of_two_feet(
+                body.poses(),
+                body.joint_angles(),
+                env.foot_contacts(),
+                env.time(),
+            )
         }
     }
 
@@ -88,6 +128,7 @@ impl Frame {
             time: env.time(),
             camera_x,
             footprints: None,
+            standing: None,
         }
     }
 
@@ -96,6 +137,7 @@ impl Frame {
         match env {
             CourseEnv::Biped(e) => Frame::of(e),
             CourseEnv::Quadruped(e) => Frame::of_quadruped(e),
+            CourseEnv::GetUp(e) => Frame::of_getup(e),
         }
     }
 
@@ -107,6 +149,7 @@ impl Frame {
             footprints: player
                 .biped()
                 .map(|_| player.footprints().copied().collect()),
+            standing: player.head_up(),
             ..Frame::of_course(player.env())
         }
     }
@@ -284,6 +327,48 @@ fn footprint_legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Draws the standing line across the frame: dashed grey while the head is below it, solid
+/// green (the palette's) while it is above, labelled with how long the head has stayed up.
+fn standing_line<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    view: &View,
+    st: &Standing,
+    theme: &Theme,
+    width: f64,
+) -> DrawResult {
+    let (_, y) = view.px(0.0, st.line_m);
+    let up = st.head_m >= st.line_m;
+    let colour = if up {
+        theme.colour(2).mix(1.0)
+    } else {
+        theme.ink.mix(0.45)
+    };
+    let style = colour.stroke_width(theme.px(if up { 2.0 } else { 1.0 }));
+    let dash = theme.ipx(8.0).max(2);
+    let mut x = 0;
+    while f64::from(x) < width {
+        let end = if up { width as i32 } else { x + dash };
+        area.draw(&PathElement::new(vec![(x, y), (end, y)], style))?;
+        x = end + dash;
+    }
+    let label = if !up {
+        format!("standing line: head above {:.2} m", st.line_m)
+    } else if st.up_s >= st.hold_s {
+        format!("standing: head up for {:.1} s", st.up_s)
+    } else {
+        format!(
+            "head up for {:.1} s (counts at {:.0} s)",
+            st.up_s, st.hold_s
+        )
+    };
+    area.draw(&Text::new(
+        label,
+        (width as i32 - theme.ipx(260.0), y - theme.ipx(16.0)),
+        theme.font(12.0).color(&theme.ink),
+    ))?;
+    Ok(())
+}
+
 /// The hinge point of joint `j` in world metres.
 fn joint_point(parts: &[PartPose], j: usize) -> (f64, f64) {
     let s = &JOINTS[j];
@@ -301,7 +386,8 @@ fn figure<DB: DrawingBackend>(
     if parts.len() == quad::PARTS.len() {
         return quadruped(area, view, parts, pal);
     }
-    if parts.len() != PARTS.len() {
+    let simulated_arms = parts.len() == HUMANOID_PARTS.len();
+    if parts.len() != PARTS.len() && !simulated_arms {
         return Ok(());
     }
     let torso = &parts[TORSO];
@@ -329,15 +415,30 @@ fn figure<DB: DrawingBackend>(
         }
         Ok(())
     };
-    // An arm hangs from the shoulder and swings opposite to the thigh on its side.
+    // An arm hangs from the shoulder and swings opposite to the thigh on its side; the
+    // getting-up body's arms are simulated and drawn where they are.
     let arm = |hip_joint: usize, side: (RGBColor, RGBColor)| -> DrawResult {
-        let swing = -0.6 * frame.joint_angles[hip_joint];
-        let down = torso.angle + swing;
-        let dir = |a: f64, len: f64, from: (f64, f64)| {
-            (from.0 + len * libm::sin(a), from.1 - len * libm::cos(a))
+        let (shoulder, elbow, hand) = if simulated_arms {
+            let upper = if hip_joint == 0 { 7 } else { 9 };
+            let (u, f) = (&parts[upper], &parts[upper + 1]);
+            (
+                local(u, (0.0, u.height / 2.0)),
+                local(u, (0.0, -u.height / 2.0)),
+                local(f, (0.0, -f.height / 2.0 + 0.04)),
+            )
+        } else {
+            let swing = -0.6 * frame.joint_angles[hip_joint];
+            let down = torso.angle + swing;
+            let dir = |a: f64, len: f64, from: (f64, f64)| {
+                (from.0 + len * libm::sin(a), from.1 - len * libm::cos(a))
+            };
+            let elbow = dir(down, 0.28, shoulder);
+            (
+                shoulder,
+                elbow,
+                dir(down - 0.35 * swing.abs() - 0.15, 0.26, elbow),
+            )
         };
-        let elbow = dir(down, 0.28, shoulder);
-        let hand = dir(down - 0.35 * swing.abs() - 0.15, 0.26, elbow);
         limb(area, view, shoulder, elbow, 0.085, side, pal.alpha)?;
         limb(area, view, elbow, hand, 0.07, side, pal.alpha)?;
         let q = view.px(hand.0, hand.1);
@@ -507,6 +608,9 @@ pub fn draw_frame<DB: DrawingBackend>(
     if let Some(prints) = &frame.footprints {
         footprints(area, &view, prints, theme, w)?;
     }
+    if let Some(st) = &frame.standing {
+        standing_line(area, &view, st, theme, w)?;
+    }
     if let Some(g) = ghost {
         figure(area, &view, g, &GHOST)?;
     }
@@ -519,12 +623,16 @@ pub fn draw_frame<DB: DrawingBackend>(
             theme.colour(1).filled(),
         ))?;
     }
-    area.draw(&Text::new(
-        format!(
+    let readout = match &frame.standing {
+        Some(st) => format!("t = {:.1} s    head = {:.2} m", frame.time, st.head_m),
+        None => format!(
             "t = {:.1} s    distance = {:.2} m",
             frame.time,
             frame.torso_x()
         ),
+    };
+    area.draw(&Text::new(
+        readout,
         (theme.ipx(10.0), theme.ipx(10.0)),
         theme.font(15.0).color(&theme.ink),
     ))?;

@@ -1,0 +1,181 @@
+//! A planar articulated body of any shape on rapier2d: boxes joined by limited hinges, each
+//! hinge driven by a torque the caller sets. Built from the same rows ([`PartSpec`],
+//! [`JointSpec`]) and helpers as the biped ([`super::body`]); the getting-up humanoid
+//! ([`crate::getup::body`]) is one.
+
+use super::Actuation;
+use super::body::{
+    JointSpec, PartPose, PartSpec, apply_hinge_torques, chain_poses, insert_box, insert_hinge,
+    lift_onto_ground, relative_angle, relative_speed, touching, v2, world_with_ground,
+};
+use rapier2d::prelude::*;
+
+/// Boxes and hinges in their own physics world with a flat ground; part 0 is the torso.
+pub struct Articulated {
+    world: PhysicsWorld,
+    parts: Vec<RigidBodyHandle>,
+    colliders: Vec<ColliderHandle>,
+    ground: ColliderHandle,
+    specs: &'static [PartSpec],
+    joints: Vec<JointSpec>,
+    torques: Vec<f64>,
+}
+
+impl Articulated {
+    /// The body of `specs` joined by `joints` (each joint's parent listed before its child),
+    /// part `i` in collision groups `groups[i]`, with the torso (part 0) turned by `tilt` rad
+    /// and joint angles `angles` (clamped to the limits), lowered until its lowest corner is
+    /// 5 mm above the ground, at rest; each joint has only its limits and a passive damping of
+    /// `damping` N·m·s/rad.
+    pub fn new(
+        specs: &'static [PartSpec],
+        joints: Vec<JointSpec>,
+        groups: &[InteractionGroups],
+        tilt: f64,
+        angles: &[f64],
+        damping: f64,
+    ) -> Self {
+        let q: Vec<f64> = joints
+            .iter()
+            .zip(angles.iter().chain(std::iter::repeat(&0.0)))
+            .map(|(spec, &a)| a.clamp(spec.limits[0], spec.limits[1]))
+            .collect();
+        let mut poses = chain_poses(specs, &joints, (0.0, 0.0, tilt), &q);
+        lift_onto_ground(&mut poses);
+        let (mut world, ground) = world_with_ground();
+        let (parts, colliders): (Vec<_>, Vec<_>) = poses
+            .iter()
+            .zip(specs)
+            .zip(groups)
+            .map(|((pose, spec), &g)| insert_box(&mut world, spec, g, pose))
+            .unzip();
+        let actuation = Actuation::Torque { damping };
+        for (spec, &target) in joints.iter().zip(&q) {
+            insert_hinge(&mut world, &parts, spec, &actuation, target);
+        }
+        let torques = vec![0.0; joints.len()];
+        Articulated {
+            world,
+            parts,
+            colliders,
+            ground,
+            specs,
+            joints,
+            torques,
+        }
+    }
+
+    /// Sets the physics time step, s.
+    pub fn set_dt(&mut self, dt: f64) {
+        self.world.integration_parameters.dt = dt as f32;
+    }
+
+    /// Sets how many constraint-solver iterations each physics step runs.
+    pub fn set_solver_iterations(&mut self, n: usize) {
+        self.world.integration_parameters.num_solver_iterations = n.max(1);
+    }
+
+    /// The joints as built.
+    pub fn joints(&self) -> &[JointSpec] {
+        &self.joints
+    }
+
+    /// Sets the torque in every joint, N·m (positive turns the child counter-clockwise
+    /// relative to its parent), held until the next call; non-finite torques count as zero.
+    /// As for the biped, a joint at a limit gets no torque pushing it further in.
+    pub fn set_torques(&mut self, torques: &[f64]) {
+        for (slot, &t) in self.torques.iter_mut().zip(torques) {
+            *slot = if t.is_finite() { t } else { 0.0 };
+        }
+    }
+
+    /// Adds an instantaneous push to the torso: `impulse` (N·s) applied at its centre.
+    pub fn push(&mut self, impulse: [f64; 2]) {
+        if let Some(b) = self.world.bodies.get_mut(self.parts[0]) {
+            b.apply_impulse(v2(impulse), true);
+        }
+    }
+
+    /// Fault injection for tests: gives the torso a non-finite velocity.
+    pub fn poison(&mut self) {
+        if let Some(b) = self.world.bodies.get_mut(self.parts[0]) {
+            b.set_linvel(Vector::new(f32::NAN, 0.0), true);
+        }
+    }
+
+    /// Advances the physics by one time step; false if rapier quarantined a body whose state
+    /// went non-finite.
+    pub fn step(&mut self) -> bool {
+        let q = self.joint_angles();
+        apply_hinge_torques(
+            &mut self.world,
+            &self.parts,
+            &self.joints,
+            &self.torques,
+            &q,
+        );
+        self.world.step();
+        self.world.quarantine().is_empty()
+    }
+
+    /// The pose and size of every part, in the order of its specs.
+    pub fn poses(&self) -> Vec<PartPose> {
+        self.parts
+            .iter()
+            .zip(self.specs)
+            .map(|(&h, spec)| {
+                let b = &self.world.bodies[h];
+                let t = b.translation();
+                PartPose {
+                    x: t.x as f64,
+                    y: t.y as f64,
+                    angle: b.rotation().angle() as f64,
+                    width: spec.width,
+                    height: spec.height,
+                }
+            })
+            .collect()
+    }
+
+    /// The torso's centre (x, y) in m, its angle in rad, its velocity (vx, vy) in m/s and its
+    /// angular velocity in rad/s.
+    pub fn torso_state(&self) -> [f64; 6] {
+        let b = &self.world.bodies[self.parts[0]];
+        let (t, v) = (b.translation(), b.linvel());
+        [
+            t.x as f64,
+            t.y as f64,
+            b.rotation().angle() as f64,
+            v.x as f64,
+            v.y as f64,
+            b.angvel() as f64,
+        ]
+    }
+
+    /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad.
+    pub fn joint_angles(&self) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| relative_angle(&self.world, self.parts[j.parent], self.parts[j.child]))
+            .collect()
+    }
+
+    /// Every joint's angular speed (child minus parent), rad/s.
+    pub fn joint_speeds(&self) -> Vec<f64> {
+        self.joints
+            .iter()
+            .map(|j| relative_speed(&self.world, self.parts[j.parent], self.parts[j.child]))
+            .collect()
+    }
+
+    /// Whether part `i` touches the ground.
+    pub fn on_ground(&self, i: usize) -> bool {
+        touching(&self.world, self.colliders[i], self.ground)
+    }
+
+    /// Whether the torso's state and the joint angles are finite.
+    pub fn is_finite(&self) -> bool {
+        self.torso_state().iter().all(|v| v.is_finite())
+            && self.joint_angles().iter().all(|v| v.is_finite())
+    }
+}
