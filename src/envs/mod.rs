@@ -16,6 +16,42 @@ pub struct Step {
     pub truncated: bool,
 }
 
+impl Step {
+    /// The step an environment reports when its physics went non-finite: terminated, with a
+    /// NaN reward and the observation's first entry NaN (so a trainer that checks
+    /// observations sees it).
+    pub fn nonfinite(mut observation: Vec<f64>) -> Step {
+        if let Some(first) = observation.first_mut() {
+            *first = f64::NAN;
+        }
+        Step {
+            observation,
+            reward: f64::NAN,
+            terminated: true,
+            truncated: false,
+        }
+    }
+}
+
+/// An action value brought into [−1, 1]; missing or non-finite values count as 0.
+pub fn clamp_action(a: Option<f64>) -> f64 {
+    match a {
+        Some(a) if a.is_finite() => a.clamp(-1.0, 1.0),
+        _ => 0.0,
+    }
+}
+
+/// A uniform draw from (−`scale`, `scale`), or 0 when `scale` is not positive: the starting
+/// pose noise of the bodies' environments.
+pub fn jitter(rng: &mut crate::rng::Rng, scale: f64) -> f64 {
+    use rand::RngExt;
+    if scale > 0.0 {
+        rng.random_range(-scale..scale)
+    } else {
+        0.0
+    }
+}
+
 /// An episodic environment with continuous actions, deterministic given its seed. `Send`, so
 /// that a batch's segments can be collected on threads ([`crate::rl::segments`]).
 pub trait Env: Send {

@@ -137,6 +137,7 @@ pub fn humanoid(
         &groups(),
         tilt,
         angles,
+        [0.0; 2],
         damping,
     )
 }

@@ -26,7 +26,7 @@
 //! height ([`STANDING_HEAD_M`]) for the last [`HOLD_S`] seconds of it ([`GetUpConfig::stood`]).
 
 use super::body::{FEET, HANDS, JOINT_COUNT, humanoid};
-use crate::envs::{Env, Step};
+use crate::envs::{Env, Step, clamp_action};
 use crate::walker::articulated::Articulated;
 use crate::walker::body::PartPose;
 use rand::RngExt;
@@ -287,13 +287,7 @@ impl Env for GetUpEnv {
     fn reset(&mut self, seed: u64) -> Vec<f64> {
         let mut rng = crate::rng::seeded(seed);
         let n = self.config.init_noise;
-        let mut jitter = |scale: f64| {
-            if scale > 0.0 {
-                rng.random_range(-scale..scale)
-            } else {
-                0.0
-            }
-        };
+        let mut jitter = |scale: f64| crate::envs::jitter(&mut rng, scale);
         let angles: [f64; ACT_DIM] = std::array::from_fn(|_| jitter(n));
         let tilt = jitter(n);
         self.supine = rng.random_bool(0.5);
@@ -317,10 +311,7 @@ impl Env for GetUpEnv {
     }
 
     fn step(&mut self, action: &[f64]) -> Step {
-        let u: [f64; ACT_DIM] = std::array::from_fn(|j| match action.get(j) {
-            Some(a) if a.is_finite() => a.clamp(-1.0, 1.0),
-            _ => 0.0,
-        });
+        let u: [f64; ACT_DIM] = std::array::from_fn(|j| clamp_action(action.get(j).copied()));
         let scale = self.config.torque_scale;
         let speeds = self.body.joint_speeds();
         let w_max = self.config.max_joint_speed;
@@ -337,14 +328,7 @@ impl Env for GetUpEnv {
         let finite = healthy && self.body.is_finite() && observation.iter().all(|v| v.is_finite());
         if !finite {
             self.nonfinite += 1;
-            let mut observation = observation;
-            observation[0] = f64::NAN;
-            return Step {
-                observation,
-                reward: f64::NAN,
-                terminated: true,
-                truncated: false,
-            };
+            return Step::nonfinite(observation);
         }
         let effort: f64 = u.iter().map(|a| a * a).sum();
         let miss = self.head_height() - self.config.target_height;

@@ -1,9 +1,8 @@
 //! The planar quadruped: a horizontal torso and four two-segment legs on rapier2d, every joint
 //! driven by a torque the caller sets.
 //!
-//! Built from the biped's rows and helpers ([`PartSpec`], [`JointSpec`],
-//! [`crate::walker::body::insert_hinge`] and the shared world, ground and torque code of
-//! [`crate::walker::body`]). Two legs hang from the front of the torso and two from the back;
+//! Built from the biped's rows ([`PartSpec`], [`JointSpec`]) as an [`Articulated`] body, the
+//! shared world, ground and torque code of [`crate::walker::body`]. Two legs hang from the front of the torso and two from the back;
 //! in the plane the left and right leg of each pair overlap, as the biped's legs do, and
 //! collide with nothing but the ground (nor does the torso meet the legs). The figure is a
 //! large dog: 0.9 m long, 34 kg, the torso's centre 0.6 m above the ground when standing.
@@ -35,11 +34,8 @@
 //! ranges seed 1 steps with all four legs under a level torso.
 //! Rapier works in `f32`; this module converts to `f64` at its surface.
 
-use crate::walker::Actuation;
-use crate::walker::body::{
-    JointSpec, PartPose, PartSpec, apply_hinge_torques, chain_poses, insert_box, insert_hinge,
-    lift_onto_ground, relative_angle, relative_speed, touching, v2, world_with_ground,
-};
+use crate::walker::articulated::Articulated;
+use crate::walker::body::{JointSpec, PartPose, PartSpec};
 use rapier2d::prelude::*;
 
 /// Index of the torso in [`PARTS`].
@@ -130,13 +126,10 @@ fn groups() -> InteractionGroups {
     InteractionGroups::new(Group::GROUP_2, Group::GROUP_4, InteractionTestMode::And)
 }
 
-/// The quadruped in its own physics world with a flat ground.
+/// The quadruped in its own physics world with a flat ground (an [`Articulated`] body of
+/// [`PARTS`] and [`JOINTS`], read back in fixed-size arrays).
 pub struct Quadruped {
-    world: PhysicsWorld,
-    parts: Vec<RigidBodyHandle>,
-    colliders: Vec<ColliderHandle>,
-    ground: ColliderHandle,
-    torques: [f64; JOINT_COUNT],
+    body: Articulated,
 }
 
 impl Quadruped {
@@ -145,147 +138,97 @@ impl Quadruped {
     /// `velocity` m/s; each joint has only its limits and a passive damping of `damping`
     /// N·m·s/rad.
     pub fn new(tilt: f64, angles: &[f64; JOINT_COUNT], velocity: [f64; 2], damping: f64) -> Self {
-        let mut q = *angles;
-        for (qi, spec) in q.iter_mut().zip(&JOINTS) {
-            *qi = qi.clamp(spec.limits[0], spec.limits[1]);
-        }
-        let mut poses = chain_poses(&PARTS, &JOINTS, (0.0, 0.0, tilt), &q);
-        lift_onto_ground(&mut poses);
-        let (mut world, ground) = world_with_ground();
-        let (parts, colliders): (Vec<_>, Vec<_>) = poses
-            .iter()
-            .zip(&PARTS)
-            .map(|(pose, spec)| insert_box(&mut world, spec, groups(), pose))
-            .unzip();
-        for &h in &parts {
-            if let Some(b) = world.bodies.get_mut(h) {
-                b.set_linvel(v2(velocity), true);
-            }
-        }
-        let actuation = Actuation::Torque { damping };
-        for (spec, &target) in JOINTS.iter().zip(&q) {
-            insert_hinge(&mut world, &parts, spec, &actuation, target);
-        }
-        Quadruped {
-            world,
-            parts,
-            colliders,
-            ground,
-            torques: [0.0; JOINT_COUNT],
-        }
+        let groups = [groups(); 9];
+        let body = Articulated::new(
+            &PARTS,
+            JOINTS.to_vec(),
+            &groups,
+            tilt,
+            angles,
+            velocity,
+            damping,
+        );
+        Quadruped { body }
     }
 
     /// Sets the physics time step, s.
     pub fn set_dt(&mut self, dt: f64) {
-        self.world.integration_parameters.dt = dt as f32;
+        self.body.set_dt(dt);
     }
 
     /// The physics time step, s.
     pub fn dt(&self) -> f64 {
-        self.world.integration_parameters.dt as f64
+        self.body.dt()
     }
 
     /// Sets how many constraint-solver iterations each physics step runs.
     pub fn set_solver_iterations(&mut self, n: usize) {
-        self.world.integration_parameters.num_solver_iterations = n.max(1);
+        self.body.set_solver_iterations(n);
     }
 
     /// Sets the torque in every joint, N·m (positive turns the child counter-clockwise
     /// relative to its parent), held until the next call; non-finite torques count as zero.
     /// As for the biped, a joint at a limit gets no torque pushing it further in.
     pub fn set_torques(&mut self, torques: &[f64]) {
-        for (slot, &t) in self.torques.iter_mut().zip(torques) {
-            *slot = if t.is_finite() { t } else { 0.0 };
-        }
+        self.body.set_torques(torques);
     }
 
     /// Adds an instantaneous push to the torso: `impulse` (N·s) applied at its centre.
     pub fn push(&mut self, impulse: [f64; 2]) {
-        if let Some(b) = self.world.bodies.get_mut(self.parts[TORSO]) {
-            b.apply_impulse(v2(impulse), true);
-        }
+        self.body.push(impulse);
     }
 
     /// Fault injection for tests: gives the torso a non-finite velocity.
     pub fn poison(&mut self) {
-        if let Some(b) = self.world.bodies.get_mut(self.parts[TORSO]) {
-            b.set_linvel(Vector::new(f32::NAN, 0.0), true);
-        }
+        self.body.poison();
     }
 
     /// Advances the physics by one time step; false if rapier quarantined a body whose state
     /// went non-finite.
     pub fn step(&mut self) -> bool {
-        let q = self.joint_angles();
-        apply_hinge_torques(&mut self.world, &self.parts, &JOINTS, &self.torques, &q);
-        self.world.step();
-        self.world.quarantine().is_empty()
+        self.body.step()
     }
 
     /// The pose and size of every part, in [`PARTS`] order.
     pub fn poses(&self) -> Vec<PartPose> {
-        self.parts
-            .iter()
-            .zip(&PARTS)
-            .map(|(&h, spec)| {
-                let b = &self.world.bodies[h];
-                let t = b.translation();
-                PartPose {
-                    x: t.x as f64,
-                    y: t.y as f64,
-                    angle: b.rotation().angle() as f64,
-                    width: spec.width,
-                    height: spec.height,
-                }
-            })
-            .collect()
+        self.body.poses()
     }
 
     /// The torso's centre (x, y) in m, its angle in rad, its velocity (vx, vy) in m/s and its
     /// angular velocity in rad/s.
     pub fn torso_state(&self) -> [f64; 6] {
-        let b = &self.world.bodies[self.parts[TORSO]];
-        let (t, v) = (b.translation(), b.linvel());
-        [
-            t.x as f64,
-            t.y as f64,
-            b.rotation().angle() as f64,
-            v.x as f64,
-            v.y as f64,
-            b.angvel() as f64,
-        ]
+        self.body.torso_state()
     }
 
     /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad, in [`JOINTS`]
     /// order.
     pub fn joint_angles(&self) -> [f64; JOINT_COUNT] {
-        JOINTS.map(|j| relative_angle(&self.world, self.parts[j.parent], self.parts[j.child]))
+        fixed(self.body.joint_angles())
     }
 
     /// Every joint's angular speed (child minus parent), rad/s.
     pub fn joint_speeds(&self) -> [f64; JOINT_COUNT] {
-        JOINTS.map(|j| relative_speed(&self.world, self.parts[j.parent], self.parts[j.child]))
+        fixed(self.body.joint_speeds())
     }
 
     /// Whether each foot (the shins' lower ends, in [`SHINS`] order) touches the ground.
     pub fn foot_contacts(&self) -> [bool; 4] {
-        SHINS.map(|s| touching(&self.world, self.colliders[s], self.ground))
+        SHINS.map(|s| self.body.on_ground(s))
     }
 
     /// The normal contact force between each part and the ground over the last step, N (the
     /// contact impulses summed, divided by the step), in [`PARTS`] order.
     pub fn contact_forces(&self) -> [f64; 9] {
-        let dt = self.dt();
-        std::array::from_fn(|i| {
-            self.world
-                .contact_pair(self.colliders[i], self.ground)
-                .map_or(0.0, |p| p.total_impulse_magnitude() as f64 / dt)
-        })
+        std::array::from_fn(|i| self.body.ground_force(i))
     }
 
     /// Whether the torso's state and the joint angles are finite.
     pub fn is_finite(&self) -> bool {
-        self.torso_state().iter().all(|v| v.is_finite())
-            && self.joint_angles().iter().all(|v| v.is_finite())
+        self.body.is_finite()
     }
+}
+
+/// One value per joint, as the fixed-size array the quadruped's readers return.
+fn fixed(v: Vec<f64>) -> [f64; JOINT_COUNT] {
+    std::array::from_fn(|i| v.get(i).copied().unwrap_or(f64::NAN))
 }

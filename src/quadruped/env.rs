@@ -43,9 +43,8 @@
 //! observation and a NaN reward, and is counted in [`QuadrupedEnv::nonfinite_events`].
 
 use super::body::{JOINT_COUNT, JOINTS, Quadruped, STANDING, total_mass};
-use crate::envs::{Env, Step};
+use crate::envs::{Env, Step, clamp_action};
 use crate::walker::body::PartPose;
-use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 /// Length of the observation vector.
@@ -245,14 +244,6 @@ impl RewardTerms {
     }
 }
 
-/// An action value brought into [−1, 1]; missing or non-finite values count as 0.
-fn clamp_action(a: Option<f64>) -> f64 {
-    match a {
-        Some(a) if a.is_finite() => a.clamp(-1.0, 1.0),
-        _ => 0.0,
-    }
-}
-
 /// The quadruped environment.
 pub struct QuadrupedEnv {
     config: QuadrupedConfig,
@@ -368,13 +359,7 @@ impl Env for QuadrupedEnv {
     fn reset(&mut self, seed: u64) -> Vec<f64> {
         let mut rng = crate::rng::seeded(seed);
         let n = self.config.init_noise;
-        let mut jitter = |scale: f64| {
-            if scale > 0.0 {
-                rng.random_range(-scale..scale)
-            } else {
-                0.0
-            }
-        };
+        let mut jitter = |scale: f64| crate::envs::jitter(&mut rng, scale);
         let angles: [f64; JOINT_COUNT] = std::array::from_fn(|j| STANDING[j] + jitter(n));
         let tilt = jitter(n);
         let velocity = [jitter(2.0 * n), 0.0];
@@ -413,14 +398,7 @@ impl Env for QuadrupedEnv {
         if !finite {
             self.nonfinite += 1;
             self.last_terms = None;
-            let mut observation = observation;
-            observation[0] = f64::NAN;
-            return Step {
-                observation,
-                reward: f64::NAN,
-                terminated: true,
-                truncated: false,
-            };
+            return Step::nonfinite(observation);
         }
         let effort: f64 = u.iter().map(|a| a * a).sum();
         let terms = RewardTerms {

@@ -1,7 +1,7 @@
 //! A planar articulated body of any shape on rapier2d: boxes joined by limited hinges, each
 //! hinge driven by a torque the caller sets. Built from the same rows ([`PartSpec`],
-//! [`JointSpec`]) and helpers as the biped ([`super::body`]); the getting-up humanoid
-//! ([`crate::getup::body`]) is one.
+//! [`JointSpec`]) and helpers as the biped ([`super::body`]); the quadruped
+//! ([`crate::quadruped::body`]) and the getting-up humanoid ([`crate::getup::body`]) are two.
 
 use super::Actuation;
 use super::body::{
@@ -25,14 +25,15 @@ impl Articulated {
     /// The body of `specs` joined by `joints` (each joint's parent listed before its child),
     /// part `i` in collision groups `groups[i]`, with the torso (part 0) turned by `tilt` rad
     /// and joint angles `angles` (clamped to the limits), lowered until its lowest corner is
-    /// 5 mm above the ground, at rest; each joint has only its limits and a passive damping of
-    /// `damping` N·m·s/rad.
+    /// 5 mm above the ground, every part moving at `velocity` m/s; each joint has only its
+    /// limits and a passive damping of `damping` N·m·s/rad.
     pub fn new(
         specs: &'static [PartSpec],
         joints: Vec<JointSpec>,
         groups: &[InteractionGroups],
         tilt: f64,
         angles: &[f64],
+        velocity: [f64; 2],
         damping: f64,
     ) -> Self {
         let q: Vec<f64> = joints
@@ -49,6 +50,11 @@ impl Articulated {
             .zip(groups)
             .map(|((pose, spec), &g)| insert_box(&mut world, spec, g, pose))
             .unzip();
+        for &h in &parts {
+            if let Some(b) = world.bodies.get_mut(h) {
+                b.set_linvel(v2(velocity), true);
+            }
+        }
         let actuation = Actuation::Torque { damping };
         for (spec, &target) in joints.iter().zip(&q) {
             insert_hinge(&mut world, &parts, spec, &actuation, target);
@@ -171,6 +177,19 @@ impl Articulated {
     /// Whether part `i` touches the ground.
     pub fn on_ground(&self, i: usize) -> bool {
         touching(&self.world, self.colliders[i], self.ground)
+    }
+
+    /// The physics time step, s.
+    pub fn dt(&self) -> f64 {
+        self.world.integration_parameters.dt as f64
+    }
+
+    /// The normal contact force between part `i` and the ground over the last step, N (the
+    /// contact impulses summed, divided by the step).
+    pub fn ground_force(&self, i: usize) -> f64 {
+        self.world
+            .contact_pair(self.colliders[i], self.ground)
+            .map_or(0.0, |p| p.total_impulse_magnitude() as f64 / self.dt())
     }
 
     /// Whether the torso's state and the joint angles are finite.

@@ -65,9 +65,8 @@
 
 use super::body::{Actuation, JOINTS, MotorGains, PartPose, Ragdoll};
 use super::gait::StepCounter;
-use crate::envs::{Env, Step};
+use crate::envs::{Env, Step, clamp_action};
 use crate::rl::mirror::Mirror;
-use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 /// Length of the observation vector without a gait clock (the clock adds 2).
@@ -267,14 +266,6 @@ impl WalkerConfig {
     }
 }
 
-/// An action value brought into [−1, 1]; missing or non-finite values count as 0.
-fn clamp_action(a: Option<f64>) -> f64 {
-    match a {
-        Some(a) if a.is_finite() => a.clamp(-1.0, 1.0),
-        _ => 0.0,
-    }
-}
-
 /// The target angle, rad, that action value `a` ∈ [−1, 1] asks of joint `j`.
 pub fn action_to_target(j: usize, a: f64) -> f64 {
     let [lo, hi] = JOINTS[j].limits;
@@ -387,13 +378,7 @@ impl Env for WalkerEnv {
     fn reset(&mut self, seed: u64) -> Vec<f64> {
         let mut rng = crate::rng::seeded(seed);
         let n = self.config.init_noise;
-        let mut jitter = |scale: f64| {
-            if scale > 0.0 {
-                rng.random_range(-scale..scale)
-            } else {
-                0.0
-            }
-        };
+        let mut jitter = |scale: f64| crate::envs::jitter(&mut rng, scale);
         let angles: [f64; 6] = std::array::from_fn(|_| jitter(n));
         let tilt = jitter(n);
         let velocity = [jitter(2.0 * n), 0.0];
@@ -435,14 +420,7 @@ impl Env for WalkerEnv {
         let finite = healthy && self.body.is_finite() && observation.iter().all(|v| v.is_finite());
         if !finite {
             self.nonfinite += 1;
-            let mut observation = observation;
-            observation[0] = f64::NAN;
-            return Step {
-                observation,
-                reward: f64::NAN,
-                terminated: true,
-                truncated: false,
-            };
+            return Step::nonfinite(observation);
         }
         let v_fwd = (self.distance() - x0) / self.config.control_dt();
         let effort: f64 = u.iter().map(|a| a * a).sum();
