@@ -252,3 +252,20 @@ fn a_foot_that_stays_down_leaves_no_more_prints() {
         "the standing walker ends with both feet down: {down_since:?}"
     );
 }
+
+/// The page only plays the policies it ships, so their files leave the value network out
+/// (`walker eval FILE --page-asset OUT`): nearly half of each file's bytes.
+#[test]
+fn the_shipped_policies_carry_no_value_network() {
+    for name in [
+        "walker-policy.json",
+        "walker-policy-pd.json",
+        "walker-policy-quadruped.json",
+    ] {
+        let path = format!("{}/www/assets/{name}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).expect("a shipped policy");
+        let file = PolicyFile::from_json(&text).expect("it reads");
+        assert!(file.agent.value.is_none(), "{name} carries a value network");
+        assert!(text.len() < 60_000, "{name}: {} bytes", text.len());
+    }
+}

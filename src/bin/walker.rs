@@ -310,6 +310,10 @@ struct EvalArgs {
     /// Evaluation episodes.
     #[arg(long, default_value_t = EVAL_EPISODES)]
     episodes: usize,
+    /// Also write the file without its value network to OUT: what the walker page ships (it
+    /// only plays a loaded policy, and the value network is nearly half of the file's bytes).
+    #[arg(long, value_name = "OUT")]
+    page_asset: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -610,7 +614,18 @@ fn eval(a: &EvalArgs) -> Result<(), String> {
         file.course().name(),
         file.training.how
     );
-    report(&file.env.evaluate(&file.agent, a.episodes));
+    let ev = file.env.evaluate(&file.agent, a.episodes);
+    match file.env {
+        // The biped's walk test has gait bounds to report; the other courses' tests do not.
+        CourseConfig::Biped(_) => report(&ev),
+        _ => course::report(&file.env, &ev),
+    }
+    if let Some(out) = &a.page_asset {
+        let mut asset = file;
+        asset.agent.value = None;
+        std::fs::write(out, asset.to_json()).map_err(|e| format!("--page-asset {out:?}: {e}"))?;
+        println!("wrote {} (no value network)", out.display());
+    }
     Ok(())
 }
 

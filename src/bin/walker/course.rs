@@ -79,7 +79,8 @@ impl CourseArgs {
     }
 }
 
-fn report(env: &CourseConfig, ev: &Evaluation) {
+/// Prints each evaluation episode and whether the course's test passed.
+pub(crate) fn report(env: &CourseConfig, ev: &Evaluation) {
     for e in &ev.episodes {
         match e.head_low {
             Some(h) => println!(
