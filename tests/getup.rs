@@ -135,8 +135,8 @@ fn random_torques_do_not_throw_the_body_into_the_air() {
         },
         100,
     );
-    // Standing straight, the torso's centre is 1.34 m up.
-    assert!(limited < 1.2, "torso centre up to {limited} m");
+    // Standing straight, the torso's centre is 1.34 m up: flailing never lifts it that high.
+    assert!(limited < 1.34, "torso centre up to {limited} m");
     assert!(unlimited > 1.5, "without the limit: {unlimited} m");
 }
 

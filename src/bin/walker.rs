@@ -524,30 +524,52 @@ fn train(a: &TrainArgs) -> Result<(), String> {
     if let Some(path) = &a.out {
         let how = format!(
             "native `walker train` (release build, {}), {} task, {}, seed {}: {wall:.0} s wall-clock, {cpu:.0} s CPU",
-            match a.threads.max(1) {
-                1 => "one thread".to_string(),
-                n => format!("{n} threads collecting"),
-            },
+            threads_words(a.threads),
             a.tuning.task.name(),
             a.tuning.settings_words(),
             a.seed
         );
-        let training = TrainingRecord {
-            seed: a.seed,
-            iterations: trainer.iteration(),
-            total_steps,
-            wall_seconds: wall,
-            how,
-            evaluation: Some(final_eval),
-        };
-        let file = PolicyFile::new(env_cfg, cfg, training, trainer.agent().clone());
-        std::fs::write(path, file.to_json()).map_err(|e| format!("--out {path:?}: {e}"))?;
-        println!("saved {}", path.display());
+        let record = (a.seed, total_steps, wall, how, final_eval);
+        save_policy(path, "--out", env_cfg.into(), cfg, &trainer, record)?;
     }
     Ok(())
 }
 
 /// CPU seconds this process has used (user + system), from /proc on Linux; NaN elsewhere.
+/// The threads a run collected on, in words, for a policy file's record.
+fn threads_words(threads: usize) -> String {
+    match threads.max(1) {
+        1 => "one thread".to_string(),
+        n => format!("{n} threads collecting"),
+    }
+}
+
+/// Writes `trainer`'s agent as a policy file at `path` (named `flag` in errors) with the
+/// course's settings, the trainer's, and the `record` (seed, steps, wall-clock seconds, how in
+/// words, the final evaluation).
+fn save_policy<E: Env>(
+    path: &PathBuf,
+    flag: &str,
+    env: CourseConfig,
+    train: TrainConfig,
+    trainer: &Trainer<E>,
+    record: (u64, usize, f64, String, Evaluation),
+) -> Result<(), String> {
+    let (seed, total_steps, wall_seconds, how, evaluation) = record;
+    let training = TrainingRecord {
+        seed,
+        iterations: trainer.iteration(),
+        total_steps,
+        wall_seconds,
+        how,
+        evaluation: Some(evaluation),
+    };
+    let file = PolicyFile::new(env, train, training, trainer.agent().clone());
+    std::fs::write(path, file.to_json()).map_err(|e| format!("{flag} {path:?}: {e}"))?;
+    println!("saved {}", path.display());
+    Ok(())
+}
+
 fn cpu_seconds() -> f64 {
     let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
         return f64::NAN;

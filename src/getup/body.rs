@@ -1,10 +1,11 @@
 //! The getting-up body: the walker's torso and legs ([`crate::walker::body`]) with two arms, a
 //! shoulder and an elbow each, built as an [`Articulated`] body.
 //!
-//! People push themselves up off the floor with their hands; the walker's legs alone, with
-//! the walker's lumped torso (trunk, head and arms, 46 of its 70 kg), did not get it up in
-//! 800 iterations (book chapter 8 has the runs). So the arms are simulated here, their mass
-//! taken out of the torso: the total is still 70 kg.
+//! People push themselves up off the floor with their hands. The walker's legs alone, under
+//! its lumped torso (trunk, head and arms, 46 of its 70 kg), got no further than sitting up or
+//! kneeling in runs of up to 800 iterations, even with the hips flexing to 2.4 rad and 1.5 times
+//! the torque (book chapter 8). So the arms are simulated here, their mass taken out of the
+//! torso: the total is still 70 kg.
 //!
 //! | part             | size w × h (m) | mass (kg) | note                                |
 //! |------------------|----------------|-----------|-------------------------------------|

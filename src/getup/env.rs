@@ -74,7 +74,9 @@ pub struct GetUpConfig {
     pub solver_iterations: usize,
     /// Passive damping in every joint, N·m·s/rad.
     pub joint_damping: f64,
-    /// Multiplies every joint's peak torque.
+    /// Multiplies every joint's peak torque: 1.5 by default (hips and knees 337 N·m, a strong
+    /// adult's), since with the walker's own strength seed 1 only crouched (head 0.96 m) after
+    /// 1,500 iterations, and with 1.5 it stood up at iteration 1,525.
     pub torque_scale: f64,
     /// How far the hips flex, rad (the walker's stop at 1.6 rad, 92°, lets nobody bring the
     /// knees to the chest, and no one gets up from the floor without hands that way).
@@ -96,7 +98,7 @@ impl Default for GetUpConfig {
             init_noise: 0.15,
             solver_iterations: 12,
             joint_damping: 5.0,
-            torque_scale: 1.0,
+            torque_scale: 1.5,
             max_joint_speed: 15.0,
             hip_flexion: 2.4,
             knee_flexion: 2.6,

@@ -6,10 +6,11 @@
 use super::{Clock, cpu_seconds};
 use clap::Args;
 use gae_explained::envs::Env;
+use gae_explained::locomotion::throughput::throughput;
 use gae_explained::locomotion::train_log::TrainRow;
-use gae_explained::locomotion::{CourseConfig, CourseEnv, PolicyFile, TrainingRecord};
+use gae_explained::locomotion::{CourseConfig, CourseEnv};
 use gae_explained::rl::agent::{Agent, TrainConfig, Trainer};
-use gae_explained::rl::rollout::{self, BatchSize};
+use gae_explained::rl::rollout::BatchSize;
 use gae_explained::walker::walk_test::{EVAL_EPISODES, Evaluation};
 use std::path::PathBuf;
 
@@ -117,39 +118,14 @@ pub(crate) fn report(env: &CourseConfig, ev: &Evaluation) {
     }
 }
 
+/// The course's throughput, [`throughput`] timed in CPU seconds of this process.
 fn bench(env_cfg: &CourseConfig, tc: TrainConfig, steps: usize) {
-    let mut env = env_cfg.env();
-    let mut rng = gae_explained::rng::seeded(1);
-    env.reset(0);
-    let t0 = cpu_seconds();
-    for i in 0..steps {
-        use rand::RngExt;
-        let act: Vec<f64> = (0..env.action_dim())
-            .map(|_| rng.random_range(-1.0..1.0))
-            .collect();
-        let s = env.step(&act);
-        if s.terminated || s.truncated {
-            env.reset(i as u64);
-        }
-    }
-    let env_s = (cpu_seconds() - t0).max(1e-9);
-    let trainer = Trainer::new(env_cfg.env(), tc, 1);
-    let agent = trainer.agent();
-    let t0 = cpu_seconds();
-    let batch = rollout::collect(
-        &mut env,
-        &agent.policy,
-        agent.value.as_ref(),
-        agent.obs_norm.as_ref(),
-        BatchSize::Steps(steps),
-        &mut rng,
-    );
-    let policy_s = (cpu_seconds() - t0).max(1e-9);
+    let t = throughput(env_cfg.clone(), &tc, steps, cpu_seconds);
     println!(
         "{} (per CPU second): env alone {:.0} control steps/s; with the policy and value function {:.0} decisions/s",
         env_cfg.course().name(),
-        steps as f64 / env_s,
-        batch.n as f64 / policy_s
+        t.env_steps_per_s,
+        t.policy_steps_per_s
     );
 }
 
@@ -259,26 +235,14 @@ pub(crate) fn run(a: &CourseArgs, env_cfg: CourseConfig, cfg: TrainConfig) -> Re
     if let Some(path) = &a.policy {
         let how = format!(
             "native `walker {name}` (release build, {}), seed {}: {wall:.0} s wall-clock, {cpu:.0} s CPU{}",
-            match a.threads.max(1) {
-                1 => "one thread".to_string(),
-                n => format!("{n} threads collecting"),
-            },
+            super::threads_words(a.threads),
             a.seed,
             walked_at.map_or(String::new(), |i| format!(
                 ", first passed its test at iteration {i}"
             )),
         );
-        let training = TrainingRecord {
-            seed: a.seed,
-            iterations: trainer.iteration(),
-            total_steps,
-            wall_seconds: wall,
-            how,
-            evaluation: Some(final_eval),
-        };
-        let file = PolicyFile::new(env_cfg.clone(), cfg, training, trainer.agent().clone());
-        std::fs::write(path, file.to_json()).map_err(|e| format!("--policy {path:?}: {e}"))?;
-        println!("saved {}", path.display());
+        let record = (a.seed, total_steps, wall, how, final_eval);
+        super::save_policy(path, "--policy", env_cfg.clone(), cfg, &trainer, record)?;
     }
     if let Some(prefix) = &a.frames {
         frames(trainer.agent(), &env_cfg, prefix)?;
