@@ -349,8 +349,8 @@ struct RenderArgs {
 struct StudyArgs {
     #[command(flatten)]
     tuning: Tuning,
-    /// Study the quadruped (its own settings) instead of the biped; the biped's task and
-    /// tuning flags are then not used.
+    /// Study the quadruped (its own settings) instead of the biped; of the biped's task and
+    /// tuning flags only --batch and --segments are then used.
     #[arg(long)]
     quadruped: bool,
     /// Seeds per λ.
@@ -909,12 +909,15 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
                 .ok_or_else(|| format!("--lambdas: {s:?} is not a λ in [0, 1]"))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    // The quadruped has its own settings; the biped's tuning flags apply to the biped alone.
+    // The quadruped has its own settings; of the biped's tuning flags only the batch's layout
+    // (--batch, --segments) applies to it.
     let (env, train): (CourseConfig, _) = if a.quadruped {
-        (
-            CourseConfig::for_course(Course::Quadruped),
-            course_train_config(Course::Quadruped),
-        )
+        let mut train = course_train_config(Course::Quadruped);
+        if let Some(n) = a.tuning.batch {
+            train.batch = BatchSize::Steps(n);
+        }
+        set(&mut train.segments, a.tuning.segments.map(|k| k.max(1)));
+        (CourseConfig::for_course(Course::Quadruped), train)
     } else {
         (a.tuning.env_config().into(), a.tuning.train_config())
     };

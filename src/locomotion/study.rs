@@ -371,10 +371,21 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
             fmt_mean_se(&last_d)
         ));
     }
+    // The batch flags the run needs beyond its course's defaults.
+    let defaults = crate::locomotion::course_train_config(plan.env.course());
+    let mut batch_flags = String::new();
+    if plan.train.batch != defaults.batch {
+        if let crate::rl::rollout::BatchSize::Steps(n) = plan.train.batch {
+            batch_flags.push_str(&format!(" --batch {n}"));
+        }
+    }
+    if plan.train.segments != defaults.segments {
+        batch_flags.push_str(&format!(" --segments {}", plan.train.segments));
+    }
     s.push_str(&format!(
         "\n{} task, {} iterations of {} steps per run, seeds 1–{}, γ {}, evaluation every {} iterations; \
          mean ± standard error over seeds. Regenerate with \
-         `walker lambda-study {} --iters {} --eval-every {}`{}.\n",
+         `walker lambda-study {}{batch_flags} --iters {} --eval-every {}`{}.\n",
         plan.env.course().name(),
         plan.iterations,
         match plan.train.batch {
@@ -605,7 +616,7 @@ mod tests {
         let md = markdown(&plan, &[r], None);
         assert!(
             md.contains("quadruped task")
-                && md.contains("`walker lambda-study --quadruped --iters 2"),
+                && md.contains("`walker lambda-study --quadruped --batch 200 --iters 2"),
             "{md}"
         );
         assert_eq!(default_budget(Course::Quadruped), 100);
