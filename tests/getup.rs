@@ -209,3 +209,49 @@ fn the_dispatching_env_steps_as_the_course_itself_does() {
     assert_eq!(via.part_poses().len(), 11);
     assert_eq!(via.head_height(), Some(direct.head_height()));
 }
+
+/// Seed 1 as `walker get-up --seed 1` leaves it, at its first pass of the success test
+/// (iteration 1,525; value network left out): it stands in every evaluation episode (in 14 of
+/// the first 20 evaluation starts), and the page's player times the head above the line.
+#[test]
+fn the_recorded_seed_1_policy_stands_up() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/getup-policy-seed1.json"
+    );
+    let f = PolicyFile::from_json(&std::fs::read_to_string(path).expect("the fixture"))
+        .expect("it reads");
+    assert_eq!((f.training.seed, f.training.iterations), (1, 1525));
+    let CourseConfig::GetUp(c) = &f.env else {
+        panic!("a getting-up file");
+    };
+    let ev = f.env.evaluate(&f.agent, EVAL_EPISODES);
+    assert!(stood(c, &ev), "{:?}", ev.episodes);
+    assert_eq!(
+        Some(&ev),
+        f.training.evaluation.as_ref(),
+        "the recorded evaluation"
+    );
+    // The page's player times the head's stay above the line: a naive reference from the same
+    // episode (the player's first is seed 0) run directly.
+    let mut p = gae_explained::locomotion::Player::new(f.env.clone());
+    p.load(f.clone()).expect("it loads");
+    let mut env = GetUpEnv::new(c.clone());
+    let mut obs = env.reset(0);
+    let mut run = 0usize;
+    for t in 0..c.max_steps() - 1 {
+        p.step();
+        obs = env.step(&f.agent.act(&obs)).observation;
+        run = if env.head_height() >= c.stand_height() {
+            run + 1
+        } else {
+            0
+        };
+        let up = p.head_up().expect("the course's head");
+        assert_eq!(up.head_m, env.head_height(), "step {t}");
+        assert!(
+            (up.up_s - run as f64 * c.control_dt()).abs() < 1e-9,
+            "step {t}"
+        );
+    }
+}

@@ -50,7 +50,8 @@ pub struct Standing {
     pub head_m: f64,
     /// The standing line: [`STAND_FRACTION`] of [`STANDING_HEAD_M`], m.
     pub line_m: f64,
-    /// How long the head has been at or above the line without a break, s.
+    /// How long the head has been at or above the line without a break, s (NaN when not
+    /// tracked, as for a bare environment).
     pub up_s: f64,
     /// How long it must stay there at the end of an episode to count, s ([`HOLD_S`]).
     pub hold_s: f64,

@@ -97,7 +97,8 @@ impl Frame {
             standing: Some(Standing {
                 head_m: env.head_height(),
                 line_m: env.config().stand_height(),
-                up_s: 0.0,
+                // A bare environment does not know how long the head has been up.
+                up_s: f64::NAN,
                 hold_s: crate::getup::env::HOLD_S,
             }),
             ..Frame::of_two_feet(
@@ -353,6 +354,8 @@ fn standing_line<DB: DrawingBackend>(
     }
     let label = if !up {
         format!("standing line: head above {:.2} m", st.line_m)
+    } else if st.up_s.is_nan() {
+        "head above the standing line".to_string()
     } else if st.up_s >= st.hold_s {
         format!("standing: head up for {:.1} s", st.up_s)
     } else {
