@@ -165,7 +165,7 @@ fn the_mirror_map_swaps_the_limbs_and_undoes_itself() {
 #[test]
 fn a_get_up_policy_file_round_trips_and_is_refused_elsewhere() {
     let f = PolicyFile::untrained(Course::GetUp, 2);
-    assert_eq!(f.body, "biped");
+    assert_eq!(f.body, "humanoid");
     let json = f.to_json();
     assert!(json.contains("\"get_up\""), "settings under their own key");
     let back = PolicyFile::from_json(&json).expect("reads back");

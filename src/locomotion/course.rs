@@ -60,11 +60,12 @@ impl Course {
         })
     }
 
-    /// The body's name: "biped" or "quadruped".
+    /// The body's name: "biped", "quadruped" or "humanoid" (the biped with arms that gets up).
     pub fn body(self) -> &'static str {
         match self {
-            Course::Biped(_) | Course::GetUp => "biped",
+            Course::Biped(_) => "biped",
             Course::Quadruped => "quadruped",
+            Course::GetUp => "humanoid",
         }
     }
 
@@ -83,7 +84,7 @@ impl Course {
             Course::Biped(Task::Torque) => "the biped's 6 joint torques",
             Course::Biped(Task::PdTarget) => "the biped's 6 target angles for PD servos",
             Course::Quadruped => "the quadruped's 8 joint torques",
-            Course::GetUp => "the biped's 6 joint torques, with lying on the ground in its inputs",
+            Course::GetUp => "the humanoid's 10 joint torques, its legs' and its arms'",
         }
     }
 }

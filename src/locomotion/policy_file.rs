@@ -47,7 +47,7 @@ pub struct PolicyFile {
     pub kind: String,
     /// [`POLICY_FILE_FORMAT`] when written by this code.
     pub format: u32,
-    /// The body, "biped" or "quadruped".
+    /// The body, "biped", "quadruped" or "humanoid".
     pub body: String,
     /// The environment the policy was trained in (the biped's settings name its task).
     pub env: CourseConfig,
@@ -100,12 +100,18 @@ impl TryFrom<RawPolicyFile> for PolicyFile {
     fn try_from(r: RawPolicyFile) -> Result<PolicyFile, String> {
         let env = match (r.body.as_str(), r.env, r.quadruped, r.get_up) {
             ("biped", Some(c), None, None) => CourseConfig::Biped(c),
-            ("biped", None, None, Some(c)) => CourseConfig::GetUp(c),
+            ("humanoid", None, None, Some(c)) => CourseConfig::GetUp(c),
             ("quadruped", None, Some(c), None) => CourseConfig::Quadruped(c),
             ("biped", ..) => {
                 return Err(
-                    "a biped policy file holds its settings under \"env\" (walking) or \
-                     \"get_up\" (getting up), one of the two, and no other body's"
+                    "a biped policy file holds its settings under \"env\" and no other body's"
+                        .into(),
+                );
+            }
+            ("humanoid", ..) => {
+                return Err(
+                    "a humanoid policy file holds its settings under \"get_up\" and no other \
+                     body's"
                         .into(),
                 );
             }
@@ -118,7 +124,8 @@ impl TryFrom<RawPolicyFile> for PolicyFile {
             }
             (other, ..) => {
                 return Err(format!(
-                    "unknown body {other:?}: this page has the \"biped\" and the \"quadruped\""
+                    "unknown body {other:?}: the walker knows the \"biped\", the \"quadruped\" \
+                     and the \"humanoid\""
                 ));
             }
         };
