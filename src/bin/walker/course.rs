@@ -6,9 +6,9 @@
 use super::{Clock, cpu_seconds};
 use clap::Args;
 use gae_explained::envs::Env;
+use gae_explained::locomotion::CourseConfig;
 use gae_explained::locomotion::throughput::throughput;
 use gae_explained::locomotion::train_log::TrainRow;
-use gae_explained::locomotion::{CourseConfig, CourseEnv};
 use gae_explained::rl::agent::{Agent, TrainConfig, Trainer};
 use gae_explained::rl::rollout::BatchSize;
 use gae_explained::walker::walk_test::{EVAL_EPISODES, Evaluation};
@@ -132,7 +132,7 @@ fn bench(env_cfg: &CourseConfig, tc: TrainConfig, steps: usize) {
 /// Draws `env` as the walker page does (its scene, the camera on the torso) on a 600 × 300 px
 /// PNG.
 #[cfg(not(target_arch = "wasm32"))]
-fn frame(env: &CourseEnv, path: &str) -> Result<(), String> {
+fn frame(env: &gae_explained::locomotion::CourseEnv, path: &str) -> Result<(), String> {
     use gae_explained::charts::Theme;
     use gae_explained::charts::walker::{Frame, draw_frame};
     gae_explained::render::png_with(std::path::Path::new(path), 600, 300, |area| {
