@@ -167,6 +167,10 @@ async function main() {
     for (const id of ["race-lambda-a", "race-lambda-b"]) Object.assign($(id), { min: l.min, max: l.max, step: l.step });
     [$("race-lambda-a").value, $("race-lambda-b").value] = schema.race_lambdas;
     $("task-about").textContent = schema.about[task];
+    // The heading and the first sentence name the body being trained.
+    const quad = task === "quadruped";
+    $("body-name").textContent = quad ? "quadruped" : "ragdoll";
+    $("body-words").textContent = quad ? "quadruped the size of a large dog" : "ragdoll of a grown person's size and weight";
   };
   $("task").value = task;
   applyDefaults();
