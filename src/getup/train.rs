@@ -25,7 +25,7 @@ pub fn run_episode(agent: &Agent, config: &GetUpConfig, seed: u64) -> EpisodeRes
     let mut heads = Vec::with_capacity(config.max_steps());
     let (total_reward, _) = play_out(agent, &mut env, obs, |e| heads.push(e.head_height()));
     let tail = &heads[heads.len().saturating_sub(config.hold_steps())..];
-    let low = if config.stood(&heads) || heads.len() >= config.max_steps() {
+    let low = if heads.len() >= config.max_steps() {
         tail.iter().copied().fold(f64::INFINITY, f64::min)
     } else {
         // Cut short (a non-finite step): it did not stand.
@@ -53,14 +53,15 @@ pub fn evaluate(agent: &Agent, config: &GetUpConfig, episodes: usize) -> Evaluat
     )
 }
 
-/// The success test: every evaluation episode held its head at or above the standing line for
-/// its last [`HOLD_S`] seconds.
+/// Whether evaluation episode `e` held its head at or above the standing line for its last
+/// [`HOLD_S`] seconds.
+pub fn episode_stood(config: &GetUpConfig, e: &EpisodeResult) -> bool {
+    e.head_low.is_some_and(|h| h >= config.stand_height())
+}
+
+/// The success test: every evaluation episode stood ([`episode_stood`]).
 pub fn stood(config: &GetUpConfig, ev: &Evaluation) -> bool {
-    !ev.episodes.is_empty()
-        && ev
-            .episodes
-            .iter()
-            .all(|e| e.head_low.is_some_and(|h| h >= config.stand_height()))
+    !ev.episodes.is_empty() && ev.episodes.iter().all(|e| episode_stood(config, e))
 }
 
 /// The success test in words.

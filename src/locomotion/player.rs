@@ -130,7 +130,7 @@ impl Player {
                     "; evaluation: stood up in {} of {} episodes",
                     e.episodes
                         .iter()
-                        .filter(|x| x.head_low.is_some_and(|h| h >= c.stand_height()))
+                        .filter(|x| crate::getup::train::episode_stood(c, x))
                         .count(),
                     e.episodes.len()
                 ),

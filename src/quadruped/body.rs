@@ -203,12 +203,12 @@ impl Quadruped {
     /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad, in [`JOINTS`]
     /// order.
     pub fn joint_angles(&self) -> [f64; JOINT_COUNT] {
-        fixed(self.body.joint_angles())
+        std::array::from_fn(|j| self.body.joint_angle(j))
     }
 
     /// Every joint's angular speed (child minus parent), rad/s.
     pub fn joint_speeds(&self) -> [f64; JOINT_COUNT] {
-        fixed(self.body.joint_speeds())
+        std::array::from_fn(|j| self.body.joint_speed(j))
     }
 
     /// Whether each foot (the shins' lower ends, in [`SHINS`] order) touches the ground.
@@ -226,9 +226,4 @@ impl Quadruped {
     pub fn is_finite(&self) -> bool {
         self.body.is_finite()
     }
-}
-
-/// One value per joint, as the fixed-size array the quadruped's readers return.
-fn fixed(v: Vec<f64>) -> [f64; JOINT_COUNT] {
-    std::array::from_fn(|i| v.get(i).copied().unwrap_or(f64::NAN))
 }

@@ -6,7 +6,8 @@
 use super::Actuation;
 use super::body::{
     JointSpec, PartPose, PartSpec, apply_hinge_torques, chain_poses, insert_box, insert_hinge,
-    lift_onto_ground, relative_angle, relative_speed, touching, v2, world_with_ground,
+    lift_onto_ground, pose_of, relative_angle, relative_speed, state_of, touching, v2,
+    world_with_ground,
 };
 use rapier2d::prelude::*;
 
@@ -19,6 +20,8 @@ pub struct Articulated {
     specs: &'static [PartSpec],
     joints: Vec<JointSpec>,
     torques: Vec<f64>,
+    /// The joint angles read before each step, kept so the step allocates nothing.
+    angles: Vec<f64>,
 }
 
 impl Articulated {
@@ -60,6 +63,7 @@ impl Articulated {
             insert_hinge(&mut world, &parts, spec, &actuation, target);
         }
         let torques = vec![0.0; joints.len()];
+        let angles = vec![0.0; joints.len()];
         Articulated {
             world,
             parts,
@@ -68,6 +72,7 @@ impl Articulated {
             specs,
             joints,
             torques,
+            angles,
         }
     }
 
@@ -112,13 +117,15 @@ impl Articulated {
     /// Advances the physics by one time step; false if rapier quarantined a body whose state
     /// went non-finite.
     pub fn step(&mut self) -> bool {
-        let q = self.joint_angles();
+        for j in 0..self.joints.len() {
+            self.angles[j] = self.joint_angle(j);
+        }
         apply_hinge_torques(
             &mut self.world,
             &self.parts,
             &self.joints,
             &self.torques,
-            &q,
+            &self.angles,
         );
         self.world.step();
         self.world.quarantine().is_empty()
@@ -129,48 +136,39 @@ impl Articulated {
         self.parts
             .iter()
             .zip(self.specs)
-            .map(|(&h, spec)| {
-                let b = &self.world.bodies[h];
-                let t = b.translation();
-                PartPose {
-                    x: t.x as f64,
-                    y: t.y as f64,
-                    angle: b.rotation().angle() as f64,
-                    width: spec.width,
-                    height: spec.height,
-                }
-            })
+            .map(|(&h, spec)| pose_of(&self.world.bodies[h], spec))
             .collect()
     }
 
     /// The torso's centre (x, y) in m, its angle in rad, its velocity (vx, vy) in m/s and its
     /// angular velocity in rad/s.
     pub fn torso_state(&self) -> [f64; 6] {
-        let b = &self.world.bodies[self.parts[0]];
-        let (t, v) = (b.translation(), b.linvel());
-        [
-            t.x as f64,
-            t.y as f64,
-            b.rotation().angle() as f64,
-            v.x as f64,
-            v.y as f64,
-            b.angvel() as f64,
-        ]
+        state_of(&self.world.bodies[self.parts[0]])
+    }
+
+    /// Joint `j`'s angle (child relative to parent, wrapped to (−π, π]), rad.
+    pub fn joint_angle(&self, j: usize) -> f64 {
+        let s = &self.joints[j];
+        relative_angle(&self.world, self.parts[s.parent], self.parts[s.child])
+    }
+
+    /// Joint `j`'s angular speed (child minus parent), rad/s.
+    pub fn joint_speed(&self, j: usize) -> f64 {
+        let s = &self.joints[j];
+        relative_speed(&self.world, self.parts[s.parent], self.parts[s.child])
     }
 
     /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad.
     pub fn joint_angles(&self) -> Vec<f64> {
-        self.joints
-            .iter()
-            .map(|j| relative_angle(&self.world, self.parts[j.parent], self.parts[j.child]))
+        (0..self.joints.len())
+            .map(|j| self.joint_angle(j))
             .collect()
     }
 
     /// Every joint's angular speed (child minus parent), rad/s.
     pub fn joint_speeds(&self) -> Vec<f64> {
-        self.joints
-            .iter()
-            .map(|j| relative_speed(&self.world, self.parts[j.parent], self.parts[j.child]))
+        (0..self.joints.len())
+            .map(|j| self.joint_speed(j))
             .collect()
     }
 

@@ -390,6 +390,32 @@ pub(crate) fn apply_hinge_torques(
     }
 }
 
+/// The pose of rigid body `b`, a box of `spec`'s size.
+pub(crate) fn pose_of(b: &RigidBody, spec: &PartSpec) -> PartPose {
+    let t = b.translation();
+    PartPose {
+        x: t.x as f64,
+        y: t.y as f64,
+        angle: b.rotation().angle() as f64,
+        width: spec.width,
+        height: spec.height,
+    }
+}
+
+/// Rigid body `b`'s centre (x, y) in m, its angle in rad, its velocity (vx, vy) in m/s and its
+/// angular velocity in rad/s.
+pub(crate) fn state_of(b: &RigidBody) -> [f64; 6] {
+    let (t, v) = (b.translation(), b.linvel());
+    [
+        t.x as f64,
+        t.y as f64,
+        b.rotation().angle() as f64,
+        v.x as f64,
+        v.y as f64,
+        b.angvel() as f64,
+    ]
+}
+
 /// The angle of body `child` relative to body `parent`, wrapped to (−π, π], rad.
 pub(crate) fn relative_angle(
     world: &PhysicsWorld,
@@ -544,33 +570,14 @@ impl Ragdoll {
     /// The pose and size of every part, in [`PARTS`] order.
     pub fn poses(&self) -> Vec<PartPose> {
         (0..PARTS.len())
-            .map(|i| {
-                let b = self.body(i);
-                let t = b.translation();
-                PartPose {
-                    x: t.x as f64,
-                    y: t.y as f64,
-                    angle: b.rotation().angle() as f64,
-                    width: PARTS[i].width,
-                    height: PARTS[i].height,
-                }
-            })
+            .map(|i| pose_of(self.body(i), &PARTS[i]))
             .collect()
     }
 
     /// The torso's centre (x, y) in m, its angle in rad, its velocity (vx, vy) in m/s and its
     /// angular velocity in rad/s.
     pub fn torso_state(&self) -> [f64; 6] {
-        let b = self.body(TORSO);
-        let (t, v) = (b.translation(), b.linvel());
-        [
-            t.x as f64,
-            t.y as f64,
-            b.rotation().angle() as f64,
-            v.x as f64,
-            v.y as f64,
-            b.angvel() as f64,
-        ]
+        state_of(self.body(TORSO))
     }
 
     /// Every joint's angle (child relative to parent, wrapped to (−π, π]), rad.

@@ -465,24 +465,8 @@ fn figure<DB: DrawingBackend>(
         (pal.skin, pal.trunk.1),
         pal.alpha,
     )?;
-    let hc = view.px(head.0, head.1);
-    let hr = (0.115 * view.scale) as i32;
-    area.draw(&Circle::new(hc, hr, pal.trunk.1.mix(pal.alpha).filled()))?;
-    area.draw(&Circle::new(
-        hc,
-        (hr as f64 * 0.86) as i32,
-        pal.skin.mix(pal.alpha).filled(),
-    ))?;
-    if pal.alpha >= 1.0 {
-        // An eye shows which way the figure faces.
-        let eye = local(torso, (0.07, half - 0.07));
-        let e = view.px(eye.0, eye.1);
-        area.draw(&Circle::new(
-            e,
-            (0.012 * view.scale).max(1.5) as i32,
-            INK.filled(),
-        ))?;
-    }
+    let eye = local(torso, (0.07, half - 0.07));
+    draw_head(area, view, pal, head, 0.115, (0.86, pal.skin), eye)?;
     leg(1, pal.near)?;
     let hp = view.px(hip.0, hip.1);
     area.draw(&Circle::new(
@@ -491,6 +475,37 @@ fn figure<DB: DrawingBackend>(
         pal.near.1.mix(pal.alpha).filled(),
     ))?;
     arm(0, pal.near)?;
+    Ok(())
+}
+
+/// Draws a head of `radius` m at `centre` (world m): a rim of the trunk's shade, a face of
+/// `face.1` covering `face.0` of the radius and, on a solid figure, an eye at `eye` that shows
+/// which way the figure faces.
+fn draw_head<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    view: &View,
+    pal: &Palette,
+    centre: (f64, f64),
+    radius: f64,
+    face: (f64, RGBColor),
+    eye: (f64, f64),
+) -> DrawResult {
+    let hc = view.px(centre.0, centre.1);
+    let hr = (radius * view.scale) as i32;
+    area.draw(&Circle::new(hc, hr, pal.trunk.1.mix(pal.alpha).filled()))?;
+    area.draw(&Circle::new(
+        hc,
+        (hr as f64 * face.0) as i32,
+        face.1.mix(pal.alpha).filled(),
+    ))?;
+    if pal.alpha >= 1.0 {
+        let e = view.px(eye.0, eye.1);
+        area.draw(&Circle::new(
+            e,
+            (0.012 * view.scale).max(1.5) as i32,
+            INK.filled(),
+        ))?;
+    }
     Ok(())
 }
 
@@ -545,23 +560,8 @@ fn quadruped<DB: DrawingBackend>(
     let front = local(torso, (hw - hh, 0.0));
     limb(area, view, back, front, torso.height, pal.trunk, pal.alpha)?;
     let head = local(torso, (hw + 0.04, hh * 0.9));
-    let hc = view.px(head.0, head.1);
-    let hr = (0.09 * view.scale) as i32;
-    area.draw(&Circle::new(hc, hr, pal.trunk.1.mix(pal.alpha).filled()))?;
-    area.draw(&Circle::new(
-        hc,
-        (hr as f64 * 0.84) as i32,
-        pal.trunk.0.mix(pal.alpha).filled(),
-    ))?;
-    if pal.alpha >= 1.0 {
-        let eye = local(torso, (hw + 0.07, hh * 1.1));
-        let e = view.px(eye.0, eye.1);
-        area.draw(&Circle::new(
-            e,
-            (0.012 * view.scale).max(1.5) as i32,
-            INK.filled(),
-        ))?;
-    }
+    let eye = local(torso, (hw + 0.07, hh * 1.1));
+    draw_head(area, view, pal, head, 0.09, (0.84, pal.trunk.0), eye)?;
     leg(0, pal.near)?;
     leg(2, pal.near)?;
     Ok(())
