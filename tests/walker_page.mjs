@@ -4,7 +4,7 @@
 // race runs two workers, worker failures show an error, frame times are measured, and with
 // prefers-reduced-motion the replay starts paused until Play is pressed. Then the bugs of issue
 // 18: blocked storage, Reset during training and during a race, a task change mid-iteration,
-// and the download's blob URL revoked at once. Last, the quadruped task (issue 17).
+// and the download's blob URL revoked at once. Last, the quadruped and getting-up tasks (issue 17).
 // Usage: node tests/walker_page.mjs SITE_DIR
 //
 // The browser trains until it has the first COMPARED iterations of the native seed-1 record, however
@@ -429,6 +429,61 @@ const untilDropped = (p, i) => p.waitForFunction((i) => window.walkerProbe.dropp
   const saved = await p.evaluate(() => localStorage.getItem("gae-walker-policy-quadruped"));
   const body = saved ? JSON.parse(saved).body : "nothing";
   if (body !== "quadruped") problems.push(`the quadruped's training saved a ${body} policy under its key`);
+  await p.close();
+}
+// Getting up: picked in the task selector it loads its shipped policy, names the humanoid,
+// reports the head against the standing line (not distance or gait), refuses a quadruped
+// policy, and trains in the workers to the bits of the native record
+// (`walker get-up --seed 1 --iters 8 --csv`, kept in tests/fixtures), with 2 and with 3 workers.
+{
+  const p = await freshPage();
+  p.on("console", (m) => { if (m.type() === "error") problems.push("get-up page console: " + m.text()); });
+  await p.selectOption("#task", "get-up");
+  await p.waitForFunction(() => /Shipped policy: native `walker get-up`/.test(document.getElementById("how").textContent), null, { timeout: 30000 })
+    .catch(() => problems.push("the get-up task's shipped policy did not load"));
+  console.log("get-up policy:", (await p.textContent("#how")).slice(0, 200));
+  const heading = await p.textContent("h1");
+  if (heading !== "A humanoid learns to get up") problems.push("the get-up page's heading reads: " + heading);
+  const about = await p.textContent("#task-about");
+  if (!/fourth task/.test(about) || !/1,525 iterations/.test(about)) problems.push("the get-up task's words are not shown: " + about);
+  // Replayed long enough for the shipped policy to be up (it stands within the 6 s episode).
+  await p.waitForFunction(() => /above the line for [1-9]/.test(document.getElementById("gait").textContent), null, { timeout: 20000 })
+    .catch(() => problems.push("the get-up replay never shows the head above the standing line"));
+  const line = await p.textContent("#gait");
+  if (!/head at \d\.\d\d m \(standing line 1\.57 m\)/.test(line) || /touch-downs|gait measures/.test(line)) problems.push("the get-up replay's line reads: " + line);
+  console.log("get-up replay:", line.slice(0, 160));
+  await p.screenshot({ path: "/tmp/walker-getup.png" });
+  const quad = await readFile(new URL("../www/assets/walker-policy-quadruped.json", import.meta.url));
+  await p.setInputFiles("#load", { name: "quadruped.json", mimeType: "application/json", buffer: quad });
+  await p.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
+  const refused = await p.textContent("#note");
+  if (!/refused/.test(refused) || !/quadruped/.test(refused)) problems.push("the get-up task did not refuse a quadruped policy: " + refused);
+  console.log("get-up, quadruped file:", refused.slice(0, 160));
+  const gcsv = (await readFile(new URL("./fixtures/getup-train-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
+  const gcols = gcsv[0].split(",");
+  const gnative = gcsv.slice(1).map((l) => Number(l.split(",")[gcols.indexOf("mean_return")]));
+  await p.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
+  for (const [workers, FIRST] of [[2, 6], [3, 4]]) {
+    await p.fill("#collectors", String(workers));
+    await p.dispatchEvent("#collectors", "change");
+    await p.click("#reset");
+    await p.click("#train");
+    await p.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
+      .catch(() => problems.push(`get-up with ${workers} workers: fewer than ${FIRST} iterations within 120 s`));
+    const got = await p.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => s.mean_return), FIRST);
+    const same = got.filter((v, i) => v === gnative[i]).length;
+    console.log(`get-up, ${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record`);
+    if (same !== FIRST) problems.push(`get-up with ${workers} workers: only ${same} of the first ${FIRST} iterations match the native record (${got} vs ${gnative.slice(0, FIRST)})`);
+  }
+  await p.click("#pause");
+  // Nothing went wrong on the way: drawing the curves or the replay would say so here.
+  const trouble = await p.evaluate(() => { const n = document.getElementById("note"); return n.hidden ? "" : n.textContent; });
+  if (trouble && !/refused/.test(trouble)) problems.push("the get-up page's note reads: " + trouble);
+  const update = await p.textContent("#update");
+  if (!/head's lowest over its last 2 s \d/.test(update)) problems.push("the get-up update does not report the head: " + update);
+  const saved = await p.evaluate(() => localStorage.getItem("gae-walker-policy-get-up"));
+  const body = saved ? JSON.parse(saved).body : "nothing";
+  if (body !== "humanoid") problems.push(`the get-up training saved a ${body} policy under its key`);
   await p.close();
 }
 await browser.close();

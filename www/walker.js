@@ -119,8 +119,9 @@ function makeLane(ctx, opts) {
     try { lane.onIteration(m); } finally { lane.drawCurves(); }
   };
   lane.drawCurves = () => {
-    try { ctx.glue.walker_draw_curves(opts.curves, JSON.stringify(lane.history), fit(opts.curves), !!opts.race, task); }
-    catch (err) { opts.onError(String(err.message || err), false); }
+    try { ctx.glue.walker_draw_curves(opts.curves, JSON.stringify(lane.history), fit(opts.curves), !!opts.race, lane.task); }
+    // Also on the console, where the page tests look: a chart that cannot draw is a bug.
+    catch (err) { console.error("the curves could not be drawn:", err); opts.onError(String(err.message || err), false); }
   };
   lane.post = (type, settings) => w.postMessage({ type, ...settings, run: lane.run });
   lane.train = (settings) => {
@@ -159,6 +160,8 @@ async function main() {
   const note = (t) => say($("note"), t);
   let task = schema.default_task;
   const store = (t) => "gae-walker-policy-" + t;
+  // What passing the task's test is called on screen.
+  const passed = (t) => (t === "get-up" ? "stood up" : "walked");
 
   const applyDefaults = () => {
     const d = schema.tasks[task];
@@ -168,9 +171,10 @@ async function main() {
     [$("race-lambda-a").value, $("race-lambda-b").value] = schema.race_lambdas;
     $("task-about").textContent = schema.about[task];
     // The heading and the first sentence name the body being trained.
-    const quad = task === "quadruped";
-    $("body-name").textContent = quad ? "quadruped" : "ragdoll";
-    $("body-words").textContent = quad ? "quadruped the size of a large dog" : "ragdoll of a grown person's size and weight";
+    const body = { quadruped: ["quadruped", "quadruped the size of a large dog", "walk"],
+      "get-up": ["humanoid", "humanoid of a grown person's size and weight, which starts lying on the ground", "get up"] }[task] ||
+      ["ragdoll", "ragdoll of a grown person's size and weight", "walk"];
+    [$("body-name").textContent, $("body-words").textContent, $("body-goal").textContent] = body;
   };
   $("task").value = task;
   applyDefaults();
@@ -225,7 +229,7 @@ async function main() {
       // is the task on screen).
       storage.set(store(main_.task), m.policy);
       $("how").textContent = "Training in this browser: iteration " + m.stats.iteration + ", " + m.stats.total_steps.toLocaleString() + " steps" +
-        (main_.walkedAt ? `; walked at iteration ${main_.walkedAt.iteration}, after ${main_.walkedAt.secs.toFixed(0)} s` : "");
+        (main_.walkedAt ? `; ${passed(main_.task)} at iteration ${main_.walkedAt.iteration}, after ${main_.walkedAt.secs.toFixed(0)} s` : "");
       describe(m.stats, m.ms);
       if (m.collecting) showWorkers(m.collecting);
       probe.workerMemory.push(m.memory);
@@ -259,7 +263,7 @@ async function main() {
     }
   }
   async function shipped() {
-    const files = { torque: "walker-policy.json", "pd-target": "walker-policy-pd.json", quadruped: "walker-policy-quadruped.json" };
+    const files = { torque: "walker-policy.json", "pd-target": "walker-policy-pd.json", quadruped: "walker-policy-quadruped.json", "get-up": "walker-policy-get-up.json" };
     const file = "assets/" + (files[task] || files.torque);
     try {
       const r = await fetch(file);
@@ -284,7 +288,7 @@ async function main() {
       `surrogate improvement: expected ${sci(s.expected_improvement, 2)}, actual ${sci(s.actual_improvement, 2)}\n` +
       `CG residuals: ${cg}\n` +
       `value fit: explained variance ${num(ev[0], 2)} → ${num(ev[1], 2)}, eq. 30 constraint ${sci(vc[0], 2)} ≤ ε ${num(vc[1], 3)}\n` +
-      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${num(s.eval_distance, 1)} m${s.eval_fell ? " (fell)" : ""}${s.walked ? "; walks (" + schema.walk_test[task] + ")" : ""}\n` +
+      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${task === "get-up" ? "head's lowest over its last 2 s " + num(s.eval_distance, 2) : num(s.eval_distance, 1)} m${s.eval_fell ? " (fell)" : ""}${s.walked ? "; " + (task === "get-up" ? "stands up" : "walks") + " (" + schema.walk_test[task] + ")" : ""}\n` +
       `batches discarded for NaN/inf: ${s.discarded}; iteration took ${num(ms / 1000, 2)} s in the worker ` +
       `(${Math.round(s.total_steps / s.iteration / (ms / 1000)).toLocaleString()} steps/s including the update)`;
   }
@@ -377,7 +381,7 @@ async function main() {
       const lam = l.lambda === undefined ? "" : ` (λ = ${l.lambda})`;
       $("race-status-" + k).textContent = (i === 0 ? "left" : "right") + lam + ": " +
         (h ? `iteration ${h.iteration}, ${(h.total_steps).toLocaleString()} steps; ` : "starting; ") +
-        (l.walkedAt ? `walked at iteration ${l.walkedAt.iteration}, after ${l.walkedAt.secs.toFixed(0)} s` : "not walking yet");
+        (l.walkedAt ? `${passed(l.task)} at iteration ${l.walkedAt.iteration}, after ${l.walkedAt.secs.toFixed(0)} s` : l.task === "get-up" ? "not standing up yet" : "not walking yet");
     }
   };
   // Until a lane has a policy to replay, it shows its walker standing at the start, drawn once
@@ -430,8 +434,8 @@ async function main() {
     try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
     // The gait measures are the biped's two-footed ones: null for another body.
     const g = JSON.parse(main_.player.gait());
-    const p = main_.player, t = p.time();
-    setText($("gait"), (g ? `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
+    const p = main_.player, t = p.time(), up = p.head_up();
+    setText($("gait"), up.length ? `this episode: ${num(t, 1)} s, head at ${num(up[0], 2)} m (standing line ${num(up[1], 2)} m), above the line for ${num(up[2], 1)} s (the test needs the last ${num(up[3], 0)} s); episodes ${p.episodes()}` : (g ? `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
       `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? `landing foot ahead ${Math.round(100 * g.ahead_fraction)} %, leading foot changes ${Math.round(100 * g.lead_change_fraction)} %, left foot in front ${Math.round(100 * g.front_share[0])} % of the time` : "no steps yet"}; `
       : `this episode: ${num(p.distance(), 1)} m in ${num(t, 1)} s (speed ${num(t > 0 ? p.distance() / t : NaN, 2)} m/s); gait measures n/a (the biped's, for two feet); `) +
       `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : ""));

@@ -73,13 +73,13 @@ pub struct Settings {
     pub batch: usize,
 }
 
-/// Every task on the page, in its order: the biped's two, then the quadruped. Getting up
-/// ([`Course::GetUp`]) trains natively (`walker get-up`) but is not on the page: no run of ours
-/// has stood up yet (book chapter 8), and a page course that never succeeds teaches nothing.
-pub const TASKS: [Course; 3] = [COURSES[0], COURSES[1], COURSES[2]];
+/// Every task on the page, in its order: the biped's two, the quadruped, then getting up
+/// (the humanoid; slow to learn, so the page says how slow, from native runs: [`Course::about`]).
+pub const TASKS: [Course; 4] = COURSES;
 
 /// What the page's form and words are built from: `{ranges: [{key, min, max, step}],
-/// default_task, tasks: {torque: Settings, "pd-target": Settings, quadruped: Settings},
+/// default_task, tasks: {torque: Settings, "pd-target": Settings, quadruped: Settings,
+/// "get-up": Settings},
 /// about: {task: text},
 /// walk_test: {task: text}, race_lambdas: [λ, λ]}`, so that the page holds none of these
 /// numbers itself.

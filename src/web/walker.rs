@@ -57,7 +57,7 @@ pub struct WalkerTrainer {
 
 #[wasm_bindgen]
 impl WalkerTrainer {
-    /// A fresh run on `task` ("torque", "pd-target" or "quadruped") with new weights from `seed`;
+    /// A fresh run on `task` ("torque", "pd-target", "quadruped" or "get-up") with new weights from `seed`;
     /// out-of-range settings are clamped ([`WalkerTrainer::report`] says which).
     #[wasm_bindgen(constructor)]
     pub fn new(
@@ -291,6 +291,15 @@ impl WalkerPlayer {
             return "null".into();
         }
         serde_json::to_string(&self.player().gait()).unwrap_or_default()
+    }
+
+    /// On the getting-up course, `[head height m, standing line m, seconds the head has been
+    /// above the line without a break, seconds it must stay there at the end]`; empty on the
+    /// others.
+    pub fn head_up(&self) -> Vec<f64> {
+        self.player()
+            .head_up()
+            .map_or(Vec::new(), |s| vec![s.head_m, s.line_m, s.up_s, s.hold_s])
     }
 
     /// The world → pixel mapping of a `width × height` frame drawn now, from the current

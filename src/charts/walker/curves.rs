@@ -18,6 +18,9 @@ struct Panel {
     y_label: &'static str,
     value: fn(&IterationStats) -> f64,
     colour: RGBColor,
+    /// A level the test asks for, m: drawn dashed and labelled, and always inside the range,
+    /// so a learner sees how far the curve has to go.
+    goal: Option<(f64, &'static str)>,
 }
 
 const PANELS: [Panel; 3] = [
@@ -26,18 +29,21 @@ const PANELS: [Panel; 3] = [
         y_label: "return",
         value: |s| s.mean_return,
         colour: PALETTE[0],
+        goal: None,
     },
     Panel {
         title: "episode length",
         y_label: "seconds",
         value: |s| s.mean_length_s,
         colour: PALETTE[1],
+        goal: None,
     },
     Panel {
         title: "evaluation distance",
         y_label: "metres",
         value: |s| s.eval_distance,
         colour: PALETTE[2],
+        goal: None,
     },
 ];
 
@@ -47,6 +53,10 @@ const HEAD_PANEL: Panel = Panel {
     y_label: "metres",
     value: |s| s.eval_distance,
     colour: PALETTE[2],
+    goal: Some((
+        crate::getup::env::STAND_FRACTION * crate::getup::env::STANDING_HEAD_M,
+        "standing line",
+    )),
 };
 
 /// The panels shown for `course`: return, episode length and its evaluation measure.
@@ -79,7 +89,9 @@ fn panel<DB: DrawingBackend>(
     theme: &Theme,
 ) -> DrawResult {
     let ys: Vec<f64> = history.iter().map(p.value).collect();
-    let (lo, hi) = range(&ys);
+    // The goal, when there is one, stays in view with a little room above it.
+    let goal = p.goal.map(|(level, _)| level * 1.05);
+    let (lo, hi) = range(&[ys.as_slice(), goal.as_slice()].concat());
     let n = history.len().max(2) as f64;
     let frame = chart::Frame::new(6.0, 30.0, 44.0).titled(p.title, 13.0);
     let mut chart = chart::chart_on(area, frame, theme, 1.0..n, lo..hi)?;
@@ -109,6 +121,18 @@ fn panel<DB: DrawingBackend>(
         .filter(|(_, y)| y.is_finite())
         .map(|(s, &y)| (s.iteration as f64, y));
     chart.draw_series(LineSeries::new(pts, p.colour.stroke_width(theme.px(2.0))))?;
+    if let Some((level, label)) = p.goal {
+        chart.draw_series(theme.dashed([(1.0, level), (n, level)], theme.ink, 1.0))?;
+        chart.draw_series(std::iter::once(Text::new(
+            format!("{label} {level:.2} m"),
+            // A step in from the y axis, so the label does not touch it.
+            (1.0 + 0.02 * (n - 1.0), level),
+            theme.tick().pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Left,
+                plotters::style::text_anchor::VPos::Bottom,
+            )),
+        )))?;
+    }
     if let Some(w) = history.iter().find(|s| s.walked) {
         let x = w.iteration as f64;
         chart.draw_series(std::iter::once(PathElement::new(
