@@ -17,6 +17,7 @@
 
 use crate::envs::Env;
 use crate::rl::mirror::Mirror;
+use crate::rl::mlp::Trace;
 use crate::rl::policy::GaussianPolicy;
 #[cfg(feature = "walker")]
 use crate::rl::rollout::Experience;
@@ -191,6 +192,10 @@ pub struct Trainer<E: Env> {
     /// [`Trainer::learn_from`].
     #[cfg(feature = "walker")]
     planned: Option<Vec<SegmentSpec>>,
+    /// The next batch's segments, collected on the threads while the last value fit ran
+    /// ([`Trainer::iterate`] with collectors); its specs are in `planned`.
+    #[cfg(feature = "walker")]
+    prefetched: Option<Vec<(usize, Experience)>>,
     config: TrainConfig,
     agent: Agent,
     rng: Rng,
@@ -252,6 +257,8 @@ impl<E: Env> Trainer<E> {
             helpers: Vec::new(),
             #[cfg(feature = "walker")]
             planned: None,
+            #[cfg(feature = "walker")]
+            prefetched: None,
             config,
             agent,
             rng: seeded(seed ^ 0x9E37_79B9_7F4A_7C15),
@@ -265,10 +272,17 @@ impl<E: Env> Trainer<E> {
     pub fn iterate(&mut self) -> IterationReport {
         // Segmented batches are a walker option (the chapter pages' module leaves them out).
         #[cfg(feature = "walker")]
-        if let Some(specs) = self.plan() {
-            let parts = self.collect(&specs);
+        if self.segmented() {
+            let parts = match self.prefetched.take() {
+                Some(parts) => parts,
+                None => {
+                    let specs = self.plan().expect("a segmented batch has a plan");
+                    self.collect(&specs)
+                }
+            };
+            let overlap = self.overlaps_value_fit();
             return self
-                .learn_from(parts)
+                .finish_planned(parts, overlap)
                 .expect("a batch collected from its own plan fits it");
         }
         let cfg = &self.config;
@@ -280,11 +294,14 @@ impl<E: Env> Trainer<E> {
             cfg.batch,
             &mut self.rng,
         );
-        self.learn(batch)
+        self.learn(batch, false)
     }
 
-    /// The rest of an iteration, once its batch is in.
-    fn learn(&mut self, batch: Batch) -> IterationReport {
+    /// The rest of an iteration, once its batch is in. With `prefetch` (segmented batches
+    /// collected on threads), the next batch is planned and collected while the value function
+    /// is fitted: that batch needs the new policy and observation statistics but not the new
+    /// V, and the trust-region fit draws no random numbers, so the run is the same bits.
+    fn learn(&mut self, batch: Batch, prefetch: bool) -> IterationReport {
         let cfg = &self.config;
         // V_φ(s_t) once: for GAE now, and as V_old (with its trace) for the fit after TRPO.
         let value_trace = self
@@ -326,19 +343,8 @@ impl<E: Env> Trainer<E> {
             },
         };
         let trpo = trpo_step(&mut self.agent.policy, &pb, &cfg.trpo);
-        let value = match (self.agent.value.as_mut(), value_trace) {
-            (Some(vf), Some(trace)) => {
-                let targets = rollout::value_targets(&batch, cfg.gamma);
-                Some(value::fit_traced(
-                    vf,
-                    &trace,
-                    &targets,
-                    &cfg.value,
-                    &mut self.rng,
-                ))
-            }
-            _ => None,
-        };
+        // The statistics first: the fit below does not read them (its trace is taken), and a
+        // batch collected during the fit must see them.
         if let Some(norm) = self.agent.obs_norm.as_mut() {
             match self.agent.policy.mirror() {
                 None => norm.update(&batch.raw_obs, batch.n),
@@ -352,6 +358,13 @@ impl<E: Env> Trainer<E> {
                 }
             }
         }
+        let targets = value_trace
+            .as_ref()
+            .map(|_| rollout::value_targets(&batch, cfg.gamma));
+        let value = match (value_trace, targets) {
+            (Some(trace), Some(targets)) => Some(self.fit_value(&trace, &targets, prefetch)),
+            _ => None,
+        };
         self.iteration += 1;
         self.total_steps += batch.n;
         let episodes = batch.episode_lengths.len();
@@ -372,6 +385,22 @@ impl<E: Env> Trainer<E> {
             trpo,
             value,
         }
+    }
+
+    /// Fits V to `targets` from its `trace` on the batch (eq. 30 or the unconstrained fit),
+    /// collecting the next batch meanwhile when `prefetch` is set.
+    fn fit_value(&mut self, trace: &Trace, targets: &[f64], prefetch: bool) -> ValueDiagnostics {
+        #[cfg(feature = "walker")]
+        if prefetch {
+            return self.fit_value_collecting(trace, targets);
+        }
+        let _ = prefetch; // only walker builds collect on threads
+        let vf = self
+            .agent
+            .value
+            .as_mut()
+            .expect("a trace comes from a value function");
+        value::fit_traced(vf, trace, targets, &self.config.value, &mut self.rng)
     }
 
     /// The advantages the policy step uses, standardised if configured.
@@ -478,11 +507,66 @@ impl<E: Env> Trainer<E> {
         &mut self,
         parts: Vec<(usize, Experience)>,
     ) -> Result<IterationReport, String> {
+        self.finish_planned(parts, false)
+    }
+
+    /// [`Trainer::learn_from`], collecting the next batch during the value fit if `prefetch`.
+    fn finish_planned(
+        &mut self,
+        parts: Vec<(usize, Experience)>,
+        prefetch: bool,
+    ) -> Result<IterationReport, String> {
         let specs = self.planned.as_ref().ok_or("no batch was planned")?;
         let parts = segments::check(specs, parts)?;
         self.planned = None;
         let batch = segments::join(parts, self.agent.value.as_ref());
-        Ok(self.learn(batch))
+        Ok(self.learn(batch, prefetch))
+    }
+
+    /// Whether [`Trainer::iterate`] collects the next batch while it fits V: natively, with
+    /// collecting threads, and with the trust-region fit (the unconstrained one shuffles with
+    /// the trainer's generator, which also seeds the next batch, so it keeps its turn).
+    fn overlaps_value_fit(&self) -> bool {
+        !cfg!(target_arch = "wasm32")
+            && !self.helpers.is_empty()
+            && self.agent.value.is_some()
+            && self.config.value.fit == value::ValueFit::TrustRegion
+    }
+
+    /// Fits V while the threads collect the next batch, which is kept for the next
+    /// [`Trainer::iterate`]. The next batch's seed is drawn now, where the next iteration
+    /// would draw it: the fit in between draws none.
+    fn fit_value_collecting(&mut self, trace: &Trace, targets: &[f64]) -> ValueDiagnostics {
+        let specs = self.plan().expect("only segmented batches are prefetched");
+        let Trainer {
+            env,
+            helpers,
+            agent,
+            config,
+            rng,
+            ..
+        } = self;
+        let Agent {
+            policy,
+            value,
+            obs_norm,
+            ..
+        } = agent;
+        let vf = value.as_mut().expect("a trace comes from a value function");
+        let (fit, parts) = std::thread::scope(|scope| {
+            let collecting = scope.spawn(|| {
+                let mut envs: Vec<&mut E> =
+                    std::iter::once(env).chain(helpers.iter_mut()).collect();
+                segments::collect_all(&mut envs, policy, obs_norm.as_ref(), &specs)
+            });
+            let fit = value::fit_traced(vf, trace, targets, &config.value, rng);
+            (
+                fit,
+                collecting.join().expect("a collecting thread panicked"),
+            )
+        });
+        self.prefetched = Some(parts);
+        fit
     }
 }
 
@@ -505,15 +589,33 @@ mod tests {
             segments: 5,
             ..TrainConfig::default()
         };
-        let run = |threads: usize| {
+        let run = |threads: usize, config: &TrainConfig| {
             let mut t = Trainer::new(CartPole::new(200), config.clone(), 11);
             t.set_collectors((1..threads).map(|_| CartPole::new(200)).collect());
             let reports: Vec<IterationReport> = (0..4).map(|_| t.iterate()).collect();
+            // With threads, the next batch was collected during the last value fit.
+            assert_eq!(
+                t.prefetched.is_some(),
+                threads > 1 && t.overlaps_value_fit()
+            );
             (reports, t.agent().clone())
         };
-        let one = run(1);
-        assert_eq!(run(2), one);
-        assert_eq!(run(4), one);
+        let one = run(1, &config);
+        assert_eq!(run(2, &config), one);
+        assert_eq!(run(4, &config), one);
+        // The unconstrained fit shuffles with the generator that seeds the batches: it keeps
+        // its turn (no overlap) and the run is still the same on any number of threads.
+        let adam = TrainConfig {
+            value: ValueConfig {
+                fit: value::ValueFit::Unconstrained,
+                ..ValueConfig::default()
+            },
+            ..config.clone()
+        };
+        let mut t = Trainer::new(CartPole::new(200), adam.clone(), 11);
+        t.set_collectors(vec![CartPole::new(200)]);
+        assert!(!t.overlaps_value_fit());
+        assert_eq!(run(2, &adam), run(1, &adam));
         // Five segments start (at least) five episodes where one stream would start one.
         assert!(one.0.iter().all(|r| r.steps == 900));
         let stream = short(
