@@ -43,8 +43,10 @@ clean:
 # the page collected in parallel; chapter 8 says so beside its figure.
 # scripts/cluster/ runs it in shards (every core, Slurm, Kubernetes): README, "The λ study on a cluster".
 # `make walker-study-pd` runs the PD-target variant (150 iterations), `make walker-study-quadruped`
-# the quadruped's (100 iterations, evaluated every 5, its own settings).
-.PHONY: walker-study walker-study-pd walker-study-quadruped
+# the quadruped's (100 iterations, evaluated every 5, its own settings), `make walker-study-getup`
+# getting up's (2,000 iterations, evaluated every 25: about three hours on 2 cores, not yet run
+# here; a cluster shards it as the biped's).
+.PHONY: walker-study walker-study-pd walker-study-quadruped walker-study-getup
 walker-study:
 	cargo build --release --bin walker
 	nice -n 10 target/release/walker lambda-study --task torque --iters 400 --eval-every 10 --segments 1
@@ -56,6 +58,10 @@ walker-study-pd:
 walker-study-quadruped:
 	cargo build --release --bin walker
 	nice -n 10 target/release/walker lambda-study --quadruped --iters 100 --eval-every 5
+
+walker-study-getup:
+	cargo build --release --bin walker
+	nice -n 10 target/release/walker lambda-study --get-up --iters 2000 --eval-every 25
 
 # The teacher's kit (README, "Teaching with it"). `make course-pack` writes SCORM 1.2 and 2004
 # packages of the whole book and of each chapter to site/course/; the mastery score (percent of

@@ -351,8 +351,12 @@ struct StudyArgs {
     tuning: Tuning,
     /// Study the quadruped (its own settings) instead of the biped; of the biped's task and
     /// tuning flags only --batch and --segments are then used.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "get_up")]
     quadruped: bool,
+    /// Study getting up (its own settings, 2,000 iterations unless --iters) instead of the
+    /// biped; as with --quadruped only --batch and --segments of the tuning flags are used.
+    #[arg(long)]
+    get_up: bool,
     /// Seeds per λ.
     #[arg(long, default_value_t = 5)]
     seeds: usize,
@@ -909,15 +913,22 @@ fn lambda_study(a: &StudyArgs) -> Result<(), String> {
                 .ok_or_else(|| format!("--lambdas: {s:?} is not a λ in [0, 1]"))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    // The quadruped has its own settings; of the biped's tuning flags only the batch's layout
-    // (--batch, --segments) applies to it.
-    let (env, train): (CourseConfig, _) = if a.quadruped {
-        let mut train = course_train_config(Course::Quadruped);
+    // The quadruped and getting up have their own settings; of the biped's tuning flags only
+    // the batch's layout (--batch, --segments) applies to them.
+    let own = if a.quadruped {
+        Some(Course::Quadruped)
+    } else if a.get_up {
+        Some(Course::GetUp)
+    } else {
+        None
+    };
+    let (env, train): (CourseConfig, _) = if let Some(course) = own {
+        let mut train = course_train_config(course);
         if let Some(n) = a.tuning.batch {
             train.batch = BatchSize::Steps(n);
         }
         set(&mut train.segments, a.tuning.segments.map(|k| k.max(1)));
-        (CourseConfig::for_course(Course::Quadruped), train)
+        (CourseConfig::for_course(course), train)
     } else {
         (a.tuning.env_config().into(), a.tuning.train_config())
     };

@@ -26,7 +26,7 @@ pub fn default_budget(course: Course) -> usize {
         Course::Biped(Task::Torque) => 400,
         Course::Biped(Task::PdTarget) => 150,
         Course::Quadruped => 100,
-        Course::GetUp => 300,
+        Course::GetUp => 2_000,
     }
 }
 
@@ -331,6 +331,11 @@ pub fn distance_stats(runs: &[Run], lambda: f64) -> (Vec<usize>, CurveStats) {
 }
 
 fn fmt_mean_se(xs: &[f64]) -> String {
+    fmt_mean_se_digits(xs, 1)
+}
+
+/// Mean ± standard error over `xs`, with `digits` decimals.
+fn fmt_mean_se_digits(xs: &[f64], digits: usize) -> String {
     let k = xs.len() as f64;
     let m = xs.iter().sum::<f64>() / k;
     let se = if xs.len() > 1 {
@@ -338,15 +343,49 @@ fn fmt_mean_se(xs: &[f64]) -> String {
     } else {
         0.0
     };
-    format!("{m:.1} ± {se:.1}")
+    format!("{m:.digits$} ± {se:.digits$}")
+}
+
+/// How the study's table and figure speak of `course`'s test and its evaluation measure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StudyWords {
+    /// What a run that passed did ("walked", "stood up").
+    pub passed: &'static str,
+    /// The same as a verb ("walk", "stand up").
+    pub verb: &'static str,
+    /// The test's name ("walk test").
+    pub test: &'static str,
+    /// What the evaluation measures, in metres ("evaluation distance").
+    pub measure: &'static str,
+}
+
+/// The words for `course`'s study.
+pub fn study_words(course: Course) -> StudyWords {
+    match course {
+        Course::GetUp => StudyWords {
+            passed: "stood up",
+            verb: "stand up",
+            test: "getting-up test",
+            measure: "head height, lowest of the last 2 s",
+        },
+        _ => StudyWords {
+            passed: "walked",
+            verb: "walk",
+            test: "walk test",
+            measure: "evaluation distance",
+        },
+    }
 }
 
 /// The Markdown summary: one table row per λ.
 /// `timing` is the training's wall-clock seconds and thread count, or `None` when the table was
 /// redrawn from a CSV.
 pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> String {
-    let mut s = String::from(
-        "| λ | seeds that walked | iteration first walked, per seed | final mean return | final evaluation distance (m) |\n|---|---|---|---|---|\n",
+    let StudyWords {
+        passed, measure, ..
+    } = study_words(plan.env.course());
+    let mut s = format!(
+        "| λ | seeds that {passed} | iteration first {passed}, per seed | final mean return | final {measure} (m) |\n|---|---|---|---|---|\n",
     );
     for &l in &plan.lambdas {
         let rs = runs_of(runs, l);
@@ -368,7 +407,12 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
             rs.len(),
             when.join(", "),
             fmt_mean_se(&last_ret),
-            fmt_mean_se(&last_d)
+            // Heads are a metre or two high: centimetres matter.
+            if plan.env.course() == Course::GetUp {
+                fmt_mean_se_digits(&last_d, 2)
+            } else {
+                fmt_mean_se(&last_d)
+            }
         ));
     }
     // The batch flags the run needs beyond its course's defaults.
@@ -397,6 +441,7 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
         plan.eval_every,
         match plan.env.course() {
             Course::Quadruped => "--quadruped".to_string(),
+            Course::GetUp => "--get-up".to_string(),
             c => format!("--task {}", c.name()),
         },
         plan.iterations,
@@ -620,5 +665,49 @@ mod tests {
             "{md}"
         );
         assert_eq!(default_budget(Course::Quadruped), 100);
+    }
+
+    /// Getting up's study too: its runs are its own trainer's, judged by its test, and its
+    /// table and regenerate line speak of standing up and the head, not walking and distance.
+    #[test]
+    fn a_get_up_study_trains_getting_up_and_says_so() {
+        use crate::getup::GetUpConfig;
+        let env = GetUpConfig {
+            time_limit: 0.5,
+            ..GetUpConfig::default()
+        };
+        let mut train = crate::locomotion::course_train_config(Course::GetUp);
+        train.policy_hidden = vec![4];
+        train.value_hidden = vec![4];
+        train.batch = crate::rl::rollout::BatchSize::Steps(150);
+        let plan = Plan {
+            env: env.clone().into(),
+            train: train.clone(),
+            lambdas: vec![0.96],
+            seeds: 1,
+            iterations: 2,
+            eval_every: 1,
+        };
+        let r = run(&plan, 0.96, 1);
+        train.lambda = 0.96;
+        let mut direct = Trainer::new(crate::getup::GetUpEnv::new(env), train, 1);
+        let want: Vec<f64> = (0..2).map(|_| direct.iterate().mean_return).collect();
+        assert_eq!(r.returns, want);
+        // Lying down after 0.5 s: evaluated (the head's height recorded), and not stood up.
+        assert_eq!(r.evals.len(), 2);
+        assert!(
+            r.evals.iter().all(|e| e.1 > 0.0 && e.1 < 1.0),
+            "{:?}",
+            r.evals
+        );
+        assert_eq!(r.walked_at, None);
+        let md = markdown(&plan, &[r], None);
+        assert!(
+            md.contains("| λ | seeds that stood up | iteration first stood up, per seed |")
+                && md.contains("final head height, lowest of the last 2 s (m)")
+                && md.contains("`walker lambda-study --get-up --batch 150 --iters 2"),
+            "{md}"
+        );
+        assert_eq!(default_budget(Course::GetUp), 2_000);
     }
 }

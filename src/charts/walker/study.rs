@@ -78,6 +78,7 @@ pub fn draw<DB: DrawingBackend>(
     t: &Theme,
 ) -> DrawResult {
     area.fill(&WHITE)?;
+    let words = crate::locomotion::study::study_words(plan.env.course());
     let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 * 55 / 100);
     let (left, right) = top.split_horizontally(top.dim_in_pixel().0 / 2);
     let x_max = plan.iterations as f64;
@@ -110,7 +111,8 @@ pub fn draw<DB: DrawingBackend>(
         &right,
         t,
         &format!(
-            "evaluation distance ({EVAL_EPISODES} × {} s)",
+            "{} ({EVAL_EPISODES} × {} s)",
+            words.measure,
             plan.env.time_limit()
         ),
         "metres",
@@ -121,8 +123,11 @@ pub fn draw<DB: DrawingBackend>(
     // Time to walk: one dot per seed; runs that never walked sit on the "not within budget" line.
     let never = x_max * 1.08;
     let n = plan.lambdas.len();
-    let title = "iteration at which each seed first passed the walk test";
-    let frame = chart::Frame::new(10.0, 34.0, 80.0).titled(title, 13.0);
+    let title = format!(
+        "iteration at which each seed first passed the {}",
+        words.test
+    );
+    let frame = chart::Frame::new(10.0, 34.0, 80.0).titled(&title, 13.0);
     let mut chart = chart::chart_on(
         &bottom,
         frame,
@@ -145,7 +150,10 @@ pub fn draw<DB: DrawingBackend>(
                 format!("{x:.0}")
             }
         })
-        .x_desc("iteration (right edge: did not walk within the budget)")
+        .x_desc(format!(
+            "iteration (right edge: did not {} within the budget)",
+            words.verb
+        ))
         .draw()?;
     chart.draw_series(std::iter::once(PathElement::new(
         vec![(never, -0.5), (never, n as f64 - 0.5)],
