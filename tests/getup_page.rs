@@ -6,6 +6,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use gae_explained::locomotion::session::{Session, Settings, page_schema};
+use gae_explained::locomotion::train_log::read_column;
 use gae_explained::locomotion::{Course, CourseConfig, Player, PolicyFile};
 
 const SHIPPED: &str = "www/assets/walker-policy-get-up.json";
@@ -13,31 +14,15 @@ const RECORDED: &str = "tests/fixtures/getup-policy-seed1.json";
 /// `walker get-up --seed 1 --iters 8 --csv`: the page test compares the browser's run with it.
 const RECORD: &str = "tests/fixtures/getup-train-seed1.csv";
 
-fn record(n: usize) -> Vec<f64> {
-    let text = std::fs::read_to_string(RECORD).expect("the record is kept");
-    let mut lines = text.lines();
-    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let at = cols.iter().position(|c| *c == "mean_return").unwrap();
-    lines
-        .take(n)
-        .map(|l| l.split(',').nth(at).unwrap().parse().unwrap())
-        .collect()
-}
-
 #[test]
 fn the_pages_session_reproduces_the_cli_record_with_shared_batches() {
-    let native = record(2);
+    let log = std::fs::read_to_string(RECORD).expect("the record is kept");
+    let native = read_column(&log, "mean_return", 2).expect("a training log");
     let mut s = Session::new(Settings::for_task(Course::GetUp));
     let mut collector = CourseConfig::for_course(Course::GetUp).env();
     for (i, want) in native.iter().enumerate() {
-        // Three workers: the learner and two collectors (one env collects both orders).
-        let orders = s.plan(3);
-        assert_eq!(orders.len(), 3);
-        for o in &orders[1..] {
-            s.add(o.collect(&mut collector));
-        }
-        s.collect(&orders[0]);
-        let got = s.finish().unwrap();
+        // Three workers: the learner and two collectors.
+        let got = s.iterate_shared(3, &mut collector).unwrap();
         assert_eq!(
             got.mean_return.to_bits(),
             want.to_bits(),

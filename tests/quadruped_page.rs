@@ -6,6 +6,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use gae_explained::locomotion::session::{Session, Settings, page_schema};
+use gae_explained::locomotion::train_log::read_column;
 use gae_explained::locomotion::{Course, CourseConfig, Player, PolicyFile, StepOutcome};
 use gae_explained::walker::{Task, WalkerConfig};
 
@@ -21,29 +22,15 @@ fn the_fingerprint_is_written_for_the_browser_check() {
         .expect("target/ is writable");
 }
 
-/// The first `n` mean returns of the native seed-1 record (`walker quadruped --csv`).
-fn record(n: usize) -> Vec<f64> {
-    let text = std::fs::read_to_string(RECORD).expect("the record is shipped");
-    let mut lines = text.lines();
-    let cols: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let at = cols.iter().position(|c| *c == "mean_return").unwrap();
-    lines
-        .take(n)
-        .map(|l| l.split(',').nth(at).unwrap().parse().unwrap())
-        .collect()
-}
-
 #[test]
 fn the_pages_session_reproduces_the_cli_record_with_shared_batches() {
-    let native = record(2);
+    let log = std::fs::read_to_string(RECORD).expect("the record is kept");
+    let native = read_column(&log, "mean_return", 2).expect("a training log");
     let mut s = Session::new(Settings::for_task(Course::Quadruped));
     let mut collector = CourseConfig::for_course(Course::Quadruped).env();
     for (i, want) in native.iter().enumerate() {
         // Two workers, as the page's default on two cores: the learner and one collector.
-        let orders = s.plan(2);
-        s.add(orders[1].collect(&mut collector));
-        s.collect(&orders[0]);
-        let got = s.finish().unwrap().mean_return;
+        let got = s.iterate_shared(2, &mut collector).unwrap().mean_return;
         assert_eq!(
             got.to_bits(),
             want.to_bits(),

@@ -42,11 +42,8 @@ if (facts.length < 30 || unfilled.length) problems.push("prose placeholders not 
 
 // A PD-target policy offered to the torque task is refused, saying why.
 {
-  const pd = await readFile(new URL("../www/assets/walker-policy-pd.json", import.meta.url));
   await page.evaluate(() => { document.getElementById("note").textContent = ""; });
-  await page.setInputFiles("#load", { name: "pd.json", mimeType: "application/json", buffer: pd });
-  await page.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
-  const msg = await page.textContent("#note");
+  const msg = await offered(page, "walker-policy-pd.json");
   if (!/refused/.test(msg) || !/pd-target task/.test(msg)) problems.push("a PD policy was not refused by the torque task: " + msg);
   console.log("wrong task:", msg.slice(0, 160));
   await page.evaluate(() => { document.getElementById("note").textContent = ""; });
@@ -54,10 +51,7 @@ if (facts.length < 30 || unfilled.length) problems.push("prose placeholders not 
 
 // A quadruped policy offered to the torque task is refused too: another body.
 {
-  const quad = await readFile(new URL("../www/assets/walker-policy-quadruped.json", import.meta.url));
-  await page.setInputFiles("#load", { name: "quadruped.json", mimeType: "application/json", buffer: quad });
-  await page.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
-  const msg = await page.textContent("#note");
+  const msg = await offered(page, "walker-policy-quadruped.json");
   if (!/refused/.test(msg) || !/quadruped/.test(msg) || !/different body/.test(msg)) problems.push("a quadruped policy was not refused by the torque task: " + msg);
   console.log("wrong body:", msg.slice(0, 160));
   await page.evaluate(() => { document.getElementById("note").textContent = ""; });
@@ -374,6 +368,38 @@ const untilDropped = (p, i) => p.waitForFunction((i) => window.walkerProbe.dropp
   console.log(`save: ${atOnce} blob URL(s) revoked with the click; downloaded ${text.length} bytes`);
   await p.close();
 }
+// The mean returns of a native training CSV (`walker … --csv`), the record a browser run must
+// repeat bit for bit.
+async function nativeReturns(url) {
+  const rows = (await readFile(url, "utf8")).trim().split("\n");
+  const at = rows[0].split(",").indexOf("mean_return");
+  return rows.slice(1).map((l) => Number(l.split(",")[at]));
+}
+// Trains `label` on page `p` from Reset with 2 and then 3 workers, checking the first
+// iterations' returns against `native`.
+async function matchesNative(p, label, native) {
+  await p.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
+  for (const [workers, FIRST] of [[2, 6], [3, 4]]) {
+    await p.fill("#collectors", String(workers));
+    await p.dispatchEvent("#collectors", "change");
+    await p.click("#reset");
+    await p.click("#train");
+    await p.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
+      .catch(() => problems.push(`${label} with ${workers} workers: fewer than ${FIRST} iterations within 120 s`));
+    const got = await p.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => s.mean_return), FIRST);
+    const same = got.filter((v, i) => v === native[i]).length;
+    console.log(`${label}, ${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record; ${(await p.textContent("#update")).split("\n").at(-1)}`);
+    if (same !== FIRST) problems.push(`${label} with ${workers} workers: only ${same} of the first ${FIRST} iterations match the native record (${got} vs ${native.slice(0, FIRST)})`);
+  }
+  await p.click("#pause");
+}
+// Offers page `p` the policy file `asset` of another task; resolves with the note it shows.
+async function offered(p, asset) {
+  const file = await readFile(new URL("../www/assets/" + asset, import.meta.url));
+  await p.setInputFiles("#load", { name: asset, mimeType: "application/json", buffer: file });
+  await p.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
+  return p.textContent("#note");
+}
 // The quadruped: picked in the task selector it loads its shipped policy, shows its own words
 // and no biped gait measures, refuses a biped policy, and trains in the workers to the bits of
 // the native record (`walker quadruped --seed 1 --csv`), with 2 and with 3 workers; its physics
@@ -403,29 +429,10 @@ const untilDropped = (p, i) => p.waitForFunction((i) => window.walkerProbe.dropp
   if (!(replay.time > 0.5)) problems.push("the quadruped's replay does not run: " + JSON.stringify(replay));
   console.log("quadruped replay:", gait.slice(0, 120));
   await p.screenshot({ path: "/tmp/walker-quadruped.png" });
-  const torque = await readFile(new URL("../www/assets/walker-policy.json", import.meta.url));
-  await p.setInputFiles("#load", { name: "torque.json", mimeType: "application/json", buffer: torque });
-  await p.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
-  const refusedBiped = await p.textContent("#note");
+  const refusedBiped = await offered(p, "walker-policy.json");
   if (!/refused/.test(refusedBiped) || !/biped's torque task/.test(refusedBiped)) problems.push("the quadruped did not refuse a biped policy: " + refusedBiped);
   console.log("quadruped, biped file:", refusedBiped.slice(0, 160));
-  const qcsv = (await readFile(new URL("../www/assets/walker-train-quadruped-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
-  const qcols = qcsv[0].split(",");
-  const qnative = qcsv.slice(1).map((l) => Number(l.split(",")[qcols.indexOf("mean_return")]));
-  await p.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
-  for (const [workers, FIRST] of [[2, 6], [3, 4]]) {
-    await p.fill("#collectors", String(workers));
-    await p.dispatchEvent("#collectors", "change");
-    await p.click("#reset");
-    await p.click("#train");
-    await p.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
-      .catch(() => problems.push(`quadruped with ${workers} workers: fewer than ${FIRST} iterations within 120 s`));
-    const got = await p.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => s.mean_return), FIRST);
-    const same = got.filter((v, i) => v === qnative[i]).length;
-    console.log(`quadruped, ${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record; ${(await p.textContent("#update")).split("\n").at(-1)}`);
-    if (same !== FIRST) problems.push(`quadruped with ${workers} workers: only ${same} of the first ${FIRST} iterations match the native record (${got} vs ${qnative.slice(0, FIRST)})`);
-  }
-  await p.click("#pause");
+  await matchesNative(p, "quadruped", await nativeReturns(new URL("../www/assets/walker-train-quadruped-seed1.csv", import.meta.url)));
   const saved = await p.evaluate(() => localStorage.getItem("gae-walker-policy-quadruped"));
   const body = saved ? JSON.parse(saved).body : "nothing";
   if (body !== "quadruped") problems.push(`the quadruped's training saved a ${body} policy under its key`);
@@ -453,29 +460,10 @@ const untilDropped = (p, i) => p.waitForFunction((i) => window.walkerProbe.dropp
   if (!/head at \d\.\d\d m \(standing line 1\.57 m\)/.test(line) || /touch-downs|gait measures/.test(line)) problems.push("the get-up replay's line reads: " + line);
   console.log("get-up replay:", line.slice(0, 160));
   await p.screenshot({ path: "/tmp/walker-getup.png" });
-  const quad = await readFile(new URL("../www/assets/walker-policy-quadruped.json", import.meta.url));
-  await p.setInputFiles("#load", { name: "quadruped.json", mimeType: "application/json", buffer: quad });
-  await p.waitForFunction(() => document.getElementById("note").textContent !== "", null, { timeout: 10000 }).catch(() => {});
-  const refused = await p.textContent("#note");
+  const refused = await offered(p, "walker-policy-quadruped.json");
   if (!/refused/.test(refused) || !/quadruped/.test(refused)) problems.push("the get-up task did not refuse a quadruped policy: " + refused);
   console.log("get-up, quadruped file:", refused.slice(0, 160));
-  const gcsv = (await readFile(new URL("./fixtures/getup-train-seed1.csv", import.meta.url), "utf8")).trim().split("\n");
-  const gcols = gcsv[0].split(",");
-  const gnative = gcsv.slice(1).map((l) => Number(l.split(",")[gcols.indexOf("mean_return")]));
-  await p.waitForFunction(() => !document.getElementById("train").disabled, null, { timeout: 30000 });
-  for (const [workers, FIRST] of [[2, 6], [3, 4]]) {
-    await p.fill("#collectors", String(workers));
-    await p.dispatchEvent("#collectors", "change");
-    await p.click("#reset");
-    await p.click("#train");
-    await p.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
-      .catch(() => problems.push(`get-up with ${workers} workers: fewer than ${FIRST} iterations within 120 s`));
-    const got = await p.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => s.mean_return), FIRST);
-    const same = got.filter((v, i) => v === gnative[i]).length;
-    console.log(`get-up, ${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record`);
-    if (same !== FIRST) problems.push(`get-up with ${workers} workers: only ${same} of the first ${FIRST} iterations match the native record (${got} vs ${gnative.slice(0, FIRST)})`);
-  }
-  await p.click("#pause");
+  await matchesNative(p, "get-up", await nativeReturns(new URL("./fixtures/getup-train-seed1.csv", import.meta.url)));
   // Nothing went wrong on the way: drawing the curves or the replay would say so here.
   const trouble = await p.evaluate(() => { const n = document.getElementById("note"); return n.hidden ? "" : n.textContent; });
   if (trouble && !/refused/.test(trouble)) problems.push("the get-up page's note reads: " + trouble);

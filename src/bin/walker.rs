@@ -466,6 +466,8 @@ fn train(a: &TrainArgs) -> Result<(), String> {
     let (env_cfg, cfg) = (a.tuning.env_config(), a.tuning.train_config());
     let mut log = a.csv.as_ref().map(CsvLog::create).transpose()?;
     let mut trainer = Trainer::new(WalkerEnv::new(env_cfg.clone()), cfg.clone(), a.seed);
+    // The update's large forward passes use the threads too (the same bits for any count).
+    gae_explained::rl::mlp::set_row_threads(a.threads);
     trainer.set_collectors(
         (1..a.threads.max(1))
             .map(|_| WalkerEnv::new(env_cfg.clone()))

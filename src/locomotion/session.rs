@@ -446,6 +446,25 @@ impl Session {
         Ok(self.account(before, r))
     }
 
+    /// One iteration as the page runs it with `workers` workers: the learner's share collected
+    /// here, every other worker's order by `collector` (a body of the same task), one after
+    /// another. The same bits as any other split ([`crate::rl::segments`]).
+    pub fn iterate_shared(
+        &mut self,
+        workers: usize,
+        collector: &mut CourseEnv,
+    ) -> Result<IterationStats, String> {
+        let orders = self.plan(workers);
+        let Some((own, others)) = orders.split_first() else {
+            return Ok(self.iterate());
+        };
+        for o in others {
+            self.add(o.collect(collector));
+        }
+        self.collect(own);
+        self.finish()
+    }
+
     /// Runs one iteration. A batch with non-finite numbers is discarded: the agent (policy,
     /// value function, observation statistics) is restored and the event counted.
     pub fn iterate(&mut self) -> IterationStats {

@@ -109,9 +109,55 @@ impl TrainRow {
     }
 }
 
+/// The numbers of column `name` of a log's CSV `text`, first `rows` rows: what a page test or a
+/// native test compares a rerun with. Refuses a text without that column or with a cell that
+/// is not a number.
+pub fn read_column(text: &str, name: &str, rows: usize) -> Result<Vec<f64>, String> {
+    let mut lines = text.lines();
+    let header = lines.next().ok_or("an empty log")?;
+    let at = header
+        .split(',')
+        .position(|c| c == name)
+        .ok_or_else(|| format!("the log has no column {name:?}"))?;
+    lines
+        .take(rows)
+        .map(|l| {
+            let cell = l.split(',').nth(at).unwrap_or_default();
+            cell.parse()
+                .map_err(|_| format!("{name} {cell:?} is not a number"))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_column_reads_back_as_written() {
+        let text = format!(
+            "{}\n{}\n{}\n",
+            TrainRow::header(),
+            row(None).csv(),
+            row(Some((3.0, 1))).csv()
+        );
+        assert_eq!(
+            read_column(&text, "mean_return", 5).unwrap(),
+            [14.350755468135018; 2]
+        );
+        assert_eq!(read_column(&text, "eval_falls", 1).unwrap(), [-1.0]);
+        assert!(
+            read_column(&text, "speed", 1)
+                .unwrap_err()
+                .contains("no column")
+        );
+        assert!(
+            read_column(&text, "accepted", 1)
+                .unwrap_err()
+                .contains("not a number")
+        );
+        assert!(read_column("", "kl", 1).is_err());
+    }
 
     fn row(eval: Option<(f64, usize)>) -> TrainRow {
         TrainRow {

@@ -7,6 +7,7 @@
 
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 // The plain loops: what the chapters' module runs (below), and what the tests hold the fast
 // passes to.
@@ -59,6 +60,20 @@ use reference::{outputs_innermost, transpose};
 /// transposed weights); narrower ones run a group of rows per output, so the short sums of
 /// different rows overlap instead of waiting on one another.
 const OUTPUT_TILES_FROM: usize = 4;
+
+/// Threads a large forward pass splits its rows over ([`set_row_threads`]); 1 until set.
+static ROW_THREADS: AtomicUsize = AtomicUsize::new(1);
+
+/// Fewest rows each thread of a split forward pass gets: below this the threads' start-up
+/// (tens of microseconds) would outweigh the work.
+const PARALLEL_FROM_ROWS: usize = 1024;
+
+/// Lets forward passes over large batches (policy means in TRPO's line search, the value
+/// function's traces) split their rows over `threads` threads, natively (wasm stays on one).
+/// Every result is the same bits for any count; `walker train --threads N` sets it.
+pub fn set_row_threads(threads: usize) {
+    ROW_THREADS.store(threads.max(1), Ordering::Relaxed);
+}
 
 /// Rows per group in the narrow-layer kernel.
 const ROW_GROUP: usize = 8;
@@ -370,6 +385,25 @@ impl Mlp {
             self.n_in()
         );
         let wt = transposed_weights(self, &self.params);
+        let parts = self.on_rows(x, n, |x, m| self.trace_rows(&wt, x, m));
+        if parts.len() == 1 {
+            return parts.into_iter().next().expect("one part");
+        }
+        let mut acts: Vec<Vec<f64>> = self
+            .sizes
+            .iter()
+            .map(|w| Vec::with_capacity(n * w))
+            .collect();
+        for part in parts {
+            for (all, a) in acts.iter_mut().zip(part.acts) {
+                all.extend(a);
+            }
+        }
+        Trace { n, acts }
+    }
+
+    /// [`Self::forward_trace_fast`] on the `n` rows of `x`, on this thread.
+    fn trace_rows(&self, wt: &[Vec<f64>], x: &[f64], n: usize) -> Trace {
         let mut acts = vec![x.to_vec()];
         for (l, wt) in wt.iter().enumerate() {
             let mut z = vec![0.0; n * self.sizes[l + 1]];
@@ -377,6 +411,45 @@ impl Mlp {
             acts.push(z);
         }
         Trace { n, acts }
+    }
+
+    /// `pass` over the `n` rows of `x`, the rows split into contiguous runs over
+    /// [`set_row_threads`] threads when the batch is large: its results, one per run, in row
+    /// order. Every row of a forward pass is computed on its own, by the same operations in the
+    /// same order wherever it runs, so the results are the same bits for any split.
+    fn on_rows<T: Send>(
+        &self,
+        x: &[f64],
+        n: usize,
+        pass: impl Fn(&[f64], usize) -> T + Sync,
+    ) -> Vec<T> {
+        let threads = if cfg!(target_arch = "wasm32") {
+            1
+        } else {
+            ROW_THREADS.load(Ordering::Relaxed)
+        };
+        let runs = threads.min(n / PARALLEL_FROM_ROWS).max(1);
+        if runs == 1 {
+            return vec![pass(x, n)];
+        }
+        let k = self.n_in();
+        let (base, extra) = (n / runs, n % runs);
+        let pass = &pass;
+        std::thread::scope(|scope| {
+            let mut start = 0;
+            let handles: Vec<_> = (0..runs)
+                .map(|r| {
+                    let m = base + usize::from(r < extra);
+                    let rows = &x[start * k..(start + m) * k];
+                    start += m;
+                    scope.spawn(move || pass(rows, m))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a forward-pass thread panicked"))
+                .collect()
+        })
     }
 
     /// The network's outputs for `n` samples, row-major `n × n_out`.
@@ -399,6 +472,12 @@ impl Mlp {
             self.n_in()
         );
         let wt = transposed_weights(self, &self.params);
+        self.on_rows(x, n, |x, m| self.forward_rows(&wt, x, m))
+            .concat()
+    }
+
+    /// [`Self::forward_fast`] on the `n` rows of `x`, on this thread.
+    fn forward_rows(&self, wt: &[Vec<f64>], x: &[f64], n: usize) -> Vec<f64> {
         let mut input: Option<Vec<f64>> = None;
         for (l, wt) in wt.iter().enumerate() {
             let mut z = vec![0.0; n * self.sizes[l + 1]];
@@ -771,6 +850,24 @@ mod tests {
     /// widths cover both dense kernels, every tile width and both ways of summing a weight
     /// gradient; the batch sizes cover one row, a last block of fewer than 4 rows (where the
     /// summation order switches), exact blocks and a ragged last row group.
+    #[test]
+    fn forward_passes_split_over_threads_are_the_same_bits() {
+        // Wide and narrow layers (both kernels), 5,003 rows: three runs of 1,668, 1,668, 1,667.
+        let net = Mlp::new(&[7, 64, 3, 2], 0.5, &mut seeded(5));
+        let n = 5_003;
+        let x = batch(n, 7, 6);
+        let (one, trace_one) = (net.forward(&x, n), net.forward_trace(&x, n));
+        set_row_threads(3);
+        let (three, trace_three) = (net.forward(&x, n), net.forward_trace(&x, n));
+        assert_eq!(net.on_rows(&x, n, |_, m| m), [1_668, 1_668, 1_667]);
+        set_row_threads(1);
+        assert_eq!(one, three);
+        assert_eq!(trace_one.acts, trace_three.acts);
+        assert_eq!(trace_three.n, n);
+        // A small batch stays on the calling thread.
+        assert_eq!(net.on_rows(&x[..7 * 100], 100, |_, m| m), [100]);
+    }
+
     #[test]
     fn fast_passes_are_bit_identical_to_the_plain_loops() {
         let shapes = [

@@ -187,6 +187,8 @@ pub(crate) fn run(a: &CourseArgs, env_cfg: CourseConfig, cfg: TrainConfig) -> Re
     }
     let mut trainer = Trainer::new(env_cfg.env(), cfg.clone(), a.seed);
     trainer.set_collectors((1..a.threads.max(1)).map(|_| env_cfg.env()).collect());
+    // The update's large forward passes use the threads too (the same bits for any count).
+    gae_explained::rl::mlp::set_row_threads(a.threads);
     let mut log = a.csv.as_ref().map(super::CsvLog::create).transpose()?;
     let clock = Clock::start();
     let mut walked_at = None;
