@@ -7,8 +7,8 @@ use super::env::{GetUpConfig, HOLD_S, STAND_FRACTION};
 
 /// How training went, as measured natively (`walker get-up`, one thread): the iteration of
 /// each seed's first passed test, or how far it got without one.
-pub const MEASURED: &str = "seed 1 first stood after 1,525 iterations (469 s of CPU); seeds 2, \
-     3 and 4 had not after 2,000";
+pub const MEASURED: &str = "seed 1 first stood after 1,525 iterations (469 s of CPU); seeds \
+     2–5 had not after 2,000";
 
 /// What the getting-up task asks and how it is rewarded.
 pub fn describe() -> String {
@@ -47,9 +47,7 @@ mod tests {
             "{t}"
         );
         assert!(
-            t.ends_with(
-                "after 1,525 iterations (469 s of CPU); seeds 2, 3 and 4 had not after 2,000."
-            ),
+            t.ends_with("after 1,525 iterations (469 s of CPU); seeds 2–5 had not after 2,000."),
             "{t}"
         );
     }

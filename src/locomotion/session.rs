@@ -109,7 +109,7 @@ pub fn page_schema() -> serde_json::Value {
 /// fields plus `episodes`), and the push a drag gives (`push`: `per_m` N·s per metre dragged,
 /// `max` N·s per axis, `click_m` the shortest drag, `click_drag_m` the drag a click stands for),
 /// and `segments`, the segments per batch (the most workers that can share one). The biped's
-/// tasks only: the quadruped's numbers are in its words ([`Course::about`]).
+/// tasks only: the quadruped's and getting up's numbers are in their words ([`Course::about`]).
 pub fn page_facts() -> serde_json::Value {
     use crate::locomotion::player::{CLICK_DRAG_M, CLICK_M, PUSH_MAX, PUSH_PER_M};
     use crate::walker::OBS_DIM;
