@@ -160,8 +160,8 @@ async function main() {
   const note = (t) => say($("note"), t);
   let task = schema.default_task;
   const store = (t) => "gae-walker-policy-" + t;
-  // What passing the task's test is called on screen.
-  const passed = (t) => (t === "get-up" ? "stood up" : "walked");
+  // How the task's body, test and measure are named (the walker module's words).
+  const passed = (t) => schema.words[t].passed;
 
   const applyDefaults = () => {
     const d = schema.tasks[task];
@@ -171,10 +171,8 @@ async function main() {
     [$("race-lambda-a").value, $("race-lambda-b").value] = schema.race_lambdas;
     $("task-about").textContent = schema.about[task];
     // The heading and the first sentence name the body being trained.
-    const body = { quadruped: ["quadruped", "quadruped the size of a large dog", "walk"],
-      "get-up": ["humanoid", "humanoid of a grown person's size and weight, which starts lying on the ground", "get up"] }[task] ||
-      ["ragdoll", "ragdoll of a grown person's size and weight", "walk"];
-    [$("body-name").textContent, $("body-words").textContent, $("body-goal").textContent] = body;
+    const w = schema.words[task];
+    [$("body-name").textContent, $("body-words").textContent, $("body-goal").textContent] = [w.body, w.body_words, w.goal];
   };
   $("task").value = task;
   applyDefaults();
@@ -280,6 +278,7 @@ async function main() {
   await startTask();
 
   function describe(s, ms) {
+    const words = schema.words[task];
     const cg = (s.cg_residuals || []).map((r) => sci(r, 1)).join(" ");
     const ev = s.vf_explained_variance || [], vc = s.vf_constraint || [];
     $("update").textContent =
@@ -288,7 +287,7 @@ async function main() {
       `surrogate improvement: expected ${sci(s.expected_improvement, 2)}, actual ${sci(s.actual_improvement, 2)}\n` +
       `CG residuals: ${cg}\n` +
       `value fit: explained variance ${num(ev[0], 2)} → ${num(ev[1], 2)}, eq. 30 constraint ${sci(vc[0], 2)} ≤ ε ${num(vc[1], 3)}\n` +
-      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${task === "get-up" ? "head's lowest over its last 2 s " + num(s.eval_distance, 2) : num(s.eval_distance, 1)} m${s.eval_fell ? " (fell)" : ""}${s.walked ? "; " + (task === "get-up" ? "stands up" : "walks") + " (" + schema.walk_test[task] + ")" : ""}\n` +
+      `policy entropy ${num(s.entropy, 2)} nats; evaluation episode ${words.episode_measure}${num(s.eval_distance, words.digits)} m${s.eval_fell ? " (fell)" : ""}${s.walked ? "; " + words.passes + " (" + schema.walk_test[task] + ")" : ""}\n` +
       `batches discarded for NaN/inf: ${s.discarded}; iteration took ${num(ms / 1000, 2)} s in the worker ` +
       `(${Math.round(s.total_steps / s.iteration / (ms / 1000)).toLocaleString()} steps/s including the update)`;
   }
@@ -381,7 +380,7 @@ async function main() {
       const lam = l.lambda === undefined ? "" : ` (λ = ${l.lambda})`;
       $("race-status-" + k).textContent = (i === 0 ? "left" : "right") + lam + ": " +
         (h ? `iteration ${h.iteration}, ${(h.total_steps).toLocaleString()} steps; ` : "starting; ") +
-        (l.walkedAt ? `${passed(l.task)} at iteration ${l.walkedAt.iteration}, after ${l.walkedAt.secs.toFixed(0)} s` : l.task === "get-up" ? "not standing up yet" : "not walking yet");
+        (l.walkedAt ? `${passed(l.task)} at iteration ${l.walkedAt.iteration}, after ${l.walkedAt.secs.toFixed(0)} s` : schema.words[l.task].not_yet);
     }
   };
   // Until a lane has a policy to replay, it shows its walker standing at the start, drawn once

@@ -89,6 +89,79 @@ impl Course {
     }
 }
 
+/// How the page, the training curves and the λ study speak of a course: its body and goal,
+/// passing its test, and its evaluation measure. One table, so no caller special-cases a
+/// course by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct CourseWords {
+    /// The body in the page's heading ("ragdoll").
+    pub body: &'static str,
+    /// The body in the page's first sentence.
+    pub body_words: &'static str,
+    /// What it learns to do, after "learns to" ("walk").
+    pub goal: &'static str,
+    /// What a run that passed did ("walked").
+    pub passed: &'static str,
+    /// The same as a verb ("walk").
+    pub verb: &'static str,
+    /// A policy that passes, in the present ("walks").
+    pub passes: &'static str,
+    /// Before it has passed ("not walking yet").
+    pub not_yet: &'static str,
+    /// The mark on the curves at the first pass ("walks").
+    pub mark: &'static str,
+    /// The test's name ("walk test").
+    pub test: &'static str,
+    /// What the evaluation measures, in metres ("evaluation distance").
+    pub measure: &'static str,
+    /// Words before an evaluation episode's measure on the page ("" for a distance).
+    pub episode_measure: &'static str,
+    /// Decimals the measure is shown with.
+    pub digits: usize,
+}
+
+impl Course {
+    /// The course's words ([`CourseWords`]).
+    pub fn words(self) -> CourseWords {
+        let walker = CourseWords {
+            body: "ragdoll",
+            body_words: "ragdoll of a grown person's size and weight",
+            goal: "walk",
+            passed: "walked",
+            verb: "walk",
+            passes: "walks",
+            not_yet: "not walking yet",
+            mark: "walks",
+            test: "walk test",
+            measure: "evaluation distance",
+            episode_measure: "",
+            digits: 1,
+        };
+        match self {
+            Course::Biped(_) => walker,
+            Course::Quadruped => CourseWords {
+                body: "quadruped",
+                body_words: "quadruped the size of a large dog",
+                ..walker
+            },
+            Course::GetUp => CourseWords {
+                body: "humanoid",
+                body_words: "humanoid of a grown person's size and weight, which starts lying on the ground",
+                goal: "get up",
+                passed: "stood up",
+                verb: "stand up",
+                passes: "stands up",
+                not_yet: "not standing up yet",
+                mark: "stands",
+                test: "getting-up test",
+                measure: "head height, lowest of the last 2 s",
+                episode_measure: "head's lowest over its last 2 s ",
+                digits: 2,
+            },
+        }
+    }
+}
+
 impl From<Task> for Course {
     fn from(t: Task) -> Course {
         Course::Biped(t)

@@ -81,7 +81,7 @@ pub const TASKS: [Course; 4] = COURSES;
 /// default_task, tasks: {torque: Settings, "pd-target": Settings, quadruped: Settings,
 /// "get-up": Settings},
 /// about: {task: text},
-/// walk_test: {task: text}, race_lambdas: [λ, λ]}`, so that the page holds none of these
+/// walk_test: {task: text}, words: {task: CourseWords}, race_lambdas: [λ, λ]}`, so that the page holds none of these
 /// numbers itself.
 pub fn page_schema() -> serde_json::Value {
     let per_task = |f: &dyn Fn(Course) -> serde_json::Value| -> serde_json::Map<_, _> {
@@ -97,6 +97,7 @@ pub fn page_schema() -> serde_json::Value {
         "tasks": per_task(&|t| serde_json::to_value(Settings::for_task(t)).unwrap_or_default()),
         "about": per_task(&|t| t.about().into()),
         "walk_test": per_task(&|t| words(t).into()),
+        "words": per_task(&|t| serde_json::to_value(t.words()).unwrap_or_default()),
         "race_lambdas": RACE_LAMBDAS,
     })
 }

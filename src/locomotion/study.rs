@@ -346,44 +346,12 @@ fn fmt_mean_se_digits(xs: &[f64], digits: usize) -> String {
     format!("{m:.digits$} ± {se:.digits$}")
 }
 
-/// How the study's table and figure speak of `course`'s test and its evaluation measure.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct StudyWords {
-    /// What a run that passed did ("walked", "stood up").
-    pub passed: &'static str,
-    /// The same as a verb ("walk", "stand up").
-    pub verb: &'static str,
-    /// The test's name ("walk test").
-    pub test: &'static str,
-    /// What the evaluation measures, in metres ("evaluation distance").
-    pub measure: &'static str,
-}
-
-/// The words for `course`'s study.
-pub fn study_words(course: Course) -> StudyWords {
-    match course {
-        Course::GetUp => StudyWords {
-            passed: "stood up",
-            verb: "stand up",
-            test: "getting-up test",
-            measure: "head height, lowest of the last 2 s",
-        },
-        _ => StudyWords {
-            passed: "walked",
-            verb: "walk",
-            test: "walk test",
-            measure: "evaluation distance",
-        },
-    }
-}
-
 /// The Markdown summary: one table row per λ.
 /// `timing` is the training's wall-clock seconds and thread count, or `None` when the table was
 /// redrawn from a CSV.
 pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> String {
-    let StudyWords {
-        passed, measure, ..
-    } = study_words(plan.env.course());
+    let words = plan.env.course().words();
+    let (passed, measure) = (words.passed, words.measure);
     let mut s = format!(
         "| λ | seeds that {passed} | iteration first {passed}, per seed | final mean return | final {measure} (m) |\n|---|---|---|---|---|\n",
     );
@@ -407,12 +375,7 @@ pub fn markdown(plan: &Plan, runs: &[Run], timing: Option<(f64, usize)>) -> Stri
             rs.len(),
             when.join(", "),
             fmt_mean_se(&last_ret),
-            // Heads are a metre or two high: centimetres matter.
-            if plan.env.course() == Course::GetUp {
-                fmt_mean_se_digits(&last_d, 2)
-            } else {
-                fmt_mean_se(&last_d)
-            }
+            fmt_mean_se_digits(&last_d, words.digits)
         ));
     }
     // The batch flags the run needs beyond its course's defaults.

@@ -358,13 +358,11 @@ impl<E: Env> Trainer<E> {
                 }
             }
         }
-        let targets = value_trace
-            .as_ref()
-            .map(|_| rollout::value_targets(&batch, cfg.gamma));
-        let value = match (value_trace, targets) {
-            (Some(trace), Some(targets)) => Some(self.fit_value(&trace, &targets, prefetch)),
-            _ => None,
-        };
+        let gamma = cfg.gamma;
+        let value = value_trace.map(|trace| {
+            let targets = rollout::value_targets(&batch, gamma);
+            self.fit_value(&trace, &targets, prefetch)
+        });
         self.iteration += 1;
         self.total_steps += batch.n;
         let episodes = batch.episode_lengths.len();
@@ -488,12 +486,9 @@ impl<E: Env> Trainer<E> {
     /// Collects `specs` with this trainer's environment (and its helpers): the learner's own
     /// share of a planned batch.
     pub fn collect(&mut self, specs: &[SegmentSpec]) -> Vec<(usize, Experience)> {
-        // The trainer's own environment is worker 0 (segment 0, where a fault is injected).
-        let mut envs: Vec<&mut E> = std::iter::once(&mut self.env)
-            .chain(self.helpers.iter_mut())
-            .collect();
-        segments::collect_all(
-            &mut envs,
+        collect_on(
+            &mut self.env,
+            &mut self.helpers,
             &self.agent.policy,
             self.agent.obs_norm.as_ref(),
             specs,
@@ -554,11 +549,8 @@ impl<E: Env> Trainer<E> {
         } = agent;
         let vf = value.as_mut().expect("a trace comes from a value function");
         let (fit, parts) = std::thread::scope(|scope| {
-            let collecting = scope.spawn(|| {
-                let mut envs: Vec<&mut E> =
-                    std::iter::once(env).chain(helpers.iter_mut()).collect();
-                segments::collect_all(&mut envs, policy, obs_norm.as_ref(), &specs)
-            });
+            let collecting =
+                scope.spawn(|| collect_on(env, helpers, policy, obs_norm.as_ref(), &specs));
             let fit = value::fit_traced(vf, trace, targets, &config.value, rng);
             (
                 fit,
@@ -568,6 +560,20 @@ impl<E: Env> Trainer<E> {
         self.prefetched = Some(parts);
         fit
     }
+}
+
+/// Collects `specs` with a trainer's environment, worker 0 (segment 0, where a fault is
+/// injected), and its helpers, one thread each.
+#[cfg(feature = "walker")]
+fn collect_on<E: Env>(
+    env: &mut E,
+    helpers: &mut [E],
+    policy: &GaussianPolicy,
+    norm: Option<&RunningNorm>,
+    specs: &[SegmentSpec],
+) -> Vec<(usize, Experience)> {
+    let mut envs: Vec<&mut E> = std::iter::once(env).chain(helpers.iter_mut()).collect();
+    segments::collect_all(&mut envs, policy, norm, specs)
 }
 
 #[cfg(test)]

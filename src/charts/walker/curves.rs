@@ -151,15 +151,6 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// What the mark at the first passing iteration says on `course`.
-fn passed(course: Course) -> &'static str {
-    if course == Course::GetUp {
-        "stands"
-    } else {
-        "walks"
-    }
-}
-
 /// Draws the three curves of `history` on `course` side by side filling `area`.
 pub fn draw_curves<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -170,7 +161,7 @@ pub fn draw_curves<DB: DrawingBackend>(
     area.fill(&theme.paper)?;
     let cells = area.split_evenly((1, 3));
     for (cell, p) in cells.iter().zip(panels(course)) {
-        panel(cell, history, p, passed(course), theme)?;
+        panel(cell, history, p, course.words().mark, theme)?;
     }
     Ok(())
 }
@@ -187,7 +178,7 @@ pub fn draw_race_curves<DB: DrawingBackend>(
     let cells = area.split_evenly((2, 1));
     let [ret, _, last] = panels(course);
     for (cell, p) in cells.iter().zip([ret, last]) {
-        panel(cell, history, p, passed(course), theme)?;
+        panel(cell, history, p, course.words().mark, theme)?;
     }
     Ok(())
 }

@@ -78,7 +78,7 @@ pub fn draw<DB: DrawingBackend>(
     t: &Theme,
 ) -> DrawResult {
     area.fill(&WHITE)?;
-    let words = crate::locomotion::study::study_words(plan.env.course());
+    let words = plan.env.course().words();
     let (top, bottom) = area.split_vertically(area.dim_in_pixel().1 * 55 / 100);
     let (left, right) = top.split_horizontally(top.dim_in_pixel().0 / 2);
     let x_max = plan.iterations as f64;
