@@ -1,9 +1,10 @@
 //! How much of a widget's background work runs in one animation frame.
 
 /// Milliseconds of a pump frame's work, its redraw included. A 60 Hz frame is 16.7 ms; the rest
-/// is left for the canvas's raster and the browser's own work of the frame. (A fixed 10 ms of
-/// ticks plus a 5–8 ms redraw made the value trust region's "Run 20 batches" frames 18–29 ms.)
-pub const FRAME_WORK_MS: f64 = 12.0;
+/// is left for the canvas's raster (4–5 ms for a chart at DPR 2, measured by `make bench-web`)
+/// and the browser's own work of the frame. (A fixed 10 ms of ticks plus a 5–8 ms redraw made
+/// the value trust region's "Run 20 batches" frames 18–29 ms; 12 ms of work, 17–18 ms.)
+pub const FRAME_WORK_MS: f64 = 10.0;
 
 /// Milliseconds of ticks a frame may take when its redraw takes `draw_ms` (the last redraw's
 /// time, the best guess of the next one's): what is left of [`FRAME_WORK_MS`], never below 0.
@@ -43,8 +44,8 @@ mod tests {
     use super::*;
     use std::cell::Cell;
 
-    /// Work of `left` ticks, each taking `ms` on a fake clock, in a frame whose redraw takes
-    /// 2 ms (a budget of 10 ms of ticks); returns (more, ticks done).
+    /// Work of `left` ticks, each taking `ms` on a fake clock, in a frame with a 10 ms budget
+    /// of ticks; returns (more, ticks done).
     fn frame(left: usize, ms: f64, paced: bool) -> (bool, usize) {
         let (done, clock) = (Cell::new(0), Cell::new(0.0));
         let more = run_frame(
@@ -55,7 +56,7 @@ mod tests {
             },
             paced,
             || clock.get(),
-            tick_budget(2.0),
+            10.0,
         );
         (more, done.get())
     }
@@ -73,8 +74,8 @@ mod tests {
 
     #[test]
     fn the_redraw_comes_out_of_the_frame() {
-        assert_eq!(tick_budget(2.0), 10.0);
-        assert_eq!(tick_budget(7.5), 4.5);
+        assert_eq!(tick_budget(2.0), FRAME_WORK_MS - 2.0);
+        assert_eq!(tick_budget(7.5), FRAME_WORK_MS - 7.5);
         // A redraw that fills the frame alone leaves one tick per frame (the first always runs).
         assert_eq!(tick_budget(20.0), 0.0);
         assert_eq!(tick_budget(f64::NAN), 0.0);
@@ -84,7 +85,7 @@ mod tests {
             clock.set(clock.get() + 3.0);
             true
         };
-        assert!(run_frame(tick, false, || clock.get(), tick_budget(7.0)));
+        assert!(run_frame(tick, false, || clock.get(), 5.0));
         // 3 ms ticks under a 5 ms budget: a second would end at 6, so one runs.
         assert_eq!(done.get(), 1);
         // Uneven ticks: the longest one seen decides whether another fits.

@@ -32,8 +32,10 @@ pub(crate) const ACTIONS: &[Action] = &[
 pub const INITIAL: usize = 100;
 /// No more continuations are kept than this (the buttons stop adding).
 pub const MAX_SAMPLES: usize = 5_000;
-/// At most this many dots per estimator are drawn (the statistics use all samples).
-pub const DRAWN: usize = 1_500;
+/// At most this many dots per estimator are drawn (the statistics use all samples): 500 show
+/// each cloud's spread as well as 1,500 did, and at a third of the drawing, a press with a full
+/// store fits in a frame.
+pub const DRAWN: usize = 500;
 
 /// The model: the bench and the controls' values, with the two summaries cached.
 #[derive(Clone, Debug)]
@@ -202,9 +204,14 @@ impl<DB: DrawingBackend> Widget<DB> for TdVsMc {
 
     fn caption(&self) -> String {
         format!(
-            "TD residual δ_t and Monte Carlo estimates of the advantage at {} (V is the critic): {} sampled continuations, seed {}.",
+            "TD residual δ_t and Monte Carlo estimates of the advantage at {} (V is the critic): {} sampled continuations{}, seed {}.",
             self.critic.setting(&self.bench),
             self.bench.samples(),
+            if self.bench.samples() > DRAWN {
+                format!(" (the first {DRAWN} drawn)")
+            } else {
+                String::new()
+            },
             self.critic.seed
         )
     }

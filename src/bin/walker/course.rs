@@ -60,6 +60,18 @@ pub(crate) struct CourseArgs {
     /// Steps per batch.
     #[arg(long)]
     pub(crate) batch: Option<usize>,
+    /// TRPO's KL bound δ, nats.
+    #[arg(long)]
+    pub(crate) max_kl: Option<f64>,
+    /// Factor by which each of TRPO's line-search backtracks shrinks the step.
+    #[arg(long)]
+    pub(crate) backtrack_ratio: Option<f64>,
+    /// Hidden widths of the policy and value networks, e.g. `64,64`.
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) hidden: Option<Vec<usize>>,
+    /// Initial ln σ of the policy.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) init_log_std: Option<f64>,
 }
 
 pub(crate) fn set<T: Copy>(slot: &mut T, v: Option<T>) {
@@ -73,6 +85,13 @@ impl CourseArgs {
     pub(crate) fn train_config(&self, base: TrainConfig) -> TrainConfig {
         let mut c = base;
         set(&mut c.lambda, self.lambda);
+        set(&mut c.trpo.max_kl, self.max_kl);
+        set(&mut c.trpo.backtrack_ratio, self.backtrack_ratio);
+        set(&mut c.init_log_std, self.init_log_std);
+        if let Some(h) = &self.hidden {
+            c.policy_hidden = h.clone();
+            c.value_hidden = h.clone();
+        }
         if let Some(n) = self.batch {
             c.batch = BatchSize::Steps(n);
         }
