@@ -19,7 +19,6 @@ use crate::envs::Env;
 use crate::rl::mirror::Mirror;
 use crate::rl::mlp::Trace;
 use crate::rl::policy::GaussianPolicy;
-#[cfg(feature = "walker")]
 use crate::rl::rollout::Experience;
 use crate::rl::rollout::{self, Batch, BatchSize, RunningNorm};
 #[cfg(feature = "walker")]
@@ -201,6 +200,33 @@ pub struct Trainer<E: Env> {
     rng: Rng,
     iteration: usize,
     total_steps: usize,
+    /// The iteration under way in [`Trainer::advance`], between its slices.
+    slice: Option<Slice>,
+}
+
+/// Steps of experience one collecting slice of [`Trainer::advance`] adds at most (it finishes
+/// the episode it is in): a cart-pole batch of 20,000 steps in five or six slices.
+pub const SLICE_STEPS: usize = 4_000;
+
+/// Where an iteration run by [`Trainer::advance`] stands: what its next slice does.
+enum Slice {
+    /// Collecting the batch.
+    Collect(Experience),
+    /// The batch is in; next, V on it.
+    Trace(Batch),
+    /// Next, the advantages and the policy step.
+    Policy(Batch, Option<Trace>),
+    /// Fitting V, one CG iteration or trial a slice.
+    Fit(Box<FitSlice>),
+}
+
+/// The value fit of an iteration run in slices, with what its report needs.
+struct FitSlice {
+    batch: Batch,
+    trace: Trace,
+    targets: Vec<f64>,
+    trpo: TrpoDiagnostics,
+    fit: value::TrustRegionFit,
 }
 
 impl<E: Env> Trainer<E> {
@@ -264,12 +290,19 @@ impl<E: Env> Trainer<E> {
             rng: seeded(seed ^ 0x9E37_79B9_7F4A_7C15),
             iteration: 0,
             total_steps: 0,
+            slice: None,
         }
     }
 
     /// Runs one iteration: collect a batch with the current policy, compute advantages with
     /// the current value function, take a TRPO step, then fit the value function.
     pub fn iterate(&mut self) -> IterationReport {
+        // An iteration begun in slices is finished, not dropped.
+        while self.slice.is_some() {
+            if let Some(report) = self.advance() {
+                return report;
+            }
+        }
         // Segmented batches are a walker option (the chapter pages' module leaves them out).
         #[cfg(feature = "walker")]
         if self.segmented() {
@@ -302,14 +335,29 @@ impl<E: Env> Trainer<E> {
     /// is fitted: that batch needs the new policy and observation statistics but not the new
     /// V, and the trust-region fit draws no random numbers, so the run is the same bits.
     fn learn(&mut self, batch: Batch, prefetch: bool) -> IterationReport {
-        let cfg = &self.config;
-        // V_φ(s_t) once: for GAE now, and as V_old (with its trace) for the fit after TRPO.
-        let value_trace = self
-            .agent
+        let value_trace = self.value_trace(&batch);
+        let trpo = self.update_policy(&batch, value_trace.as_ref());
+        let value = value_trace.map(|trace| {
+            let targets = rollout::value_targets(&batch, self.config.gamma);
+            self.fit_value(&trace, &targets, prefetch)
+        });
+        self.report(&batch, trpo, value)
+    }
+
+    /// V_φ(s_t) on the batch with its trace: for GAE now, and as V_old (with its trace) for the
+    /// fit after TRPO. `None` for the time-dependent baseline.
+    fn value_trace(&self, batch: &Batch) -> Option<Trace> {
+        self.agent
             .value
             .as_ref()
-            .map(|vf| vf.net.forward_trace(&batch.obs, batch.n));
-        let advantages = self.advantages(&batch, value_trace.as_ref().map(|t| t.output()));
+            .map(|vf| vf.net.forward_trace(&batch.obs, batch.n))
+    }
+
+    /// The policy's half of an iteration: advantages from `value_trace` (or the time-dependent
+    /// baseline), the TRPO step, then the observation statistics.
+    fn update_policy(&mut self, batch: &Batch, value_trace: Option<&Trace>) -> TrpoDiagnostics {
+        let cfg = &self.config;
+        let advantages = self.advantages(batch, value_trace.map(|t| t.output()));
         // Mirrored samples are a walker option; other builds leave the code out.
         #[cfg(not(feature = "walker"))]
         let mirrored: Option<(Vec<f64>, Vec<f64>, Vec<f64>)> = None;
@@ -358,11 +406,16 @@ impl<E: Env> Trainer<E> {
                 }
             }
         }
-        let gamma = cfg.gamma;
-        let value = value_trace.map(|trace| {
-            let targets = rollout::value_targets(&batch, gamma);
-            self.fit_value(&trace, &targets, prefetch)
-        });
+        trpo
+    }
+
+    /// Counts the iteration done and reports it.
+    fn report(
+        &mut self,
+        batch: &Batch,
+        trpo: TrpoDiagnostics,
+        value: Option<ValueDiagnostics>,
+    ) -> IterationReport {
         self.iteration += 1;
         self.total_steps += batch.n;
         let episodes = batch.episode_lengths.len();
@@ -383,6 +436,85 @@ impl<E: Env> Trainer<E> {
             trpo,
             value,
         }
+    }
+
+    /// Runs one slice of an iteration, about one pass over the batch (a share of the episodes,
+    /// V on the batch, the policy step, a CG iteration or a trial of the value fit), and
+    /// returns the iteration's report when the slice finished it: for a widget that trains
+    /// across animation frames. Slices until a report give what [`Trainer::iterate`] gives,
+    /// bit for bit. A segmented batch is not sliced: its whole iteration is one slice.
+    pub fn advance(&mut self) -> Option<IterationReport> {
+        #[cfg(feature = "walker")]
+        if self.segmented() {
+            return Some(self.iterate());
+        }
+        let slice = match self.slice.take() {
+            None => Slice::Collect(Experience::empty(
+                self.env.observation_dim(),
+                self.env.action_dim(),
+            )),
+            Some(s) => s,
+        };
+        let next = match slice {
+            Slice::Collect(mut exp) => {
+                let done = rollout::run_into(
+                    &mut self.env,
+                    &self.agent.policy,
+                    self.agent.obs_norm.as_ref(),
+                    self.config.batch,
+                    &mut self.rng,
+                    &mut exp,
+                    SLICE_STEPS,
+                );
+                if done {
+                    Slice::Trace(exp.into_batch(self.agent.value.as_ref()))
+                } else {
+                    Slice::Collect(exp)
+                }
+            }
+            Slice::Trace(batch) => {
+                let trace = self.value_trace(&batch);
+                Slice::Policy(batch, trace)
+            }
+            Slice::Policy(batch, trace) => {
+                let trpo = self.update_policy(&batch, trace.as_ref());
+                let Some(trace) = trace else {
+                    return Some(self.report(&batch, trpo, None));
+                };
+                let targets = rollout::value_targets(&batch, self.config.gamma);
+                if self.config.value.fit != value::ValueFit::TrustRegion {
+                    let value = self.fit_value(&trace, &targets, false);
+                    return Some(self.report(&batch, trpo, Some(value)));
+                }
+                let vf = self.agent.value.as_ref().expect("a trace comes from V");
+                let fit =
+                    value::TrustRegionFit::new(vf, &trace, &targets, &self.config.value, false);
+                Slice::Fit(Box::new(FitSlice {
+                    batch,
+                    trace,
+                    targets,
+                    trpo,
+                    fit,
+                }))
+            }
+            Slice::Fit(mut f) => {
+                let vf = self.agent.value.as_mut().expect("a fit needs V");
+                match f
+                    .fit
+                    .step(vf, &f.trace, &f.targets, &self.config.value, None)
+                {
+                    Some(value) => return Some(self.report(&f.batch, f.trpo, Some(value))),
+                    None => Slice::Fit(f),
+                }
+            }
+        };
+        self.slice = Some(next);
+        None
+    }
+
+    /// Whether an iteration is under way in [`Trainer::advance`]'s slices.
+    pub fn mid_iteration(&self) -> bool {
+        self.slice.is_some()
     }
 
     /// Fits V to `targets` from its `trace` on the batch (eq. 30 or the unconstrained fit),
@@ -581,6 +713,57 @@ fn collect_on<E: Env>(
 mod tests {
     use super::*;
     use crate::envs::cartpole::CartPole;
+
+    /// An iteration in slices is the iteration: the same reports and the same agent, bit for
+    /// bit, whether the batch is many episodes of a step count (several collecting slices) or
+    /// a trajectory count, with a value function (fit in slices) or the time-dependent baseline.
+    #[test]
+    fn slices_of_an_iteration_add_up_to_the_iteration() {
+        let configs = [
+            TrainConfig::default(),
+            TrainConfig {
+                batch: BatchSize::Steps(2 * SLICE_STEPS + 500),
+                ..TrainConfig::default()
+            },
+            TrainConfig {
+                baseline: Baseline::TimeDependent,
+                ..TrainConfig::default()
+            },
+            TrainConfig {
+                value: ValueConfig {
+                    fit: value::ValueFit::Unconstrained,
+                    ..ValueConfig::default()
+                },
+                ..TrainConfig::default()
+            },
+        ];
+        for config in configs {
+            let mut whole = Trainer::new(CartPole::default(), config.clone(), 5);
+            let mut sliced = Trainer::new(CartPole::default(), config.clone(), 5);
+            let mut slices = 0;
+            for _ in 0..6 {
+                let expected = whole.iterate();
+                let got = loop {
+                    slices += 1;
+                    if let Some(r) = sliced.advance() {
+                        break r;
+                    }
+                    assert!(sliced.mid_iteration());
+                };
+                assert_eq!(got, expected, "{config:?}");
+                assert!(!sliced.mid_iteration());
+            }
+            assert_eq!(sliced.agent(), whole.agent());
+            // More than one slice an iteration: collection, V, the policy step and the fit.
+            assert!(slices >= 6 * 3, "{slices} slices");
+        }
+        // `iterate` finishes an iteration begun in slices.
+        let mut a = Trainer::new(CartPole::default(), TrainConfig::default(), 9);
+        let mut b = Trainer::new(CartPole::default(), TrainConfig::default(), 9);
+        assert!(a.advance().is_none() && a.advance().is_none());
+        assert_eq!(a.iterate(), b.iterate());
+        assert_eq!(a.iterate(), b.iterate());
+    }
 
     fn short(iterations: usize, seed: u64, config: TrainConfig) -> Vec<IterationReport> {
         let mut t = Trainer::new(CartPole::new(200), config, seed);

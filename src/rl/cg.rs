@@ -37,35 +37,87 @@ pub fn conjugate_gradient_observed(
     residual_tol: f64,
     mut on_iterate: impl FnMut(&[f64]),
 ) -> CgResult {
-    let mut x = vec![0.0; b.len()];
-    let mut r = b.to_vec();
-    let mut p = b.to_vec();
-    let mut rr = dot(&r, &r);
-    let mut residual_norms = Vec::with_capacity(iterations);
-    for _ in 0..iterations {
-        if rr < residual_tol {
-            break;
+    let mut cg = CgState::new(b, iterations);
+    while cg.step(&mut apply, residual_tol) {
+        on_iterate(&cg.x);
+    }
+    cg.finish()
+}
+
+/// A conjugate-gradient solve in progress, one iteration per [`CgState::step`], for callers
+/// that spread a solve over several animation frames. Running it to the end is
+/// [`conjugate_gradient_observed`], bit for bit (that function is this loop).
+#[derive(Clone, Debug)]
+pub struct CgState {
+    x: Vec<f64>,
+    r: Vec<f64>,
+    p: Vec<f64>,
+    rr: f64,
+    left: usize,
+    residual_norms: Vec<f64>,
+}
+
+impl CgState {
+    /// A solve of A x = `b` from x = 0 that stops after at most `iterations` steps.
+    pub fn new(b: &[f64], iterations: usize) -> Self {
+        CgState {
+            x: vec![0.0; b.len()],
+            r: b.to_vec(),
+            p: b.to_vec(),
+            rr: dot(b, b),
+            left: iterations,
+            residual_norms: Vec::with_capacity(iterations),
         }
-        let ap = apply(&p);
-        let pap = dot(&p, &ap);
+    }
+
+    /// Runs one iteration (one product `apply(p)`) and says whether it ran: false once the
+    /// iterations are used up, ‖r‖² is below `residual_tol`, or A is not positive definite
+    /// along p (or the numbers broke), after which the solve is over.
+    pub fn step(&mut self, apply: &mut impl FnMut(&[f64]) -> Vec<f64>, residual_tol: f64) -> bool {
+        if self.left == 0 || self.rr < residual_tol {
+            self.left = 0;
+            return false;
+        }
+        let ap = apply(&self.p);
+        let pap = dot(&self.p, &ap);
         if pap <= 0.0 || !pap.is_finite() {
-            break; // not positive definite along p (or broken numbers): stop with what we have
+            // Not positive definite along p (or broken numbers): stop with what we have.
+            self.left = 0;
+            return false;
         }
-        let alpha = rr / pap;
-        x.iter_mut().zip(&p).for_each(|(xi, pi)| *xi += alpha * pi);
-        r.iter_mut()
+        self.left -= 1;
+        let alpha = self.rr / pap;
+        self.x
+            .iter_mut()
+            .zip(&self.p)
+            .for_each(|(xi, pi)| *xi += alpha * pi);
+        self.r
+            .iter_mut()
             .zip(&ap)
             .for_each(|(ri, api)| *ri -= alpha * api);
-        let rr_new = dot(&r, &r);
-        residual_norms.push(rr_new.sqrt());
-        on_iterate(&x);
-        let beta = rr_new / rr;
-        p.iter_mut()
-            .zip(&r)
+        let rr_new = dot(&self.r, &self.r);
+        self.residual_norms.push(rr_new.sqrt());
+        let beta = rr_new / self.rr;
+        self.p
+            .iter_mut()
+            .zip(&self.r)
             .for_each(|(pi, ri)| *pi = ri + beta * *pi);
-        rr = rr_new;
+        self.rr = rr_new;
+        true
     }
-    CgResult { x, residual_norms }
+
+    /// The current iterate x_k.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The solution so far and the residuals of the iterations run.
+    pub fn finish(self) -> CgResult {
+        CgResult {
+            x: self.x,
+            residual_norms: self.residual_norms,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -176,6 +176,25 @@ pub struct Experience {
 }
 
 impl Experience {
+    /// No steps yet, for observations `obs_dim` and actions `act_dim` wide.
+    pub fn empty(obs_dim: usize, act_dim: usize) -> Self {
+        Experience {
+            obs_dim,
+            act_dim,
+            n: 0,
+            obs: Vec::new(),
+            raw_obs: Vec::new(),
+            actions: Vec::new(),
+            rewards: Vec::new(),
+            ends: Vec::new(),
+            timesteps: Vec::new(),
+            finals: Vec::new(),
+            cut: None,
+            episode_returns: Vec::new(),
+            episode_lengths: Vec::new(),
+        }
+    }
+
     /// The batch this experience makes: V (if any) of each final observation becomes its
     /// truncation's bootstrap, and V of the cut observation the batch's `last_value`; without
     /// V those bootstrap from 0.
@@ -241,28 +260,35 @@ pub fn run<E: Env>(
     size: BatchSize,
     rng: &mut Rng,
 ) -> Experience {
-    let (obs_dim, act_dim) = (env.observation_dim(), env.action_dim());
+    let mut b = Experience::empty(env.observation_dim(), env.action_dim());
+    run_into(env, policy, norm, size, rng, &mut b, usize::MAX);
+    b
+}
+
+/// [`run`] a slice at a time: adds whole episodes (or the last one's share of a step-count
+/// batch) to `b` until the batch of `size` is complete or at least `max_steps` steps were
+/// added by this call; returns whether the batch is complete. Calls that continue the same
+/// `b` with the same generator collect what one [`run`] collects, bit for bit.
+pub fn run_into<E: Env>(
+    env: &mut E,
+    policy: &GaussianPolicy,
+    norm: Option<&RunningNorm>,
+    size: BatchSize,
+    rng: &mut Rng,
+    b: &mut Experience,
+    max_steps: usize,
+) -> bool {
+    let obs_dim = b.obs_dim;
     let see = |o: &[f64]| norm.map_or_else(|| o.to_vec(), |nm| nm.normalize(o));
-    let mut b = Experience {
-        obs_dim,
-        act_dim,
-        n: 0,
-        obs: Vec::new(),
-        raw_obs: Vec::new(),
-        actions: Vec::new(),
-        rewards: Vec::new(),
-        ends: Vec::new(),
-        timesteps: Vec::new(),
-        finals: Vec::new(),
-        cut: None,
-        episode_returns: Vec::new(),
-        episode_lengths: Vec::new(),
-    };
     let done = |b: &Experience| match size {
         BatchSize::Trajectories(k) => b.episode_lengths.len() >= k,
         BatchSize::Steps(n) => b.n >= n,
     };
-    while !done(&b) {
+    let first = b.n;
+    while !done(b) {
+        if b.n - first >= max_steps {
+            return false;
+        }
         let mut raw = env.reset(rng.next_u64());
         let (mut t, mut ret) = (0, 0.0);
         loop {
@@ -299,7 +325,7 @@ pub fn run<E: Env>(
             }
         }
     }
-    b
+    true
 }
 
 /// GAE(γ, λ) advantages of the batch, given V(s_t) for each step (crate::estimators::gae).

@@ -6,7 +6,7 @@
 //! Linearising V around φ_old, the constraint is ½ Δᵀ (H/σ²) Δ with the Gauss-Newton matrix
 //! H = (1/N) Σ j_n j_nᵀ; CG on H gives the direction, which is scaled to the boundary.
 
-use crate::rl::cg::{conjugate_gradient_observed, dot};
+use crate::rl::cg::{CgState, dot};
 use crate::rl::mlp::{Mlp, Trace};
 use crate::rng::Rng;
 use rand::RngExt;
@@ -246,74 +246,194 @@ pub fn fit_trust_region_recorded(
     cfg: &ValueConfig,
     mut record: Option<&mut TrustRegionRecord>,
 ) -> ValueDiagnostics {
-    let (obs, n) = (&trace.acts[0][..], trace.n);
-    let (old, mut d) = start(trace.output().to_vec(), targets, cfg);
-    let reject = |mut d: ValueDiagnostics, why: &str| {
-        d.rejection = Some(why.into());
-        d.loss_after = d.loss_before;
-        d.explained_variance_after = d.explained_variance_before;
-        d
-    };
-    if n == 0 || !obs.iter().chain(targets).all(|x| x.is_finite()) {
-        return reject(d, "empty batch or non-finite data");
+    let mut fit = TrustRegionFit::new(vf, trace, targets, cfg, record.is_some());
+    loop {
+        if let Some(d) = fit.step(vf, trace, targets, cfg, record.as_deref_mut()) {
+            return d;
+        }
     }
-    let sigma2 = d.loss_before;
-    if sigma2 <= 1e-300 || !sigma2.is_finite() {
-        return reject(d, "the value function already fits the targets");
-    }
-    let g = squared_error_gradient(&vf.net, trace, targets);
-    let h_apply = |v: &[f64]| gauss_newton_product(&vf.net, trace, v, cfg.cg_damping);
-    let mut iterates = Vec::new();
-    let cg =
-        conjugate_gradient_observed(h_apply, &g, cfg.cg_iterations, cfg.cg_residual_tol, |x| {
-            if record.is_some() {
-                iterates.push(x.to_vec());
-            }
-        });
-    d.cg_residuals = cg.residual_norms;
-    // The loss's Gauss-Newton Hessian is 2H, so the full Gauss-Newton step is −H⁻¹g / 2.
-    let s: Vec<f64> = cg.x.iter().map(|x| -0.5 * x).collect();
-    let shs = dot(&s, &h_apply(&s));
-    if let Some(r) = record.as_deref_mut() {
-        *r = TrustRegionRecord {
-            gradient: g.clone(),
-            cg_iterates: iterates,
-            direction: s.clone(),
-            shs,
-            trials: Vec::new(),
+}
+
+/// An eq.-30 fit in progress, for callers that spread it over animation frames: each
+/// [`TrustRegionFit::step`] does one pass over the batch or so (a CG iteration, or one trial of
+/// the back-off loop). Stepping it to the end is [`fit_trust_region_recorded`], bit for bit
+/// (that function is this loop).
+pub struct TrustRegionFit {
+    old: Vec<f64>,
+    d: ValueDiagnostics,
+    stage: FitStage,
+    recording: bool,
+}
+
+enum FitStage {
+    /// Solving (H + damping·I) x = g.
+    Solve {
+        g: Vec<f64>,
+        cg: CgState,
+        iterates: Vec<Vec<f64>>,
+    },
+    /// Trying α s, α halving after each rejected trial; `k` trials so far.
+    Trials {
+        s: Vec<f64>,
+        alpha: f64,
+        phi_old: Vec<f64>,
+        k: usize,
+    },
+    /// Over (the diagnostics are taken by the step that ends the fit).
+    Done(Option<ValueDiagnostics>),
+}
+
+fn rejected(mut d: ValueDiagnostics, why: &str) -> ValueDiagnostics {
+    d.rejection = Some(why.into());
+    d.loss_after = d.loss_before;
+    d.explained_variance_after = d.explained_variance_before;
+    d
+}
+
+impl TrustRegionFit {
+    /// Starts a fit of `vf` to `targets` from its `trace` on the batch: checks the data and
+    /// takes the gradient (one reverse pass). `recording`: whether the steps will be given a
+    /// record to fill.
+    pub fn new(
+        vf: &ValueFunction,
+        trace: &Trace,
+        targets: &[f64],
+        cfg: &ValueConfig,
+        recording: bool,
+    ) -> Self {
+        let (obs, n) = (&trace.acts[0][..], trace.n);
+        let (old, d) = start(trace.output().to_vec(), targets, cfg);
+        let done = |old, d| TrustRegionFit {
+            old,
+            d: ValueDiagnostics::default(),
+            stage: FitStage::Done(Some(d)),
+            recording,
         };
+        if n == 0 || !obs.iter().chain(targets).all(|x| x.is_finite()) {
+            return done(old, rejected(d, "empty batch or non-finite data"));
+        }
+        let sigma2 = d.loss_before;
+        if sigma2 <= 1e-300 || !sigma2.is_finite() {
+            return done(
+                old,
+                rejected(d, "the value function already fits the targets"),
+            );
+        }
+        let g = squared_error_gradient(&vf.net, trace, targets);
+        let cg = CgState::new(&g, cfg.cg_iterations);
+        TrustRegionFit {
+            old,
+            d,
+            stage: FitStage::Solve {
+                g,
+                cg,
+                iterates: Vec::new(),
+            },
+            recording,
+        }
     }
-    if !(shs.is_finite() && shs > 0.0 && s.iter().all(|x| x.is_finite())) {
-        return reject(d, "non-finite or non-positive step direction");
-    }
-    // ½ (αs)ᵀ (H/σ²) (αs) = ε; never past the Gauss-Newton minimum (α ≤ 1).
-    let mut alpha = (2.0 * cfg.epsilon * sigma2 / shs).sqrt().min(1.0);
-    let phi_old = vf.net.params.clone();
-    for k in 0..=cfg.max_backoffs {
-        vf.net.params = phi_old.iter().zip(&s).map(|(p, x)| p + alpha * x).collect();
-        let new = vf.predict(obs, n);
-        let c = constraint_value(&new, &old, sigma2);
-        let loss = mse(&new, targets);
-        let accepted = c <= cfg.epsilon && loss < sigma2;
-        if let Some(r) = record.as_deref_mut() {
-            r.trials.push(ValueTrial {
+
+    /// Does the next piece of the fit; `Some` with the fit's diagnostics once it is over (the
+    /// parameters then hold the accepted step, or the old ones bit for bit). `record` is filled
+    /// as [`fit_trust_region_recorded`] fills it.
+    pub fn step(
+        &mut self,
+        vf: &mut ValueFunction,
+        trace: &Trace,
+        targets: &[f64],
+        cfg: &ValueConfig,
+        record: Option<&mut TrustRegionRecord>,
+    ) -> Option<ValueDiagnostics> {
+        let (obs, n) = (&trace.acts[0][..], trace.n);
+        let h_apply = |net: &Mlp, v: &[f64]| gauss_newton_product(net, trace, v, cfg.cg_damping);
+        match &mut self.stage {
+            FitStage::Done(d) => d.take(),
+            FitStage::Solve { g, cg, iterates } => {
+                if cg.step(&mut |v: &[f64]| h_apply(&vf.net, v), cfg.cg_residual_tol) {
+                    if self.recording {
+                        iterates.push(cg.x().to_vec());
+                    }
+                    return None;
+                }
+                let (g, iterates) = (std::mem::take(g), std::mem::take(iterates));
+                let cg = std::mem::replace(cg, CgState::new(&[], 0)).finish();
+                let mut d = std::mem::take(&mut self.d);
+                d.cg_residuals = cg.residual_norms;
+                // The loss's Gauss-Newton Hessian is 2H, so the full Gauss-Newton step is −H⁻¹g / 2.
+                let s: Vec<f64> = cg.x.iter().map(|x| -0.5 * x).collect();
+                let shs = dot(&s, &h_apply(&vf.net, &s));
+                if let Some(r) = record {
+                    *r = TrustRegionRecord {
+                        gradient: g,
+                        cg_iterates: iterates,
+                        direction: s.clone(),
+                        shs,
+                        trials: Vec::new(),
+                    };
+                }
+                if !(shs.is_finite() && shs > 0.0 && s.iter().all(|x| x.is_finite())) {
+                    self.stage = FitStage::Done(None);
+                    return Some(rejected(d, "non-finite or non-positive step direction"));
+                }
+                // ½ (αs)ᵀ (H/σ²) (αs) = ε; never past the Gauss-Newton minimum (α ≤ 1).
+                let alpha = (2.0 * cfg.epsilon * d.loss_before / shs).sqrt().min(1.0);
+                self.d = d;
+                self.stage = FitStage::Trials {
+                    s,
+                    alpha,
+                    phi_old: vf.net.params.clone(),
+                    k: 0,
+                };
+                None
+            }
+            FitStage::Trials {
+                s,
                 alpha,
-                constraint: c,
-                loss,
-                accepted,
-            });
+                phi_old,
+                k,
+            } => {
+                let sigma2 = self.d.loss_before;
+                vf.net.params = phi_old
+                    .iter()
+                    .zip(s.iter())
+                    .map(|(p, x)| p + *alpha * x)
+                    .collect();
+                let new = vf.predict(obs, n);
+                let c = constraint_value(&new, &self.old, sigma2);
+                let loss = mse(&new, targets);
+                let accepted = c <= cfg.epsilon && loss < sigma2;
+                if let Some(r) = record {
+                    r.trials.push(ValueTrial {
+                        alpha: *alpha,
+                        constraint: c,
+                        loss,
+                        accepted,
+                    });
+                }
+                let mut d = std::mem::take(&mut self.d);
+                if accepted {
+                    d.accepted = true;
+                    d.backoffs = *k;
+                    d.alpha = *alpha;
+                    self.stage = FitStage::Done(None);
+                    return Some(finished(&new, targets, &self.old, d));
+                }
+                *alpha *= 0.5;
+                *k += 1;
+                if *k > cfg.max_backoffs {
+                    vf.net.params = std::mem::take(phi_old);
+                    d.backoffs = cfg.max_backoffs;
+                    self.stage = FitStage::Done(None);
+                    return Some(rejected(
+                        d,
+                        "no step met the constraint and lowered the loss",
+                    ));
+                }
+                self.d = d;
+                None
+            }
         }
-        if accepted {
-            d.accepted = true;
-            d.backoffs = k;
-            d.alpha = alpha;
-            return finished(&new, targets, &old, d);
-        }
-        alpha *= 0.5;
     }
-    vf.net.params = phi_old;
-    d.backoffs = cfg.max_backoffs;
-    reject(d, "no step met the constraint and lowered the loss")
 }
 
 /// The unconstrained comparison: `epochs` passes of minibatch Adam on (1/B)Σ(V − V̂)², with

@@ -1,4 +1,4 @@
-//! "λ and learning": the paper's cart-pole experiment, trained live, one iteration per tick.
+//! "λ and learning": the paper's cart-pole experiment, trained live, a slice of an iteration per tick.
 //!
 //! Each curve is a set of independent TRPO runs (linear policy, 20-unit value network, 20
 //! trajectories per batch, as in the paper) that differ only in λ, or that use the paper's
@@ -137,19 +137,24 @@ impl LambdaLearning {
         self.running = false;
     }
 
-    /// Advances the run that is furthest behind by one iteration; false when all are done.
+    /// Advances the run that is furthest behind by one slice of an iteration (a share of its
+    /// episodes, or one pass of its update over the batch: [`Trainer::advance`]), so that a
+    /// frame of the page's pump holds a few slices instead of one whole iteration of up to
+    /// 20,000 steps; false when all are done. A run that began an iteration finishes it first.
     pub fn advance(&mut self) -> bool {
         let target = self.iterations;
         let Some(run) = self
             .runs
             .iter_mut()
             .filter(|r| r.returns.len() < target)
-            .min_by_key(|r| r.returns.len())
+            .min_by_key(|r| (!r.trainer.mid_iteration(), r.returns.len()))
         else {
             self.running = false;
             return false;
         };
-        let report = run.trainer.iterate();
+        let Some(report) = run.trainer.advance() else {
+            return true;
+        };
         run.returns.push(report.mean_return);
         let more = self.runs.iter().any(|r| r.returns.len() < target);
         self.running = more;
@@ -319,7 +324,9 @@ mod tests {
                 "{lens:?}"
             );
         }
-        assert_eq!(ticks, CURVES.len() * 3);
+        // Each iteration takes several ticks (its collection, V, the policy step, the fit's
+        // CG iterations and trials), so no tick holds a whole iteration.
+        assert!(ticks > 4 * CURVES.len() * 3, "{ticks} ticks");
         let curves = w.curves();
         assert!(curves.iter().all(|c| c.len() == 3));
         assert!(
