@@ -30,7 +30,10 @@ const KB = 1000;
 // exact gradient-bias and GAE-moment readouts, the page edge's native logic (src/page, the
 // handle's listener bookkeeping) and the one-declaration parameters grew the widgets module from
 // 245 to 255 KB gzipped (measured.md, "Bytes"); the page budget of 450 KB still holds.
-const BUDGET = { chapter: 450 * KB, chapterWasm: 260 * KB, embed: 300 * KB, walker: 700 * KB };
+// On 2026-12-24 both went up by 2 KB, said here: λ learning's training in frame-sized slices
+// (Trainer::advance with a resumable CG and eq. 30 fit) added 1.7 KB gzipped to the module, and
+// chapter 8, the heaviest page, stood at 449 of its 450 KB (measured.md, "Bytes").
+const BUDGET = { chapter: 452 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
 /// A static server like `make serve`'s, with CORS open to every origin (the host pages load
 /// the widgets from another origin).
 const CORS = { "access-control-allow-origin": "*" };

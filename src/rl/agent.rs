@@ -297,7 +297,10 @@ impl<E: Env> Trainer<E> {
     /// Runs one iteration: collect a batch with the current policy, compute advantages with
     /// the current value function, take a TRPO step, then fit the value function.
     pub fn iterate(&mut self) -> IterationReport {
-        // An iteration begun in slices is finished, not dropped.
+        // An iteration begun in slices is finished, not dropped. Only the chapters' widgets
+        // slice iterations; without this loop the walker's module, which never does, leaves
+        // [`Trainer::advance`] out for each of its bodies (7 KB gzipped).
+        #[cfg(feature = "widgets")]
         while self.slice.is_some() {
             if let Some(report) = self.advance() {
                 return report;
