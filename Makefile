@@ -44,8 +44,8 @@ clean:
 # scripts/cluster/ runs it in shards (every core, Slurm, Kubernetes): README, "The λ study on a cluster".
 # `make walker-study-pd` runs the PD-target variant (150 iterations), `make walker-study-quadruped`
 # the quadruped's (100 iterations, evaluated every 5, its own settings), `make walker-study-getup`
-# getting up's (2,000 iterations, evaluated every 25: about three hours on 2 cores, not yet run
-# here; a cluster shards it as the biped's).
+# getting up's (2,000 iterations, evaluated every 25: about three hours on 2 cores; run here to
+# 500 iterations only, chapter 8; a cluster shards it as the biped's).
 .PHONY: walker-study walker-study-pd walker-study-quadruped walker-study-getup
 walker-study:
 	cargo build --release --bin walker
