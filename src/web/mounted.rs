@@ -316,9 +316,15 @@ fn warm_up(name: &'static str) {
             } else if let Some(a) = actions.get(*i - params.len()) {
                 w.act(a.id);
             }
-            // One slice of any work the step queued: its code is compiled too.
-            if w.pending() {
+            // Slices of any work the step queued, for up to 8 ms of this idle moment: their code
+            // is compiled too (λ learning's first iteration takes about 15 slices, each with
+            // code of its own: collection, V, the policy step, the fit's CG and trials).
+            let start = dom::now_ms();
+            while w.pending() {
                 w.tick();
+                if dom::now_ms() - start > 8.0 {
+                    break;
+                }
             }
             *i += 1;
             *i >= steps
