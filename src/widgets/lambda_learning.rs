@@ -14,6 +14,7 @@ use crate::rl::agent::{Baseline, TrainConfig, Trainer};
 use crate::widget::{Action, ParamSpec, Readout, Widget, param_methods, params};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::cell::Cell;
 
 // Anything but the iteration count changes what the runs are: they start again.
 params! { LambdaLearning;
@@ -71,6 +72,9 @@ pub struct LambdaLearning {
     seed: u64,
     runs: Vec<Run>,
     running: bool,
+    /// An iteration finished since the chart was last drawn: only then does a frame of
+    /// training change the picture (most frames hold slices of an iteration still under way).
+    unseen: Cell<bool>,
 }
 
 impl Default for LambdaLearning {
@@ -82,6 +86,7 @@ impl Default for LambdaLearning {
             seed: SEED.default as u64,
             runs: Vec::new(),
             running: false,
+            unseen: Cell::new(false),
         }
     }
 }
@@ -156,6 +161,7 @@ impl LambdaLearning {
             return true;
         };
         run.returns.push(report.mean_return);
+        self.unseen.set(true);
         let more = self.runs.iter().any(|r| r.returns.len() < target);
         self.running = more;
         more
@@ -201,6 +207,10 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
         self.running
     }
 
+    fn draws_progress(&self) -> bool {
+        self.unseen.get()
+    }
+
     param_methods!();
 
     fn readouts(&self) -> Vec<Readout> {
@@ -233,6 +243,7 @@ impl<DB: DrawingBackend> Widget<DB> for LambdaLearning {
     }
 
     fn draw(&self, area: &DrawingArea<DB, Shift>, t: &Theme) -> DrawResult {
+        self.unseen.set(false);
         area.fill(&t.paper)?;
         let curves = self.curves();
         let top = curves
@@ -335,6 +346,30 @@ mod tests {
                 .flatten()
                 .all(|(m, se)| m.is_finite() && *se == 0.0)
         );
+    }
+
+    /// The pump redraws after a frame of training only when an iteration finished in it.
+    #[test]
+    fn only_a_finished_iteration_asks_for_a_redraw() {
+        let mut w = small();
+        Widget::<SVGBackend>::act(&mut w, "run");
+        let done = |w: &LambdaLearning| w.runs.iter().map(|r| r.returns.len()).sum::<usize>();
+        let (mut quiet, mut fresh) = (0, 0);
+        while Widget::<SVGBackend>::pending(&w) {
+            let before = done(&w);
+            Widget::<SVGBackend>::tick(&mut w);
+            let progress = Widget::<SVGBackend>::draws_progress(&w);
+            assert_eq!(progress, done(&w) > before);
+            if progress {
+                fresh += 1;
+                crate::render::widget_svg(&w, 400).expect("draws");
+                assert!(!Widget::<SVGBackend>::draws_progress(&w));
+            } else {
+                quiet += 1;
+            }
+        }
+        assert_eq!(fresh, CURVES.len() * 3);
+        assert!(quiet > fresh, "{quiet} ticks without a finished iteration");
     }
 
     #[test]
