@@ -201,14 +201,17 @@ pub struct Trainer<E: Env> {
     iteration: usize,
     total_steps: usize,
     /// The iteration under way in [`Trainer::advance`], between its slices.
+    #[cfg(feature = "widgets")]
     slice: Option<Slice>,
 }
 
 /// Steps of experience one collecting slice of [`Trainer::advance`] adds at most (it finishes
 /// the episode it is in): a cart-pole batch of 20,000 steps in five or six slices.
+#[cfg(feature = "widgets")]
 pub const SLICE_STEPS: usize = 4_000;
 
 /// Where an iteration run by [`Trainer::advance`] stands: what its next slice does.
+#[cfg(feature = "widgets")]
 enum Slice {
     /// Collecting the batch.
     Collect(Experience),
@@ -221,6 +224,7 @@ enum Slice {
 }
 
 /// The value fit of an iteration run in slices, with what its report needs.
+#[cfg(feature = "widgets")]
 struct FitSlice {
     batch: Batch,
     trace: Trace,
@@ -290,6 +294,7 @@ impl<E: Env> Trainer<E> {
             rng: seeded(seed ^ 0x9E37_79B9_7F4A_7C15),
             iteration: 0,
             total_steps: 0,
+            #[cfg(feature = "widgets")]
             slice: None,
         }
     }
@@ -297,9 +302,9 @@ impl<E: Env> Trainer<E> {
     /// Runs one iteration: collect a batch with the current policy, compute advantages with
     /// the current value function, take a TRPO step, then fit the value function.
     pub fn iterate(&mut self) -> IterationReport {
-        // An iteration begun in slices is finished, not dropped. Only the chapters' widgets
-        // slice iterations; without this loop the walker's module, which never does, leaves
-        // [`Trainer::advance`] out for each of its bodies (7 KB gzipped).
+        // An iteration begun in slices is finished, not dropped. (Only builds with the chapters'
+        // widgets slice: the walker's module, whose workers train whole iterations, would
+        // otherwise hold the slicing code once for each of its bodies, 7 KB gzipped.)
         #[cfg(feature = "widgets")]
         while self.slice.is_some() {
             if let Some(report) = self.advance() {
@@ -445,7 +450,9 @@ impl<E: Env> Trainer<E> {
     /// V on the batch, the policy step, a CG iteration or a trial of the value fit), and
     /// returns the iteration's report when the slice finished it: for a widget that trains
     /// across animation frames. Slices until a report give what [`Trainer::iterate`] gives,
-    /// bit for bit. A segmented batch is not sliced: its whole iteration is one slice.
+    /// bit for bit. A segmented batch is not sliced: its whole iteration is one slice, as is
+    /// every iteration in a build without the chapters' widgets.
+    #[cfg(feature = "widgets")]
     pub fn advance(&mut self) -> Option<IterationReport> {
         #[cfg(feature = "walker")]
         if self.segmented() {
@@ -516,8 +523,21 @@ impl<E: Env> Trainer<E> {
     }
 
     /// Whether an iteration is under way in [`Trainer::advance`]'s slices.
+    #[cfg(feature = "widgets")]
     pub fn mid_iteration(&self) -> bool {
         self.slice.is_some()
+    }
+
+    /// [`Trainer::advance`] without the chapters' widgets: a whole iteration each call.
+    #[cfg(not(feature = "widgets"))]
+    pub fn advance(&mut self) -> Option<IterationReport> {
+        Some(self.iterate())
+    }
+
+    /// Never, without the chapters' widgets.
+    #[cfg(not(feature = "widgets"))]
+    pub fn mid_iteration(&self) -> bool {
+        false
     }
 
     /// Fits V to `targets` from its `trace` on the batch (eq. 30 or the unconstrained fit),
@@ -721,6 +741,7 @@ mod tests {
     /// bit, whether the batch is many episodes of a step count (several collecting slices) or
     /// a trajectory count, with a value function (fit in slices) or the time-dependent baseline.
     #[test]
+    #[cfg(feature = "widgets")]
     fn slices_of_an_iteration_add_up_to_the_iteration() {
         let configs = [
             TrainConfig::default(),
