@@ -497,8 +497,7 @@ impl<E: Env> Trainer<E> {
                     return Some(self.report(&batch, trpo, Some(value)));
                 }
                 let vf = self.agent.value.as_ref().expect("a trace comes from V");
-                let fit =
-                    value::TrustRegionFit::new(vf, &trace, &targets, &self.config.value, false);
+                let fit = value::TrustRegionFit::new(vf, &trace, &targets, &self.config.value);
                 Slice::Fit(Box::new(FitSlice {
                     batch,
                     trace,

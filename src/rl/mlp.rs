@@ -846,10 +846,6 @@ mod tests {
         }
     }
 
-    /// Every pass of the fast code against the plain loops it replaced, bit for bit: the
-    /// widths cover both dense kernels, every tile width and both ways of summing a weight
-    /// gradient; the batch sizes cover one row, a last block of fewer than 4 rows (where the
-    /// summation order switches), exact blocks and a ragged last row group.
     #[test]
     fn forward_passes_split_over_threads_are_the_same_bits() {
         // Wide and narrow layers (both kernels), 5,003 rows: three runs of 1,668, 1,668, 1,667.
@@ -868,6 +864,10 @@ mod tests {
         assert_eq!(net.on_rows(&x[..7 * 100], 100, |_, m| m), [100]);
     }
 
+    /// Every pass of the fast code against the plain loops it replaced, bit for bit: the
+    /// widths cover both dense kernels, every tile width and both ways of summing a weight
+    /// gradient; the batch sizes cover one row, a last block of fewer than 4 rows (where the
+    /// summation order switches), exact blocks and a ragged last row group.
     #[test]
     fn fast_passes_are_bit_identical_to_the_plain_loops() {
         let shapes = [

@@ -246,7 +246,7 @@ pub fn fit_trust_region_recorded(
     cfg: &ValueConfig,
     mut record: Option<&mut TrustRegionRecord>,
 ) -> ValueDiagnostics {
-    let mut fit = TrustRegionFit::new(vf, trace, targets, cfg, record.is_some());
+    let mut fit = TrustRegionFit::new(vf, trace, targets, cfg);
     loop {
         if let Some(d) = fit.step(vf, trace, targets, cfg, record.as_deref_mut()) {
             return d;
@@ -259,27 +259,28 @@ pub fn fit_trust_region_recorded(
 /// the back-off loop). Stepping it to the end is [`fit_trust_region_recorded`], bit for bit
 /// (that function is this loop).
 pub struct TrustRegionFit {
+    /// V_old on the batch.
     old: Vec<f64>,
-    d: ValueDiagnostics,
     stage: FitStage,
-    recording: bool,
 }
 
 enum FitStage {
     /// Solving (H + damping·I) x = g.
     Solve {
+        d: ValueDiagnostics,
         g: Vec<f64>,
         cg: CgState,
         iterates: Vec<Vec<f64>>,
     },
     /// Trying α s, α halving after each rejected trial; `k` trials so far.
     Trials {
+        d: ValueDiagnostics,
         s: Vec<f64>,
         alpha: f64,
         phi_old: Vec<f64>,
         k: usize,
     },
-    /// Over (the diagnostics are taken by the step that ends the fit).
+    /// Over: the diagnostics until a step takes them, then none.
     Done(Option<ValueDiagnostics>),
 }
 
@@ -292,50 +293,32 @@ fn rejected(mut d: ValueDiagnostics, why: &str) -> ValueDiagnostics {
 
 impl TrustRegionFit {
     /// Starts a fit of `vf` to `targets` from its `trace` on the batch: checks the data and
-    /// takes the gradient (one reverse pass). `recording`: whether the steps will be given a
-    /// record to fill.
-    pub fn new(
-        vf: &ValueFunction,
-        trace: &Trace,
-        targets: &[f64],
-        cfg: &ValueConfig,
-        recording: bool,
-    ) -> Self {
+    /// takes the gradient (one reverse pass).
+    pub fn new(vf: &ValueFunction, trace: &Trace, targets: &[f64], cfg: &ValueConfig) -> Self {
         let (obs, n) = (&trace.acts[0][..], trace.n);
         let (old, d) = start(trace.output().to_vec(), targets, cfg);
-        let done = |old, d| TrustRegionFit {
-            old,
-            d: ValueDiagnostics::default(),
-            stage: FitStage::Done(Some(d)),
-            recording,
-        };
-        if n == 0 || !obs.iter().chain(targets).all(|x| x.is_finite()) {
-            return done(old, rejected(d, "empty batch or non-finite data"));
-        }
-        let sigma2 = d.loss_before;
-        if sigma2 <= 1e-300 || !sigma2.is_finite() {
-            return done(
-                old,
-                rejected(d, "the value function already fits the targets"),
-            );
-        }
-        let g = squared_error_gradient(&vf.net, trace, targets);
-        let cg = CgState::new(&g, cfg.cg_iterations);
-        TrustRegionFit {
-            old,
-            d,
-            stage: FitStage::Solve {
+        let stage = if n == 0 || !obs.iter().chain(targets).all(|x| x.is_finite()) {
+            FitStage::Done(Some(rejected(d, "empty batch or non-finite data")))
+        } else if d.loss_before <= 1e-300 || !d.loss_before.is_finite() {
+            FitStage::Done(Some(rejected(
+                d,
+                "the value function already fits the targets",
+            )))
+        } else {
+            let g = squared_error_gradient(&vf.net, trace, targets);
+            FitStage::Solve {
+                d,
+                cg: CgState::new(&g, cfg.cg_iterations),
                 g,
-                cg,
                 iterates: Vec::new(),
-            },
-            recording,
-        }
+            }
+        };
+        TrustRegionFit { old, stage }
     }
 
     /// Does the next piece of the fit; `Some` with the fit's diagnostics once it is over (the
-    /// parameters then hold the accepted step, or the old ones bit for bit). `record` is filled
-    /// as [`fit_trust_region_recorded`] fills it.
+    /// parameters then hold the accepted step, or the old ones bit for bit). Given the same
+    /// `record` at every step, it is filled as [`fit_trust_region_recorded`] fills it.
     pub fn step(
         &mut self,
         vf: &mut ValueFunction,
@@ -346,18 +329,23 @@ impl TrustRegionFit {
     ) -> Option<ValueDiagnostics> {
         let (obs, n) = (&trace.acts[0][..], trace.n);
         let h_apply = |net: &Mlp, v: &[f64]| gauss_newton_product(net, trace, v, cfg.cg_damping);
-        match &mut self.stage {
-            FitStage::Done(d) => d.take(),
-            FitStage::Solve { g, cg, iterates } => {
+        // The stage is taken and the next one put back; `Done(None)` ends the fit.
+        match std::mem::replace(&mut self.stage, FitStage::Done(None)) {
+            FitStage::Done(d) => d,
+            FitStage::Solve {
+                mut d,
+                g,
+                mut cg,
+                mut iterates,
+            } => {
                 if cg.step(&mut |v: &[f64]| h_apply(&vf.net, v), cfg.cg_residual_tol) {
-                    if self.recording {
+                    if record.is_some() {
                         iterates.push(cg.x().to_vec());
                     }
+                    self.stage = FitStage::Solve { d, g, cg, iterates };
                     return None;
                 }
-                let (g, iterates) = (std::mem::take(g), std::mem::take(iterates));
-                let cg = std::mem::replace(cg, CgState::new(&[], 0)).finish();
-                let mut d = std::mem::take(&mut self.d);
+                let cg = cg.finish();
                 d.cg_residuals = cg.residual_norms;
                 // The loss's Gauss-Newton Hessian is 2H, so the full Gauss-Newton step is −H⁻¹g / 2.
                 let s: Vec<f64> = cg.x.iter().map(|x| -0.5 * x).collect();
@@ -372,13 +360,12 @@ impl TrustRegionFit {
                     };
                 }
                 if !(shs.is_finite() && shs > 0.0 && s.iter().all(|x| x.is_finite())) {
-                    self.stage = FitStage::Done(None);
                     return Some(rejected(d, "non-finite or non-positive step direction"));
                 }
                 // ½ (αs)ᵀ (H/σ²) (αs) = ε; never past the Gauss-Newton minimum (α ≤ 1).
                 let alpha = (2.0 * cfg.epsilon * d.loss_before / shs).sqrt().min(1.0);
-                self.d = d;
                 self.stage = FitStage::Trials {
+                    d,
                     s,
                     alpha,
                     phi_old: vf.net.params.clone(),
@@ -387,49 +374,47 @@ impl TrustRegionFit {
                 None
             }
             FitStage::Trials {
+                mut d,
                 s,
                 alpha,
                 phi_old,
                 k,
             } => {
-                let sigma2 = self.d.loss_before;
-                vf.net.params = phi_old
-                    .iter()
-                    .zip(s.iter())
-                    .map(|(p, x)| p + *alpha * x)
-                    .collect();
+                let sigma2 = d.loss_before;
+                vf.net.params = phi_old.iter().zip(&s).map(|(p, x)| p + alpha * x).collect();
                 let new = vf.predict(obs, n);
                 let c = constraint_value(&new, &self.old, sigma2);
                 let loss = mse(&new, targets);
                 let accepted = c <= cfg.epsilon && loss < sigma2;
                 if let Some(r) = record {
                     r.trials.push(ValueTrial {
-                        alpha: *alpha,
+                        alpha,
                         constraint: c,
                         loss,
                         accepted,
                     });
                 }
-                let mut d = std::mem::take(&mut self.d);
                 if accepted {
                     d.accepted = true;
-                    d.backoffs = *k;
-                    d.alpha = *alpha;
-                    self.stage = FitStage::Done(None);
+                    d.backoffs = k;
+                    d.alpha = alpha;
                     return Some(finished(&new, targets, &self.old, d));
                 }
-                *alpha *= 0.5;
-                *k += 1;
-                if *k > cfg.max_backoffs {
-                    vf.net.params = std::mem::take(phi_old);
+                if k + 1 > cfg.max_backoffs {
+                    vf.net.params = phi_old;
                     d.backoffs = cfg.max_backoffs;
-                    self.stage = FitStage::Done(None);
                     return Some(rejected(
                         d,
                         "no step met the constraint and lowered the loss",
                     ));
                 }
-                self.d = d;
+                self.stage = FitStage::Trials {
+                    d,
+                    s,
+                    alpha: alpha * 0.5,
+                    phi_old,
+                    k: k + 1,
+                };
                 None
             }
         }
