@@ -33,7 +33,12 @@ const KB = 1000;
 // On 2026-12-24 both went up by 2 KB, said here: λ learning's training in frame-sized slices
 // (Trainer::advance with a resumable CG and eq. 30 fit) added 1.7 KB gzipped to the module, and
 // chapter 8, the heaviest page, stood at 449 of its 450 KB (measured.md, "Bytes").
-const BUDGET = { chapter: 452 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
+// On 2026-12-25 the walker's went from 700 to 705 KB, said here: the page's learner hands each
+// iteration's value fit to a collector and takes its policy step meanwhile (issue 21), which
+// made two workers' training 76 % of one worker's time instead of 88 % and added 7 KB gzipped to
+// the module; leaving out code its page never runs (the plain value fit, mirrored samples) took
+// 2 KB back, and the page stood at 702 KB (measured.md, "Bytes").
+const BUDGET = { chapter: 452 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 705 * KB };
 /// A static server like `make serve`'s, with CORS open to every origin (the host pages load
 /// the widgets from another origin).
 const CORS = { "access-control-allow-origin": "*" };

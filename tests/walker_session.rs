@@ -5,6 +5,7 @@
 
 use gae_explained::charts::walker::curves::draw_curves;
 use gae_explained::locomotion::session::{RANGES, Session, Settings, page_schema};
+use gae_explained::rl::fit_order::FitOrder;
 
 fn small() -> Settings {
     Settings {
@@ -174,9 +175,48 @@ fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
             s.add(decode(&encode(&order.collect(body))).unwrap());
         }
         s.collect(&orders[0]);
-        stats.push(serde_json::to_string(&s.finish().unwrap()).unwrap());
+        let done = if workers == 1 {
+            s.finish().unwrap()
+        } else {
+            // With a collector to spare, the value fit goes to it (through the message
+            // encoding) while the learner takes the policy step.
+            let order = s
+                .begin_finish(true)
+                .unwrap()
+                .expect("a trust-region fit to order");
+            s.step_policy().unwrap();
+            let fitted = FitOrder::decode(&order.encode()).unwrap().run();
+            let fitted = s.read_fit(&fitted.encode()).unwrap();
+            s.end_finish(Some(fitted)).unwrap()
+        };
+        stats.push(serde_json::to_string(&done).unwrap());
     }
     (stats, params(&s))
+}
+
+#[test]
+fn the_steps_of_a_finish_are_refused_out_of_order_and_a_failed_fit_is_done_here() {
+    let mut s = Session::new(small());
+    assert!(s.step_policy().is_err(), "nothing to step on");
+    assert!(s.end_finish(None).is_err());
+    let orders = s.plan(1);
+    s.collect(&orders[0]);
+    let order = s.begin_finish(true).unwrap().expect("an order");
+    let err = s.end_finish(None).unwrap_err();
+    assert!(err.contains("policy step"), "{err}");
+    s.step_policy().unwrap();
+    // A network of another shape is refused, and the iteration can still end.
+    let mut wrong = order.clone().run();
+    wrong.value.net.sizes[1] += 1;
+    assert!(s.end_finish(Some(wrong)).unwrap_err().contains("shape"));
+    // The collector running the order failed: the learner fits V itself, to the same bits.
+    let here = s.end_finish(None).unwrap();
+    let mut t = Session::new(small());
+    assert_eq!(
+        serde_json::to_string(&here).unwrap(),
+        serde_json::to_string(&t.iterate()).unwrap()
+    );
+    assert_eq!(params(&s), params(&t));
 }
 
 #[test]

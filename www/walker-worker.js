@@ -15,7 +15,10 @@
 // in the collector role ({type: "init", role: "collector"}). Each iteration the learner plans
 // the batch's segments, posts each collector its order, collects its own share, adds the
 // collectors' segments as they arrive and finishes the iteration. The batch is the same bits
-// for any number of collectors, so the run is too.
+// for any number of collectors, so the run is too. With a collector to spare, the learner also
+// hands it the value fit (eq. 30) and takes the policy step meanwhile: the fit reads only the
+// batch and V, so run there it gives the bits it would give here (and if that collector fails,
+// the learner fits V itself).
 let glue = null;
 let wasm = null;
 let trainer = null;
@@ -78,8 +81,17 @@ function order(h, text) {
   });
 }
 
+// A value fit to one collector: resolves with the fitted value function's numbers.
+function orderFit(h, data) {
+  return new Promise((ok, no) => {
+    h.reply = (r) => (r.type === "fitted" ? ok(r.data) : no(new Error(r.message)));
+    h.worker.postMessage({ type: "fit", data }, [data.buffer]);
+  });
+}
+
 // Where the last iteration's time went, ms: planning and posting the orders, collecting the
-// learner's own share, waiting for the collectors' segments, and adding them plus the update.
+// learner's own share, waiting for the collectors' segments, the update here (joining, the
+// policy step, the evaluation), and waiting for a collector's value fit after the policy step.
 let phases = null;
 
 // One iteration with the batch shared among the collectors; its statistics as JSON.
@@ -95,8 +107,14 @@ async function iterateShared() {
   const parts = await Promise.all(pending);
   const t3 = performance.now();
   for (const data of parts) trainer.add_segments(data);
-  const stats = trainer.finish();
-  phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: performance.now() - t3 };
+  const data = trainer.begin_finish(helpers.length > 0);
+  const fitting = data === undefined ? null : orderFit(helpers[0], data);
+  trainer.step_policy();
+  const t4 = performance.now();
+  const fitted = fitting ? await fitting.catch(() => undefined) : undefined; // failed: fit here
+  const t5 = performance.now();
+  const stats = trainer.end_finish(fitted);
+  phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: t4 - t3 + performance.now() - t5, fit: t5 - t4 };
   return stats;
 }
 
@@ -150,11 +168,16 @@ async function handle(m) {
     return; // already reported
   }
   if (collector) {
-    // The collector role: orders in, segments out (transferred, not copied).
-    if (m.type !== "collect") return;
+    // The collector role: orders in, segments out (transferred, not copied); or a value fit
+    // in, the fitted value function out.
     try {
-      const data = collector.collect(m.order);
-      postMessage({ type: "segments", data }, [data.buffer]);
+      if (m.type === "collect") {
+        const data = collector.collect(m.order);
+        postMessage({ type: "segments", data }, [data.buffer]);
+      } else if (m.type === "fit") {
+        const data = collector.fit(m.data);
+        postMessage({ type: "fitted", data }, [data.buffer]);
+      }
     } catch (err) {
       postMessage({ type: "error", message: String((err && err.message) || err) });
     }
@@ -175,6 +198,9 @@ async function handle(m) {
     } else if (m.type === "train") {
       if (!trainer) fresh(m);
       if (!running) {
+        // A loop paused mid-iteration finishes that iteration first: two at once would plan
+        // over each other's batch and take each other's replies from the collectors.
+        if (busy) await busy.catch(() => {});
         running = true;
         generation++;
         loop(generation);

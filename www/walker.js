@@ -206,7 +206,8 @@ async function main() {
   });
   const showWorkers = (n) => {
     setText($("workers"), `${n} worker${n === 1 ? "" : "s"} collecting each batch of ${most} segments ` +
-      `(this browser reports ${cores} core${cores === 1 ? "" : "s"}); the run is the same bits for any count.`);
+      `(this browser reports ${cores} core${cores === 1 ? "" : "s"})${n > 1 ? ", one of them also fitting V while the learner takes the policy step" : ""}; ` +
+      "the run is the same bits for any count.");
   };
   showWorkers(askedWorkers());
 

@@ -7,6 +7,7 @@ use super::course::{COURSES, Course, CourseConfig, CourseEnv};
 use super::policy_file::{PolicyFile, TrainingRecord};
 use super::study::RACE_LAMBDAS;
 use crate::rl::agent::{Agent, IterationReport, TrainConfig, Trainer};
+use crate::rl::fit_order::{FitOrder, FittedValue};
 use crate::rl::policy::GaussianPolicy;
 use crate::rl::rollout::{BatchSize, Experience, RunningNorm};
 use crate::rl::segments::{self, SegmentSpec};
@@ -322,6 +323,9 @@ pub struct Session {
     /// The agent as it was when the iteration under way was planned (restored if its batch
     /// turns out poisoned), and the segments collected so far.
     pending: Option<(Agent, Vec<(usize, Experience)>)>,
+    /// The agent as it was when the iteration being finished in steps was planned
+    /// ([`Session::begin_finish`]).
+    learning: Option<Agent>,
 }
 
 fn nonfinite(r: &IterationReport) -> bool {
@@ -350,6 +354,7 @@ impl Session {
             discarded: 0,
             faults: 0,
             pending: None,
+            learning: None,
         };
         (session, notes)
     }
@@ -442,14 +447,46 @@ impl Session {
     /// Finishes the planned iteration once every segment is in; segments that do not make up
     /// the planned batch are refused, and the iteration can be planned again.
     pub fn finish(&mut self) -> Result<IterationStats, String> {
+        self.begin_finish(false)?;
+        self.step_policy()?;
+        self.end_finish(None)
+    }
+
+    /// [`Session::finish`] in three steps, so a page's learner can hand the value fit to a
+    /// collector and take its policy step meanwhile: this one joins the batch and, with
+    /// `order_fit`, returns the fit as an order ([`crate::rl::fit_order`]); then
+    /// [`Session::step_policy`]; then [`Session::end_finish`] with the fitted value function
+    /// (or `None` to fit here). The same bits as [`Session::finish`] either way.
+    pub fn begin_finish(&mut self, order_fit: bool) -> Result<Option<FitOrder>, String> {
         let (before, parts) = self.pending.take().ok_or("no iteration was planned")?;
-        let r = self.trainer.learn_from(parts)?;
+        let order = self.trainer.begin_learning(parts, order_fit)?;
+        self.learning = Some(before);
+        Ok(order)
+    }
+
+    /// The policy step of the iteration [`Session::begin_finish`] started.
+    pub fn step_policy(&mut self) -> Result<(), String> {
+        self.trainer.step_policy()
+    }
+
+    /// Reads a fitted value function another worker sent back ([`FittedValue::encode`]) for
+    /// the iteration under way, whose V_old gives its shape.
+    pub fn read_fit(&self, data: &[f64]) -> Result<FittedValue, String> {
+        let v = self.trainer.agent().value.as_ref();
+        FittedValue::decode(data, v.ok_or("this run has no value function to fit")?)
+    }
+
+    /// Ends the iteration [`Session::begin_finish`] started, with V fitted elsewhere or, given
+    /// `None`, here.
+    pub fn end_finish(&mut self, fitted: Option<FittedValue>) -> Result<IterationStats, String> {
+        let r = self.trainer.end_learning(fitted)?;
+        let before = self.learning.take().ok_or("no iteration was begun")?;
         Ok(self.account(before, r))
     }
 
     /// One iteration as the page runs it with `workers` workers: the learner's share collected
     /// here, every other worker's order by `collector` (a body of the same task), one after
-    /// another. The same bits as any other split ([`crate::rl::segments`]).
+    /// another, and the value fit run from its order. The same bits as any other split ([`crate::rl::segments`]).
     pub fn iterate_shared(
         &mut self,
         workers: usize,
@@ -463,7 +500,18 @@ impl Session {
             self.add(o.collect(collector));
         }
         self.collect(own);
-        self.finish()
+        // As the page's learner does with a collector to spare: the value fit goes out as an
+        // order (through its encoding, as in a message), the policy step runs here.
+        let order = self.begin_finish(true)?;
+        self.step_policy()?;
+        let fitted = match order {
+            Some(order) => {
+                let fitted = FitOrder::decode(&order.encode())?.run();
+                Some(self.read_fit(&fitted.encode())?)
+            }
+            None => None,
+        };
+        self.end_finish(fitted)
     }
 
     /// Runs one iteration. A batch with non-finite numbers is discarded: the agent (policy,

@@ -16,6 +16,8 @@
 //! ```
 
 use crate::envs::Env;
+#[cfg(feature = "walker")]
+use crate::rl::fit_order::{FitOrder, FittedValue};
 use crate::rl::mirror::Mirror;
 use crate::rl::mlp::Trace;
 use crate::rl::policy::GaussianPolicy;
@@ -191,10 +193,10 @@ pub struct Trainer<E: Env> {
     /// [`Trainer::learn_from`].
     #[cfg(feature = "walker")]
     planned: Option<Vec<SegmentSpec>>,
-    /// The next batch's segments, collected on the threads while the last value fit ran
-    /// ([`Trainer::iterate`] with collectors); its specs are in `planned`.
+    /// The iteration being finished in steps, between [`Trainer::begin_learning`] and
+    /// [`Trainer::end_learning`].
     #[cfg(feature = "walker")]
-    prefetched: Option<Vec<(usize, Experience)>>,
+    learning: Option<Learning>,
     config: TrainConfig,
     agent: Agent,
     rng: Rng,
@@ -221,6 +223,15 @@ enum Slice {
     Policy(Batch, Option<Trace>),
     /// Fitting V, one CG iteration or trial a slice.
     Fit(Box<FitSlice>),
+}
+
+/// An iteration finished in steps ([`Trainer::begin_learning`]): its batch, V_old's trace on
+/// it, and the policy step's record once it has run.
+#[cfg(feature = "walker")]
+struct Learning {
+    batch: Batch,
+    trace: Option<Trace>,
+    trpo: Option<TrpoDiagnostics>,
 }
 
 /// The value fit of an iteration run in slices, with what its report needs.
@@ -288,7 +299,7 @@ impl<E: Env> Trainer<E> {
             #[cfg(feature = "walker")]
             planned: None,
             #[cfg(feature = "walker")]
-            prefetched: None,
+            learning: None,
             config,
             agent,
             rng: seeded(seed ^ 0x9E37_79B9_7F4A_7C15),
@@ -314,13 +325,8 @@ impl<E: Env> Trainer<E> {
         // Segmented batches are a walker option (the chapter pages' module leaves them out).
         #[cfg(feature = "walker")]
         if self.segmented() {
-            let parts = match self.prefetched.take() {
-                Some(parts) => parts,
-                None => {
-                    let specs = self.plan().expect("a segmented batch has a plan");
-                    self.collect(&specs)
-                }
-            };
+            let specs = self.plan().expect("a segmented batch has a plan");
+            let parts = self.collect(&specs);
             let overlap = self.overlaps_value_fit();
             return self
                 .finish_planned(parts, overlap)
@@ -338,18 +344,42 @@ impl<E: Env> Trainer<E> {
         self.learn(batch, false)
     }
 
-    /// The rest of an iteration, once its batch is in. With `prefetch` (segmented batches
-    /// collected on threads), the next batch is planned and collected while the value function
-    /// is fitted: that batch needs the new policy and observation statistics but not the new
-    /// V, and the trust-region fit draws no random numbers, so the run is the same bits.
-    fn learn(&mut self, batch: Batch, prefetch: bool) -> IterationReport {
+    /// The rest of an iteration, once its batch is in. With `beside` (natively, with threads
+    /// to spare), the value function is fitted on a thread of its own while the policy takes
+    /// its step: each half reads only the batch, V_old's trace and its own network, and the
+    /// trust-region fit draws no random numbers, so the run is the same bits.
+    fn learn(&mut self, batch: Batch, beside: bool) -> IterationReport {
         let value_trace = self.value_trace(&batch);
-        let trpo = self.update_policy(&batch, value_trace.as_ref());
-        let value = value_trace.map(|trace| {
-            let targets = rollout::value_targets(&batch, self.config.gamma);
-            self.fit_value(&trace, &targets, prefetch)
-        });
-        self.report(&batch, trpo, value)
+        // Threads are native only: wasm leaves the code out (10 KB of the walker's module).
+        #[cfg(all(feature = "walker", not(target_arch = "wasm32")))]
+        if beside && let Some(trace) = &value_trace {
+            let (trpo, value) = self.update_beside_fit(&batch, trace);
+            return self.report(&batch, trpo, Some(value));
+        }
+        let _ = beside; // only walker builds fit on a thread
+        // The walker's builds run every iteration through the steps its page's learner takes,
+        // so its module holds one copy of them.
+        #[cfg(feature = "walker")]
+        {
+            self.learning = Some(Learning {
+                batch,
+                trace: value_trace,
+                trpo: None,
+            });
+            self.step_policy()
+                .expect("a batch to learn from, set just above");
+            self.end_learning(None)
+                .expect("the policy step ran just above")
+        }
+        #[cfg(not(feature = "walker"))]
+        {
+            let trpo = self.update_policy(&batch, value_trace.as_ref());
+            let value = value_trace.map(|trace| {
+                let targets = rollout::value_targets(&batch, self.config.gamma);
+                self.fit_value(&trace, &targets)
+            });
+            self.report(&batch, trpo, value)
+        }
     }
 
     /// V_φ(s_t) on the batch with its trace: for GAE now, and as V_old (with its trace) for the
@@ -366,10 +396,23 @@ impl<E: Env> Trainer<E> {
     fn update_policy(&mut self, batch: &Batch, value_trace: Option<&Trace>) -> TrpoDiagnostics {
         let cfg = &self.config;
         let advantages = self.advantages(batch, value_trace.map(|t| t.output()));
-        // Mirrored samples are a walker option; other builds leave the code out.
-        #[cfg(not(feature = "walker"))]
-        let mirrored: Option<(Vec<f64>, Vec<f64>, Vec<f64>)> = None;
-        #[cfg(feature = "walker")]
+        // Mirrored samples are an option of the walker's command line, not of its page (whose
+        // tasks never set it): other builds, the page's module among them, leave the code out.
+        #[cfg(not(all(
+            feature = "walker",
+            any(feature = "widgets", not(target_arch = "wasm32"))
+        )))]
+        let mirrored: Option<(Vec<f64>, Vec<f64>, Vec<f64>)> = {
+            debug_assert!(
+                cfg.mirror.is_none(),
+                "mirrored samples are not in this build"
+            );
+            None
+        };
+        #[cfg(all(
+            feature = "walker",
+            any(feature = "widgets", not(target_arch = "wasm32"))
+        ))]
         let mirrored = cfg.mirror.as_ref().map(|m| {
             // Mirror the raw observations, then normalise them as the policy sees states.
             let raw = m.observations(&batch.raw_obs);
@@ -493,7 +536,7 @@ impl<E: Env> Trainer<E> {
                 };
                 let targets = rollout::value_targets(&batch, self.config.gamma);
                 if self.config.value.fit != value::ValueFit::TrustRegion {
-                    let value = self.fit_value(&trace, &targets, false);
+                    let value = self.fit_value(&trace, &targets);
                     return Some(self.report(&batch, trpo, Some(value)));
                 }
                 let vf = self.agent.value.as_ref().expect("a trace comes from V");
@@ -539,14 +582,8 @@ impl<E: Env> Trainer<E> {
         false
     }
 
-    /// Fits V to `targets` from its `trace` on the batch (eq. 30 or the unconstrained fit),
-    /// collecting the next batch meanwhile when `prefetch` is set.
-    fn fit_value(&mut self, trace: &Trace, targets: &[f64], prefetch: bool) -> ValueDiagnostics {
-        #[cfg(feature = "walker")]
-        if prefetch {
-            return self.fit_value_collecting(trace, targets);
-        }
-        let _ = prefetch; // only walker builds collect on threads
+    /// Fits V to `targets` from its `trace` on the batch (eq. 30 or the unconstrained fit).
+    fn fit_value(&mut self, trace: &Trace, targets: &[f64]) -> ValueDiagnostics {
         let vf = self
             .agent
             .value
@@ -656,25 +693,112 @@ impl<E: Env> Trainer<E> {
         &mut self,
         parts: Vec<(usize, Experience)>,
     ) -> Result<IterationReport, String> {
-        self.finish_planned(parts, false)
+        self.begin_learning(parts, false)?;
+        self.step_policy()?;
+        self.end_learning(None)
     }
 
-    /// [`Trainer::learn_from`], collecting the next batch during the value fit if `prefetch`.
+    /// Starts finishing the planned iteration from its segments, in three steps that a page's
+    /// learner can spread over two workers: this one joins the batch and takes V_old's trace;
+    /// [`Trainer::step_policy`] takes the TRPO step; [`Trainer::end_learning`] fits V (or takes
+    /// the fit from elsewhere) and reports. With `order_fit` (and a trust-region fit) the value
+    /// fit comes back as an order to run elsewhere ([`FitOrder::run`]) meanwhile. The three
+    /// steps with no order make [`Trainer::learn_from`], bit for bit. Segments that do not
+    /// match the plan are refused and nothing changes.
+    pub fn begin_learning(
+        &mut self,
+        parts: Vec<(usize, Experience)>,
+        order_fit: bool,
+    ) -> Result<Option<FitOrder>, String> {
+        let specs = self.planned.as_ref().ok_or("no batch was planned")?;
+        let parts = segments::check(specs, parts)?;
+        self.planned = None;
+        let batch = segments::join(parts, self.agent.value.as_ref());
+        let trace = self.value_trace(&batch);
+        let order = match &self.agent.value {
+            Some(vf) if order_fit && self.config.value.fit == value::ValueFit::TrustRegion => {
+                Some(FitOrder {
+                    value: vf.clone(),
+                    config: self.config.value.clone(),
+                    obs: batch.obs.clone(),
+                    targets: rollout::value_targets(&batch, self.config.gamma),
+                })
+            }
+            _ => None,
+        };
+        self.learning = Some(Learning {
+            batch,
+            trace,
+            trpo: None,
+        });
+        Ok(order)
+    }
+
+    /// The TRPO step of the iteration [`Trainer::begin_learning`] started (once).
+    pub fn step_policy(&mut self) -> Result<(), String> {
+        let mut l = self
+            .learning
+            .take()
+            .ok_or("no batch is being learned from")?;
+        if l.trpo.is_none() {
+            l.trpo = Some(self.update_policy(&l.batch, l.trace.as_ref()));
+        }
+        self.learning = Some(l);
+        Ok(())
+    }
+
+    /// Ends the iteration: V is `fitted` elsewhere (from this iteration's order), or, with
+    /// `None`, fitted here (also what to do when the worker running the order failed).
+    pub fn end_learning(&mut self, fitted: Option<FittedValue>) -> Result<IterationReport, String> {
+        let l = self
+            .learning
+            .as_ref()
+            .ok_or("no batch is being learned from")?;
+        if l.trpo.is_none() {
+            return Err("the policy step has not run".into());
+        }
+        let value = match (fitted, &l.trace, &self.agent.value) {
+            (Some(f), Some(_), Some(vf)) => {
+                if f.value.net.sizes != vf.net.sizes {
+                    return Err("the fitted value network has the wrong shape".into());
+                }
+                Some(f)
+            }
+            (Some(_), _, _) => return Err("a value fit arrived for a run without one".into()),
+            (None, _, _) => None,
+        };
+        let l = self.learning.take().expect("checked above");
+        let trpo = l.trpo.expect("checked above");
+        let diagnostics = match (value, l.trace) {
+            (Some(f), _) => {
+                self.agent.value = Some(f.value);
+                Some(f.diagnostics)
+            }
+            (None, Some(trace)) => {
+                let targets = rollout::value_targets(&l.batch, self.config.gamma);
+                Some(self.fit_value(&trace, &targets))
+            }
+            (None, None) => None,
+        };
+        Ok(self.report(&l.batch, trpo, diagnostics))
+    }
+
+    /// [`Trainer::learn_from`], fitting V beside the policy step if `beside`.
     fn finish_planned(
         &mut self,
         parts: Vec<(usize, Experience)>,
-        prefetch: bool,
+        beside: bool,
     ) -> Result<IterationReport, String> {
         let specs = self.planned.as_ref().ok_or("no batch was planned")?;
         let parts = segments::check(specs, parts)?;
         self.planned = None;
         let batch = segments::join(parts, self.agent.value.as_ref());
-        Ok(self.learn(batch, prefetch))
+        Ok(self.learn(batch, beside))
     }
 
-    /// Whether [`Trainer::iterate`] collects the next batch while it fits V: natively, with
-    /// collecting threads, and with the trust-region fit (the unconstrained one shuffles with
-    /// the trainer's generator, which also seeds the next batch, so it keeps its turn).
+    /// Whether [`Trainer::iterate`] fits V on a thread beside the policy step: natively, with
+    /// collecting threads (so cores to spare), and with the trust-region fit (the unconstrained
+    /// one shuffles with the trainer's generator, which the policy step's half must not share).
     fn overlaps_value_fit(&self) -> bool {
         !cfg!(target_arch = "wasm32")
             && !self.helpers.is_empty()
@@ -682,37 +806,34 @@ impl<E: Env> Trainer<E> {
             && self.config.value.fit == value::ValueFit::TrustRegion
     }
 
-    /// Fits V while the threads collect the next batch, which is kept for the next
-    /// [`Trainer::iterate`]. The next batch's seed is drawn now, where the next iteration
-    /// would draw it: the fit in between draws none.
-    fn fit_value_collecting(&mut self, trace: &Trace, targets: &[f64]) -> ValueDiagnostics {
-        let specs = self.plan().expect("only segmented batches are prefetched");
-        let Trainer {
-            env,
-            helpers,
-            agent,
-            config,
-            rng,
-            ..
-        } = self;
-        let Agent {
-            policy,
-            value,
-            obs_norm,
-            ..
-        } = agent;
-        let vf = value.as_mut().expect("a trace comes from a value function");
-        let (fit, parts) = std::thread::scope(|scope| {
-            let collecting =
-                scope.spawn(|| collect_on(env, helpers, policy, obs_norm.as_ref(), &specs));
-            let fit = value::fit_traced(vf, trace, targets, &config.value, rng);
-            (
-                fit,
-                collecting.join().expect("a collecting thread panicked"),
-            )
+    #[cfg(not(target_arch = "wasm32"))]
+    /// The policy step on this thread and the value fit on another, at once. The fit was the
+    /// last serial stage after the policy step (the next batch needs the new policy, so it
+    /// cannot be collected during the step); side by side, an iteration's update takes the
+    /// longer of the two instead of their sum.
+    fn update_beside_fit(
+        &mut self,
+        batch: &Batch,
+        trace: &Trace,
+    ) -> (TrpoDiagnostics, ValueDiagnostics) {
+        let targets = rollout::value_targets(batch, self.config.gamma);
+        let mut vf = self
+            .agent
+            .value
+            .take()
+            .expect("a trace comes from a value function");
+        let config = self.config.value.clone();
+        let (trpo, fit) = std::thread::scope(|scope| {
+            let fitting = scope.spawn(|| {
+                // The trust-region fit draws nothing from it (see `overlaps_value_fit`).
+                let mut unused = seeded(0);
+                value::fit_traced(&mut vf, trace, &targets, &config, &mut unused)
+            });
+            let trpo = self.update_policy(batch, Some(trace));
+            (trpo, fitting.join().expect("the value-fit thread panicked"))
         });
-        self.prefetched = Some(parts);
-        fit
+        self.agent.value = Some(vf);
+        (trpo, fit)
     }
 }
 
@@ -805,11 +926,9 @@ mod tests {
             let mut t = Trainer::new(CartPole::new(200), config.clone(), 11);
             t.set_collectors((1..threads).map(|_| CartPole::new(200)).collect());
             let reports: Vec<IterationReport> = (0..4).map(|_| t.iterate()).collect();
-            // With threads, the next batch was collected during the last value fit.
-            assert_eq!(
-                t.prefetched.is_some(),
-                threads > 1 && t.overlaps_value_fit()
-            );
+            // With threads (and eq. 30), V was fitted beside the policy step.
+            let eq30 = config.value.fit == value::ValueFit::TrustRegion;
+            assert_eq!(t.overlaps_value_fit(), threads > 1 && eq30);
             (reports, t.agent().clone())
         };
         let one = run(1, &config);

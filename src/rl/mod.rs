@@ -8,6 +8,7 @@
 //! - [`value`]: V_φ, eq.-30 trust-region fit, unconstrained Adam fit.
 //! - [`rollout`]: batches with termination/truncation bootstraps, GAE, targets, baselines.
 //! - [`segments`]: a batch as a fixed list of segments, the same bits for any worker count.
+//! - [`fit_order`]: an iteration's value fit as an order another worker runs.
 //! - [`mirror`]: a task's symmetry map, for mirrored samples in the policy batch.
 //! - [`agent`]: [`agent::Trainer`] (`new`, `iterate`, `act`), the saved [`agent::Agent`].
 //! - [`experiment`]: the paper's cart-pole sweeps as pure per-seed functions.
@@ -18,6 +19,8 @@
 pub mod agent;
 pub mod cg;
 pub mod experiment;
+#[cfg(feature = "walker")]
+pub mod fit_order;
 pub mod mirror;
 pub mod mlp;
 pub mod policy;

@@ -11,6 +11,7 @@ use crate::locomotion::session::{
     CollectOrder, IterationStats, Session, Settings, page_facts, page_schema,
 };
 use crate::locomotion::{Course, CourseConfig, CourseEnv, Player, PolicyFile, course_train_config};
+use crate::rl::fit_order::FitOrder;
 use crate::rl::segments;
 use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
@@ -137,9 +138,36 @@ impl WalkerTrainer {
         Ok(())
     }
 
-    /// Finishes the planned iteration once every segment is in; its statistics as JSON.
-    pub fn finish(&mut self) -> Result<String, JsError> {
-        let stats = self.session.finish().map_err(|e| JsError::new(&e))?;
+    /// Finishes the planned iteration once every segment is in, in three steps so that a
+    /// collector can fit V while this worker takes the policy step: joins the batch, and with
+    /// `order_fit` returns the value fit's order as numbers for [`WalkerCollector::fit`]
+    /// (nothing when there is no fit to order); then [`WalkerTrainer::step_policy`] and
+    /// [`WalkerTrainer::end_finish`].
+    pub fn begin_finish(&mut self, order_fit: bool) -> Result<Option<Vec<f64>>, JsError> {
+        let order = self
+            .session
+            .begin_finish(order_fit)
+            .map_err(|e| JsError::new(&e))?;
+        Ok(order.map(|o| o.encode()))
+    }
+
+    /// The policy step of the iteration [`WalkerTrainer::begin_finish`] started.
+    pub fn step_policy(&mut self) -> Result<(), JsError> {
+        self.session.step_policy().map_err(|e| JsError::new(&e))
+    }
+
+    /// Ends the iteration with the fitted value function a collector returned
+    /// ([`WalkerCollector::fit`]'s numbers), or, without one, fits V here; its statistics as
+    /// JSON.
+    pub fn end_finish(&mut self, fitted: Option<Vec<f64>>) -> Result<String, JsError> {
+        let fitted = fitted
+            .map(|data| self.session.read_fit(&data))
+            .transpose()
+            .map_err(|e| JsError::new(&e))?;
+        let stats = self
+            .session
+            .end_finish(fitted)
+            .map_err(|e| JsError::new(&e))?;
         Ok(serde_json::to_string(&stats).unwrap_or_default())
     }
 
@@ -180,6 +208,14 @@ impl WalkerCollector {
         }
         let (_, env) = self.env.as_mut().expect("set just above");
         Ok(segments::encode(&order.collect(env)))
+    }
+
+    /// Runs a value fit's order ([`WalkerTrainer::begin_finish`]'s numbers) and returns the
+    /// fitted value function as numbers for [`WalkerTrainer::end_finish`]; a malformed order is
+    /// refused with the reason.
+    pub fn fit(&mut self, order: &[f64]) -> Result<Vec<f64>, JsError> {
+        let order = FitOrder::decode(order).map_err(|e| JsError::new(&e))?;
+        Ok(order.run().encode())
     }
 }
 
