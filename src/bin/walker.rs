@@ -775,17 +775,19 @@ fn bench_update_parts(
         advantages: adv,
         n: batch.n,
     };
-    let mut logp = Vec::new();
-    let t_old = time(&mut || {
-        logp = policy.log_prob_from_means(&policy.means(&batch.obs, batch.n), &batch.actions)
-    });
+    // One forward pass serves the old policy's log-probabilities, the surrogate's gradient
+    // and the Fisher products' subsample (`trpo_step`).
+    let mut trace = None;
+    let t_old = time(&mut || trace = Some(policy.trace(&batch.obs, batch.n)));
+    let trace = trace.expect("traced just above");
+    let logp = policy.log_prob_from_means(trace.output(), &batch.actions);
     let mut g = Vec::new();
-    let t_grad = time(&mut || g = trpo::surrogate_and_grad(policy, &pb, &logp).1);
-    // The Fisher-vector products run on a subsample of the batch (fvp_fraction).
-    let m = ((batch.n as f64 * tc.trpo.fvp_fraction).ceil() as usize).clamp(1, batch.n);
+    let t_grad = time(&mut || g = trpo::surrogate_and_grad_traced(policy, &pb, &logp, &trace).1);
     let mut sub = None;
-    let t_sub = time(&mut || sub = Some(policy.trace(&batch.obs[..m * batch.obs_dim], m)));
-    let sub = sub.expect("traced just above");
+    let stride = trpo::fvp_stride(tc.trpo.fvp_fraction);
+    let t_sub = time(&mut || sub = Some(trace.every(stride)));
+    let sub = sub.expect("taken just above");
+    let m = sub.n;
     let fvps = tc.trpo.cg_iterations + 1; // CG's products and the step's sᵀFs
     let t_fvp = time(&mut || {
         for _ in 0..fvps {
@@ -795,8 +797,8 @@ fn bench_update_parts(
     let rest = t_trpo - t_old - t_grad - t_sub - t_fvp;
     println!("the updates' parts, each the fastest of 5 runs:");
     println!(
-        "  TRPO {t_trpo:.3} s: old policy's log-probabilities {t_old:.3} s, surrogate gradient {t_grad:.3} s, \
-         subsample forward {t_sub:.3} s, {fvps} Fisher-vector products {t_fvp:.3} s ({:.1} ms each, {m} samples), \
+        "  TRPO {t_trpo:.3} s: the policy's forward pass (old log-probabilities) {t_old:.3} s, surrogate gradient {t_grad:.3} s, \
+         the subsample's rows {t_sub:.3} s, {fvps} Fisher-vector products {t_fvp:.3} s ({:.1} ms each, {m} samples), \
          line search and the rest {rest:.3} s",
         1e3 * t_fvp / fvps as f64
     );

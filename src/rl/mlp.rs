@@ -44,6 +44,29 @@ impl Trace {
     pub fn output(&self) -> &[f64] {
         self.acts.last().expect("a trace has at least the input")
     }
+
+    /// The trace of the batch made of rows `rows` (in that order): the same bits as a forward
+    /// pass over those rows, since every row of a pass is computed on its own.
+    pub fn select(&self, rows: &[usize]) -> Trace {
+        let acts = self
+            .acts
+            .iter()
+            .map(|a| pick_rows(a, a.len() / self.n.max(1), rows))
+            .collect();
+        Trace {
+            n: rows.len(),
+            acts,
+        }
+    }
+}
+
+/// Rows `rows` of the row-major `a` (rows of `w` numbers), in that order.
+pub(crate) fn pick_rows(a: &[f64], w: usize, rows: &[usize]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(rows.len() * w);
+    for &i in rows {
+        out.extend_from_slice(&a[i * w..(i + 1) * w]);
+    }
+    out
 }
 
 // The transpose and the rule for which way a block sums are the plain loops' own

@@ -10,6 +10,7 @@
 //! state, so a learned gait cannot favour one leg by having learned the legs separately.
 
 use crate::rl::mirror::Mirror;
+
 use crate::rl::mlp::{Mlp, Trace};
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
@@ -53,6 +54,41 @@ impl PolicyTrace {
     /// The policy's means for the batch, row-major `n × act_dim`.
     pub fn output(&self) -> &[f64] {
         self.means.as_deref().unwrap_or_else(|| self.net.output())
+    }
+
+    /// The trace of every `k`-th sample (0, k, 2k, …): the same bits as the policy's trace of
+    /// those samples, without a second forward pass.
+    pub fn every(&self, k: usize) -> PolicyTrace {
+        let picked: Vec<usize> = (0..self.n).step_by(k.max(1)).collect();
+        let m = picked.len();
+        // A symmetric policy's pass ran over the states, then their mirror images (symmetric
+        // policies are the walker's: other builds leave this out).
+        #[cfg(feature = "walker")]
+        if let Some(means) = &self.means {
+            let both: Vec<usize> = (0..2 * m)
+                .map(|j| {
+                    if j < m {
+                        picked[j]
+                    } else {
+                        picked[j - m] + self.n
+                    }
+                })
+                .collect();
+            return PolicyTrace {
+                n: m,
+                net: self.net.select(&both),
+                means: Some(crate::rl::mlp::pick_rows(
+                    means,
+                    means.len() / self.n.max(1),
+                    &picked,
+                )),
+            };
+        }
+        PolicyTrace {
+            n: m,
+            net: self.net.select(&picked),
+            means: None,
+        }
     }
 }
 

@@ -99,7 +99,21 @@ pub fn surrogate_and_grad(
     batch: &PolicyBatch,
     old_log_probs: &[f64],
 ) -> (f64, Vec<f64>) {
-    let trace = policy.trace(batch.obs, batch.n);
+    surrogate_and_grad_traced(
+        policy,
+        batch,
+        old_log_probs,
+        &policy.trace(batch.obs, batch.n),
+    )
+}
+
+/// [`surrogate_and_grad`] from the policy's `trace` on the batch.
+pub fn surrogate_and_grad_traced(
+    policy: &GaussianPolicy,
+    batch: &PolicyBatch,
+    old_log_probs: &[f64],
+    trace: &PolicyTrace,
+) -> (f64, Vec<f64>) {
     let means = trace.output();
     let logp = policy.log_prob_from_means(means, batch.actions);
     let d = policy.act_dim();
@@ -118,7 +132,7 @@ pub fn surrogate_and_grad(
             dlog_std[j] += w * (diff * diff * inv_var[j] - 1.0);
         }
     }
-    let mut grad = policy.mean_backward(&trace, &dmean);
+    let mut grad = policy.mean_backward(trace, &dmean);
     grad.extend(dlog_std);
     (value, grad)
 }
@@ -148,22 +162,13 @@ pub fn fisher_vector_product(
     out
 }
 
-/// Every k-th observation, k = round(1/fraction): a deterministic subsample for the FVP.
-fn subsample(obs: &[f64], n: usize, dim: usize, fraction: f64) -> (Vec<f64>, usize) {
-    let stride = if fraction >= 1.0 || !fraction.is_finite() || fraction <= 0.0 {
+/// k = round(1/fraction): the FVP's deterministic subsample is every k-th observation.
+pub fn fvp_stride(fraction: f64) -> usize {
+    if fraction >= 1.0 || !fraction.is_finite() || fraction <= 0.0 {
         1
     } else {
         (1.0 / fraction).round().max(1.0) as usize
-    };
-    let rows: Vec<f64> = obs
-        .chunks_exact(dim)
-        .step_by(stride)
-        .flatten()
-        .copied()
-        .collect();
-    let m = rows.len() / dim;
-    debug_assert!(m >= 1 || n == 0);
-    (rows, m)
+    }
 }
 
 fn all_finite(xs: &[f64]) -> bool {
@@ -267,19 +272,21 @@ pub fn trpo_step_recorded(
         return reject(diag, "non-finite values in the batch", policy);
     }
     let theta_old = policy.params();
-    let old_means = policy.means(batch.obs, batch.n);
+    // One forward pass gives the old policy's means, the surrogate's gradient and the FVP's
+    // subsample (every row of a pass is computed on its own, so these are the bits of three).
+    let trace = policy.trace(batch.obs, batch.n);
     let old = OldPolicy {
-        log_probs: policy.log_prob_from_means(&old_means, batch.actions),
-        means: old_means,
+        log_probs: policy.log_prob_from_means(trace.output(), batch.actions),
+        means: trace.output().to_vec(),
         log_std: policy.log_std.clone(),
     };
-    let (surr_old, g) = surrogate_and_grad(policy, batch, &old.log_probs);
+    let (surr_old, g) = surrogate_and_grad_traced(policy, batch, &old.log_probs, &trace);
     diag.grad_norm = dot(&g, &g).sqrt();
     if !surr_old.is_finite() || !all_finite(&g) {
         return reject(diag, "non-finite surrogate gradient", policy);
     }
-    let (sub_obs, m) = subsample(batch.obs, batch.n, policy.obs_dim(), cfg.fvp_fraction);
-    let sub_trace = policy.trace(&sub_obs, m);
+    let sub_trace = trace.every(fvp_stride(cfg.fvp_fraction));
+    drop(trace);
     let fvp = |v: &[f64]| fisher_vector_product(policy, &sub_trace, v, cfg.cg_damping);
     let mut iterates = Vec::new();
     let cg = conjugate_gradient_observed(fvp, &g, cfg.cg_iterations, cfg.cg_residual_tol, |x| {
@@ -640,10 +647,32 @@ mod tests {
 
     #[test]
     fn subsampled_fisher_products_use_every_kth_sample() {
-        let obs: Vec<f64> = (0..20).map(|i| i as f64).collect();
-        let (rows, m) = subsample(&obs, 10, 2, 0.25);
-        assert_eq!(m, 3);
-        assert_eq!(rows, vec![0.0, 1.0, 8.0, 9.0, 16.0, 17.0]);
-        assert_eq!(subsample(&obs, 10, 2, 1.0).1, 10);
+        assert_eq!(
+            (
+                fvp_stride(0.25),
+                fvp_stride(1.0),
+                fvp_stride(0.0),
+                fvp_stride(0.3)
+            ),
+            (4, 1, 1, 3)
+        );
+        // The subsample taken from the batch's trace is the trace of the subsample, bit for
+        // bit, for a plain and a symmetric policy.
+        for p in both_kinds(GaussianPolicy::new(3, &[5], 2, -0.2, &mut seeded(31))) {
+            let mut r = seeded(32);
+            let obs: Vec<f64> = (0..3 * 10).map(|_| r.random_range(-1.0..1.0)).collect();
+            let picked: Vec<f64> = obs.chunks_exact(3).step_by(4).flatten().copied().collect();
+            let (from_batch, own) = (p.trace(&obs, 10).every(4), p.trace(&picked, 3));
+            assert_eq!(from_batch.n, 3);
+            assert_eq!(from_batch.output(), own.output());
+            let v: Vec<f64> = (0..p.num_params()).map(|i| (i as f64).sin()).collect();
+            let bits = |t: &PolicyTrace| -> Vec<u64> {
+                fisher_vector_product(&p, t, &v, 0.1)
+                    .iter()
+                    .map(|x| x.to_bits())
+                    .collect()
+            };
+            assert_eq!(bits(&from_batch), bits(&own));
+        }
     }
 }
