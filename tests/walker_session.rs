@@ -185,7 +185,7 @@ fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
                 .unwrap()
                 .expect("a trust-region fit to order");
             s.step_policy().unwrap();
-            let fitted = FitOrder::decode(&order.encode()).unwrap().run();
+            let fitted = FitOrder::decode(&order).unwrap().run();
             let fitted = s.read_fit(&fitted.encode()).unwrap();
             s.end_finish(Some(fitted)).unwrap()
         };
@@ -206,7 +206,7 @@ fn the_steps_of_a_finish_are_refused_out_of_order_and_a_failed_fit_is_done_here(
     assert!(err.contains("policy step"), "{err}");
     s.step_policy().unwrap();
     // A network of another shape is refused, and the iteration can still end.
-    let mut wrong = order.clone().run();
+    let mut wrong = FitOrder::decode(&order).unwrap().run();
     wrong.value.net.sizes[1] += 1;
     assert!(s.end_finish(Some(wrong)).unwrap_err().contains("shape"));
     // The collector running the order failed: the learner fits V itself, to the same bits.

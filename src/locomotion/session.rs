@@ -454,10 +454,10 @@ impl Session {
 
     /// [`Session::finish`] in three steps, so a page's learner can hand the value fit to a
     /// collector and take its policy step meanwhile: this one joins the batch and, with
-    /// `order_fit`, returns the fit as an order ([`crate::rl::fit_order`]); then
+    /// `order_fit`, returns the fit as an order, in numbers ([`crate::rl::fit_order`]); then
     /// [`Session::step_policy`]; then [`Session::end_finish`] with the fitted value function
     /// (or `None` to fit here). The same bits as [`Session::finish`] either way.
-    pub fn begin_finish(&mut self, order_fit: bool) -> Result<Option<FitOrder>, String> {
+    pub fn begin_finish(&mut self, order_fit: bool) -> Result<Option<Vec<f64>>, String> {
         let (before, parts) = self.pending.take().ok_or("no iteration was planned")?;
         let order = self.trainer.begin_learning(parts, order_fit)?;
         self.learning = Some(before);
@@ -501,14 +501,11 @@ impl Session {
         }
         self.collect(own);
         // As the page's learner does with a collector to spare: the value fit goes out as an
-        // order (through its encoding, as in a message), the policy step runs here.
+        // order, the policy step runs here, the fitted value comes back; each as numbers.
         let order = self.begin_finish(true)?;
         self.step_policy()?;
         let fitted = match order {
-            Some(order) => {
-                let fitted = FitOrder::decode(&order.encode())?.run();
-                Some(self.read_fit(&fitted.encode())?)
-            }
+            Some(order) => Some(self.read_fit(&FitOrder::decode(&order)?.run().encode())?),
             None => None,
         };
         self.end_finish(fitted)

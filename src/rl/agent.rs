@@ -17,7 +17,7 @@
 
 use crate::envs::Env;
 #[cfg(feature = "walker")]
-use crate::rl::fit_order::{FitOrder, FittedValue};
+use crate::rl::fit_order::{self, FittedValue};
 use crate::rl::mirror::Mirror;
 use crate::rl::mlp::Trace;
 use crate::rl::policy::GaussianPolicy;
@@ -225,13 +225,17 @@ enum Slice {
     Fit(Box<FitSlice>),
 }
 
-/// An iteration finished in steps ([`Trainer::begin_learning`]): its batch, V_old's trace on
-/// it, and the policy step's record once it has run.
+/// An iteration finished in steps ([`Trainer::begin_learning`]), by how far it has come.
 #[cfg(feature = "walker")]
-struct Learning {
-    batch: Batch,
-    trace: Option<Trace>,
-    trpo: Option<TrpoDiagnostics>,
+enum Learning {
+    /// The batch is joined and V_old traced on it; the policy step is next.
+    Joined { batch: Batch, trace: Option<Trace> },
+    /// The policy step has run; the value fit (here or from elsewhere) and the report are next.
+    Stepped {
+        batch: Batch,
+        trace: Option<Trace>,
+        trpo: TrpoDiagnostics,
+    },
 }
 
 /// The value fit of an iteration run in slices, with what its report needs.
@@ -341,30 +345,19 @@ impl<E: Env> Trainer<E> {
             cfg.batch,
             &mut self.rng,
         );
-        self.learn(batch, false)
+        self.learn(batch)
     }
 
-    /// The rest of an iteration, once its batch is in. With `beside` (natively, with threads
-    /// to spare), the value function is fitted on a thread of its own while the policy takes
-    /// its step: each half reads only the batch, V_old's trace and its own network, and the
-    /// trust-region fit draws no random numbers, so the run is the same bits.
-    fn learn(&mut self, batch: Batch, beside: bool) -> IterationReport {
+    /// The rest of an iteration, once its batch is in (one stream).
+    fn learn(&mut self, batch: Batch) -> IterationReport {
         let value_trace = self.value_trace(&batch);
-        // Threads are native only: wasm leaves the code out (10 KB of the walker's module).
-        #[cfg(all(feature = "walker", not(target_arch = "wasm32")))]
-        if beside && let Some(trace) = &value_trace {
-            let (trpo, value) = self.update_beside_fit(&batch, trace);
-            return self.report(&batch, trpo, Some(value));
-        }
-        let _ = beside; // only walker builds fit on a thread
         // The walker's builds run every iteration through the steps its page's learner takes,
         // so its module holds one copy of them.
         #[cfg(feature = "walker")]
         {
-            self.learning = Some(Learning {
+            self.learning = Some(Learning::Joined {
                 batch,
                 trace: value_trace,
-                trpo: None,
             });
             self.step_policy()
                 .expect("a batch to learn from, set just above");
@@ -398,10 +391,7 @@ impl<E: Env> Trainer<E> {
         let advantages = self.advantages(batch, value_trace.map(|t| t.output()));
         // Mirrored samples are an option of the walker's command line, not of its page (whose
         // tasks never set it): other builds, the page's module among them, leave the code out.
-        #[cfg(not(all(
-            feature = "walker",
-            any(feature = "widgets", not(target_arch = "wasm32"))
-        )))]
+        #[cfg(not(all(feature = "walker", feature = "every-option")))]
         let mirrored: Option<(Vec<f64>, Vec<f64>, Vec<f64>)> = {
             debug_assert!(
                 cfg.mirror.is_none(),
@@ -409,10 +399,7 @@ impl<E: Env> Trainer<E> {
             );
             None
         };
-        #[cfg(all(
-            feature = "walker",
-            any(feature = "widgets", not(target_arch = "wasm32"))
-        ))]
+        #[cfg(all(feature = "walker", feature = "every-option"))]
         let mirrored = cfg.mirror.as_ref().map(|m| {
             // Mirror the raw observations, then normalise them as the policy sees states.
             let raw = m.observations(&batch.raw_obs);
@@ -702,14 +689,15 @@ impl<E: Env> Trainer<E> {
     /// learner can spread over two workers: this one joins the batch and takes V_old's trace;
     /// [`Trainer::step_policy`] takes the TRPO step; [`Trainer::end_learning`] fits V (or takes
     /// the fit from elsewhere) and reports. With `order_fit` (and a trust-region fit) the value
-    /// fit comes back as an order to run elsewhere ([`FitOrder::run`]) meanwhile. The three
-    /// steps with no order make [`Trainer::learn_from`], bit for bit. Segments that do not
-    /// match the plan are refused and nothing changes.
+    /// fit comes back as an order to run elsewhere meanwhile, as numbers
+    /// ([`fit_order::encode`]; [`fit_order::FitOrder::decode`] and `run` run it).
+    /// The three steps with no order make [`Trainer::learn_from`], bit for bit. Segments that
+    /// do not match the plan are refused and nothing changes.
     pub fn begin_learning(
         &mut self,
         parts: Vec<(usize, Experience)>,
         order_fit: bool,
-    ) -> Result<Option<FitOrder>, String> {
+    ) -> Result<Option<Vec<f64>>, String> {
         let specs = self.planned.as_ref().ok_or("no batch was planned")?;
         let parts = segments::check(specs, parts)?;
         self.planned = None;
@@ -717,83 +705,96 @@ impl<E: Env> Trainer<E> {
         let trace = self.value_trace(&batch);
         let order = match &self.agent.value {
             Some(vf) if order_fit && self.config.value.fit == value::ValueFit::TrustRegion => {
-                Some(FitOrder {
-                    value: vf.clone(),
-                    config: self.config.value.clone(),
-                    obs: batch.obs.clone(),
-                    targets: rollout::value_targets(&batch, self.config.gamma),
-                })
+                let targets = rollout::value_targets(&batch, self.config.gamma);
+                Some(fit_order::encode(
+                    vf,
+                    &self.config.value,
+                    &batch.obs,
+                    &targets,
+                ))
             }
             _ => None,
         };
-        self.learning = Some(Learning {
-            batch,
-            trace,
-            trpo: None,
-        });
+        self.learning = Some(Learning::Joined { batch, trace });
         Ok(order)
     }
 
-    /// The TRPO step of the iteration [`Trainer::begin_learning`] started (once).
+    /// The TRPO step of the iteration [`Trainer::begin_learning`] started (once: a second
+    /// call changes nothing).
     pub fn step_policy(&mut self) -> Result<(), String> {
-        let mut l = self
+        let l = self
             .learning
             .take()
             .ok_or("no batch is being learned from")?;
-        if l.trpo.is_none() {
-            l.trpo = Some(self.update_policy(&l.batch, l.trace.as_ref()));
-        }
-        self.learning = Some(l);
+        self.learning = Some(match l {
+            Learning::Joined { batch, trace } => {
+                let trpo = self.update_policy(&batch, trace.as_ref());
+                Learning::Stepped { batch, trace, trpo }
+            }
+            stepped @ Learning::Stepped { .. } => stepped,
+        });
         Ok(())
     }
 
     /// Ends the iteration: V is `fitted` elsewhere (from this iteration's order), or, with
-    /// `None`, fitted here (also what to do when the worker running the order failed).
+    /// `None`, fitted here (also what to do when the worker running the order failed). A
+    /// fit that does not belong to this run is refused and the iteration stays where it was.
     pub fn end_learning(&mut self, fitted: Option<FittedValue>) -> Result<IterationReport, String> {
-        let l = self
-            .learning
-            .as_ref()
-            .ok_or("no batch is being learned from")?;
-        if l.trpo.is_none() {
-            return Err("the policy step has not run".into());
-        }
-        let value = match (fitted, &l.trace, &self.agent.value) {
-            (Some(f), Some(_), Some(vf)) => {
-                if f.value.net.sizes != vf.net.sizes {
-                    return Err("the fitted value network has the wrong shape".into());
-                }
-                Some(f)
+        match (&self.learning, &fitted, &self.agent.value) {
+            (None, _, _) => return Err("no batch is being learned from".into()),
+            (Some(Learning::Joined { .. }), _, _) => {
+                return Err("the policy step has not run".into());
             }
-            (Some(_), _, _) => return Err("a value fit arrived for a run without one".into()),
-            (None, _, _) => None,
+            (Some(Learning::Stepped { trace: None, .. }), Some(_), _) | (_, Some(_), None) => {
+                return Err("a value fit arrived for a run without one".into());
+            }
+            (_, Some(f), Some(vf)) if f.value.net.sizes != vf.net.sizes => {
+                return Err("the fitted value network has the wrong shape".into());
+            }
+            _ => {}
+        }
+        let Some(Learning::Stepped { batch, trace, trpo }) = self.learning.take() else {
+            unreachable!("checked above");
         };
-        let l = self.learning.take().expect("checked above");
-        let trpo = l.trpo.expect("checked above");
-        let diagnostics = match (value, l.trace) {
+        let diagnostics = match (fitted, trace) {
             (Some(f), _) => {
                 self.agent.value = Some(f.value);
                 Some(f.diagnostics)
             }
             (None, Some(trace)) => {
-                let targets = rollout::value_targets(&l.batch, self.config.gamma);
+                let targets = rollout::value_targets(&batch, self.config.gamma);
                 Some(self.fit_value(&trace, &targets))
             }
             (None, None) => None,
         };
-        Ok(self.report(&l.batch, trpo, diagnostics))
+        Ok(self.report(&batch, trpo, diagnostics))
     }
 
-    /// [`Trainer::learn_from`], fitting V beside the policy step if `beside`.
+    /// [`Trainer::learn_from`], natively fitting V on a thread beside the policy step if
+    /// `beside`: each half reads only the batch, V_old's trace and its own network, and the
+    /// trust-region fit draws no random numbers, so the run is the same bits.
     fn finish_planned(
         &mut self,
         parts: Vec<(usize, Experience)>,
         beside: bool,
     ) -> Result<IterationReport, String> {
-        let specs = self.planned.as_ref().ok_or("no batch was planned")?;
-        let parts = segments::check(specs, parts)?;
-        self.planned = None;
-        let batch = segments::join(parts, self.agent.value.as_ref());
-        Ok(self.learn(batch, beside))
+        self.begin_learning(parts, false)?;
+        // Threads are native only: wasm leaves the code out (10 KB of the walker's module).
+        #[cfg(not(target_arch = "wasm32"))]
+        if beside && matches!(self.learning, Some(Learning::Joined { trace: Some(_), .. })) {
+            let Some(Learning::Joined {
+                batch,
+                trace: Some(trace),
+            }) = self.learning.take()
+            else {
+                unreachable!("matched just above");
+            };
+            let (trpo, value) = self.update_beside_fit(&batch, &trace);
+            return Ok(self.report(&batch, trpo, Some(value)));
+        }
+        let _ = beside; // only native builds fit on a thread
+        self.step_policy()?;
+        self.end_learning(None)
     }
 
     /// Whether [`Trainer::iterate`] fits V on a thread beside the policy step: natively, with

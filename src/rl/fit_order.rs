@@ -15,7 +15,8 @@ use crate::rng::seeded;
 pub struct FitOrder {
     /// V_old, the network the fit starts from (and whose outputs bound its step).
     pub value: ValueFunction,
-    /// The fit's settings; only the trust-region fit is ever ordered.
+    /// The fit's settings; only the trust-region fit is ever ordered, and only its settings
+    /// travel (a decoded order has Adam's at their defaults).
     pub config: ValueConfig,
     /// The batch's observations, normalised as the policy saw them, `n × obs_dim`.
     pub obs: Vec<f64>,
@@ -62,6 +63,35 @@ fn as_count(x: f64, what: &str) -> Result<usize, String> {
     }
 }
 
+/// The order to fit `value` (V_old) to `targets` on `obs` (`n × obs_dim`, as the policy saw
+/// them) by eq. 30 with `config`, as numbers: the layer widths (their count first), the
+/// parameters, the trust region's settings, then the observations and the targets. Written
+/// straight from the learner's batch, so the observations are copied once.
+pub fn encode(
+    value: &ValueFunction,
+    config: &ValueConfig,
+    obs: &[f64],
+    targets: &[f64],
+) -> Vec<f64> {
+    let net = &value.net;
+    let c = config;
+    let head = 1 + net.sizes.len() + net.params.len() + 5;
+    let mut out = Vec::with_capacity(head + obs.len() + targets.len());
+    out.push(net.sizes.len() as f64);
+    out.extend(net.sizes.iter().map(|&w| w as f64));
+    out.extend_from_slice(&net.params);
+    out.extend([
+        c.epsilon,
+        c.cg_iterations as f64,
+        c.cg_damping,
+        c.cg_residual_tol,
+        c.max_backoffs as f64,
+    ]);
+    out.extend_from_slice(obs);
+    out.extend_from_slice(targets);
+    out
+}
+
 impl FitOrder {
     /// Fits the order's network: V_old's trace on the batch, then eq. 30, exactly as the
     /// trainer fits in place.
@@ -79,27 +109,9 @@ impl FitOrder {
         FittedValue { value, diagnostics }
     }
 
-    /// The order as numbers: the layer widths (with their count first), the parameters, the
-    /// settings, then the observations and the targets.
+    /// The order as numbers ([`encode`]).
     pub fn encode(&self) -> Vec<f64> {
-        let net = &self.value.net;
-        let c = &self.config;
-        let mut out = vec![net.sizes.len() as f64];
-        out.extend(net.sizes.iter().map(|&w| w as f64));
-        out.extend_from_slice(&net.params);
-        out.extend([
-            c.epsilon,
-            c.cg_iterations as f64,
-            c.cg_damping,
-            c.cg_residual_tol,
-            c.max_backoffs as f64,
-            c.epochs as f64,
-            c.minibatch as f64,
-            c.learning_rate,
-        ]);
-        out.extend_from_slice(&self.obs);
-        out.extend_from_slice(&self.targets);
-        out
+        encode(&self.value, &self.config, &self.obs, &self.targets)
     }
 
     /// Reads an order [`FitOrder::encode`] wrote; refuses one that is cut short or whose rows
@@ -123,9 +135,6 @@ impl FitOrder {
         let cg_damping = r.take(1, "settings")?[0];
         let cg_residual_tol = r.take(1, "settings")?[0];
         let max_backoffs = r.count("settings")?;
-        let epochs = r.count("settings")?;
-        let minibatch = r.count("settings")?;
-        let learning_rate = r.take(1, "settings")?[0];
         let rows = r.0;
         let n = rows.len() / (dim + 1);
         if n == 0 || rows.len() != n * (dim + 1) {
@@ -147,9 +156,8 @@ impl FitOrder {
                 cg_damping,
                 cg_residual_tol,
                 max_backoffs,
-                epochs,
-                minibatch,
-                learning_rate,
+                // Adam's settings: an eq. 30 fit never reads them.
+                ..ValueConfig::default()
             },
             obs: obs.to_vec(),
             targets: targets.to_vec(),

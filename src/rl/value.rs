@@ -498,15 +498,15 @@ pub fn fit_traced(
 ) -> ValueDiagnostics {
     match cfg.fit {
         ValueFit::TrustRegion => fit_trust_region_traced(vf, trace, targets, cfg),
-        // The walker page's module (wasm without the chapters' widgets) fits by eq. 30 only, as
-        // every task of that page does: the plain fit's code would cost it 2.6 KB gzipped.
-        #[cfg(all(target_arch = "wasm32", not(feature = "widgets")))]
+        // The walker page's module fits by eq. 30 only, as every task of that page does: the
+        // plain fit's code would cost it 2.6 KB gzipped.
+        #[cfg(not(feature = "every-option"))]
         ValueFit::Unconstrained => {
             let _ = (vf, rng);
             let d = start(trace.output().to_vec(), targets, cfg).1;
             rejected(d, "this build fits V by eq. 30 only")
         }
-        #[cfg(not(all(target_arch = "wasm32", not(feature = "widgets"))))]
+        #[cfg(feature = "every-option")]
         ValueFit::Unconstrained => {
             fit_unconstrained(vf, &trace.acts[0], targets, trace.n, cfg, rng)
         }

@@ -144,11 +144,9 @@ impl WalkerTrainer {
     /// (nothing when there is no fit to order); then [`WalkerTrainer::step_policy`] and
     /// [`WalkerTrainer::end_finish`].
     pub fn begin_finish(&mut self, order_fit: bool) -> Result<Option<Vec<f64>>, JsError> {
-        let order = self
-            .session
+        self.session
             .begin_finish(order_fit)
-            .map_err(|e| JsError::new(&e))?;
-        Ok(order.map(|o| o.encode()))
+            .map_err(|e| JsError::new(&e))
     }
 
     /// The policy step of the iteration [`WalkerTrainer::begin_finish`] started.
