@@ -2,7 +2,7 @@
 // the page's own Train button takes to produce a policy that walks (5 evaluation episodes of 20 s,
 // mean distance >= 10 m, no fall), with main-thread frame times and memory along the way.
 // Usage: node tests/bench-walker.mjs SITE_DIR [--task torque|pd-target] [--seeds 1,2,3,4,5] [--budget 300] [--minutes 0]
-//   [--workers 1,2] [--iterations K]
+//   [--workers 1,2] [--iterations K] [--still]
 // --workers N1,N2,… times each seed once per count of workers collecting its batches (the runs
 // are the same bits, so only the clock differs), one count after the other in this run, and
 // prints each count's median and its ratio to the first's; --iterations K times the first K
@@ -11,6 +11,8 @@
 // --race M instead runs the page's λ race (its default λ pair, seed 1) for M minutes and reports
 // main-thread frame times with two workers training, when each racer walked, and memory;
 // --throughput-only stops after the worker throughput.
+// --still pauses the replay before training, to show how far the page's animation (drawn in
+// software by headless Chromium) takes the workers' cores.
 import { serve, launch } from "./smoke.mjs";
 import { readdirSync, readFileSync } from "node:fs";
 
@@ -25,6 +27,7 @@ const budget = Number(opt("budget", 300)); // seconds of training allowed per se
 const minutes = Number(opt("minutes", 0));
 const raceMinutes = Number(opt("race", 0));
 const throughputOnly = args.includes("--throughput-only");
+const still = args.includes("--still");
 const task = opt("task", "torque");
 const workerCounts = opt("workers", "").split(",").filter(Boolean).map(Number);
 const fixedIterations = Number(opt("iterations", 0));
@@ -111,6 +114,7 @@ async function train(page, seed, workers) {
   await page.waitForFunction(() => !document.getElementById("reset").disabled);
   await page.fill("#seed", String(seed));
   if (workers) await page.fill("#collectors", String(workers));
+  if (still && await page.evaluate(() => window.walkerProbe.replay().playing)) await page.click("#play");
   await page.click("#reset");
   await page.waitForFunction(() => /New run/.test(document.getElementById("update").textContent));
   await page.click("#train");

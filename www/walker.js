@@ -424,25 +424,34 @@ async function main() {
 
   // The animation loop: every lane's player advances by the frame's time; each draw is
   // guarded so one failure cannot stop the others.
-  let last = performance.now(), prevFrame = performance.now();
+  let last = performance.now(), prevFrame = performance.now(), gaitAt = -Infinity, gaitPush = null, stillAt = -Infinity;
   const frameTimes = [], frameGaps = [];
   function frame(now) {
     const t0 = performance.now();
     const dt = Math.min(0.1, (now - last) / 1000);
     last = now;
     if (playing) main_.advance(dt * Number($("speed").value));
-    try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
-    // The gait measures are the biped's two-footed ones: null for another body.
-    const g = JSON.parse(main_.player.gait());
-    const p = main_.player, t = p.time(), up = p.head_up();
-    setText($("gait"), up.length ? `this episode: ${num(t, 1)} s, head at ${num(up[0], 2)} m (standing line ${num(up[1], 2)} m), above the line for ${num(up[2], 1)} s (the test needs the last ${num(up[3], 0)} s); episodes ${p.episodes()}` : (g ? `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
-      `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? `landing foot ahead ${Math.round(100 * g.ahead_fraction)} %, leading foot changes ${Math.round(100 * g.lead_change_fraction)} %, left foot in front ${Math.round(100 * g.front_share[0])} % of the time` : "no steps yet"}; `
-      : `this episode: ${num(p.distance(), 1)} m in ${num(t, 1)} s (speed ${num(t > 0 ? p.distance() / t : NaN, 2)} m/s); gait measures n/a (the biped's, for two feet); `) +
-      `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : ""));
+    // A paused replay changes only when a policy, a push or a resize arrives: redrawn four
+    // times a second then, not every frame, so the workers get the CPU a frame would cost.
+    const still = !playing && now - stillAt < 250 && now >= stillAt;
+    if (!still) stillAt = now;
+    if (!still) try { main_.draw(stage); } catch (e) { note(String(e.message || e)); }
+    // The episode's readout, five times a second: a number rewritten every frame cannot be read,
+    // and its layout and paint each frame cost the workers CPU (book/src/measured.md).
+    if (now - gaitAt >= 200 || now < gaitAt || pushed !== gaitPush) {
+      gaitAt = now; gaitPush = pushed; // a push is shown at once
+      // The gait measures are the biped's two-footed ones: null for another body.
+      const g = JSON.parse(main_.player.gait());
+      const p = main_.player, t = p.time(), up = p.head_up();
+      setText($("gait"), up.length ? `this episode: ${num(t, 1)} s, head at ${num(up[0], 2)} m (standing line ${num(up[1], 2)} m), above the line for ${num(up[2], 1)} s (the test needs the last ${num(up[3], 0)} s); episodes ${p.episodes()}` : (g ? `this episode: speed ${num(g.speed, 2)} m/s, mean torso tilt ${num(g.mean_tilt_deg, 1)}°, ` +
+        `${g.touchdowns} foot touch-downs, ${g.touchdowns > 1 ? `landing foot ahead ${Math.round(100 * g.ahead_fraction)} %, leading foot changes ${Math.round(100 * g.lead_change_fraction)} %, left foot in front ${Math.round(100 * g.front_share[0])} % of the time` : "no steps yet"}; `
+        : `this episode: ${num(p.distance(), 1)} m in ${num(t, 1)} s (speed ${num(t > 0 ? p.distance() / t : NaN, 2)} m/s); gait measures n/a (the biped's, for two feet); `) +
+        `episodes ${main_.player.episodes()}, falls ${main_.player.falls()}` + (pushed && now < pushed.until ? `; pushed with (${pushed.ix.toFixed(0)}, ${pushed.iy.toFixed(0)}) N·s` : ""));
+    }
     for (const [i, k] of ["a", "b"].entries()) {
       if (!race[i] || !race[i].history.length) continue;
       if (playing) race[i].advance(dt);
-      try { race[i].draw($("race-stage-" + k)); } catch (e) { say($("race-note"), String(e.message || e)); }
+      if (!still) try { race[i].draw($("race-stage-" + k)); } catch (e) { say($("race-note"), String(e.message || e)); }
     }
     frameTimes.push(performance.now() - t0);
     frameGaps.push(now - prevFrame);
