@@ -275,3 +275,35 @@ fn normal_draws_match_the_native_bits() {
     use gae_explained::normal::{FINGERPRINT, fingerprint};
     assert_eq!(fingerprint(), FINGERPRINT);
 }
+
+/// The hidden layers' tanh in wasm SIMD lanes gives libm's bits, as the AVX2 lanes do natively
+/// (so the walker's page and `walker train` stay the same run): random arguments of every
+/// scale, the edges of each of libm's branches, and every position in a pair.
+#[wasm_bindgen_test]
+fn lane_tanh_gives_libms_bits() {
+    use gae_explained::rl::tanh::tanh_in_place;
+    use rand::RngExt;
+    let mut r = gae_explained::rng::seeded(7);
+    let mut xs: Vec<f64> = [1e-9, 0.2, 0.26, 0.55, 1.0, 5.0, 19.9, 20.1, 40.0]
+        .iter()
+        .flat_map(|&s: &f64| [s, -s, s.next_up(), s.next_down()])
+        .chain([
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ])
+        .collect();
+    for scale in [1e-3, 0.3, 0.6, 1.0, 3.0, 25.0] {
+        xs.extend((0..20_000).map(|_| scale * r.random_range(-1.0..1.0)));
+    }
+    for shift in 0..2 {
+        let mut got = xs[shift..].to_vec();
+        tanh_in_place(&mut got);
+        for (x, g) in xs[shift..].iter().zip(&got) {
+            assert_eq!(g.to_bits(), libm::tanh(*x).to_bits(), "tanh({x:e})");
+        }
+    }
+}

@@ -5,6 +5,7 @@
 //! Layout, layer by layer: the weight matrix `W` (outputs × inputs, row-major), then the bias.
 //! Batches are row-major too: sample `i`'s features are `x[i*dim .. (i+1)*dim]`.
 
+use crate::rl::tanh;
 use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -536,7 +537,7 @@ impl Mlp {
         let (w, b) = (&self.params[w0..b0], &self.params[b0..b1]);
         dense_into(z, x, w, wt, Some(b), n_in, n_out);
         if l + 1 < self.layers() {
-            z.iter_mut().for_each(|v| *v = libm::tanh(*v));
+            tanh::tanh_in_place(z);
         }
     }
 

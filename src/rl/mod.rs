@@ -27,5 +27,6 @@ pub mod policy;
 pub mod rollout;
 #[cfg(feature = "walker")]
 pub mod segments;
+pub mod tanh;
 pub mod trpo;
 pub mod value;
