@@ -25,6 +25,12 @@ pub fn tanh_in_place(z: &mut [f64]) {
 /// bit of a lane set or clear); the `bits_` and `int_` operations treat a lane's 64 bits as an
 /// integer.
 trait Lanes: Copy {
+    /// Lanes in one value.
+    const N: usize;
+    /// The first `N` numbers of `x`.
+    fn load(x: &[f64]) -> Self;
+    /// Into the first `N` places of `x`.
+    fn store(self, x: &mut [f64]);
     fn splat(x: f64) -> Self;
     fn splat_bits(b: u64) -> Self;
     fn add(self, o: Self) -> Self;
@@ -155,6 +161,18 @@ fn tanh<L: Lanes>(v: L) -> L {
     r.xor(sign)
 }
 
+/// libm's tanh over `z`, `L::N` numbers at a time (the rest one by one).
+#[inline(always)]
+fn in_lanes<L: Lanes>(z: &mut [f64]) {
+    let mut chunks = z.chunks_exact_mut(L::N);
+    for c in &mut chunks {
+        tanh(L::load(c)).store(c);
+    }
+    for v in chunks.into_remainder() {
+        *v = libm::tanh(*v);
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::Lanes;
@@ -187,6 +205,19 @@ mod avx2 {
     }
 
     impl Lanes for Avx2 {
+        const N: usize = 4;
+        #[inline(always)]
+        fn load(x: &[f64]) -> Self {
+            assert!(x.len() >= 4);
+            // SAFETY: four f64s are there (checked), read unaligned; AVX2 as above.
+            Avx2(unsafe { _mm256_loadu_pd(x.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, x: &mut [f64]) {
+            assert!(x.len() >= 4);
+            // SAFETY: four f64s are there (checked), written unaligned; AVX2 as above.
+            unsafe { _mm256_storeu_pd(x.as_mut_ptr(), self.0) }
+        }
         #[inline(always)]
         fn splat(x: f64) -> Self {
             // SAFETY: as above.
@@ -247,17 +278,7 @@ mod avx2 {
 
     #[target_feature(enable = "avx2")]
     pub(super) fn tanh_in_place(z: &mut [f64]) {
-        let mut chunks = z.chunks_exact_mut(4);
-        for c in &mut chunks {
-            // SAFETY: `c` is four f64s; the unaligned load and store touch just them.
-            unsafe {
-                let v = Avx2(_mm256_loadu_pd(c.as_ptr()));
-                _mm256_storeu_pd(c.as_mut_ptr(), super::tanh(v).0);
-            }
-        }
-        for v in chunks.into_remainder() {
-            *v = libm::tanh(*v);
-        }
+        super::in_lanes::<Avx2>(z);
     }
 }
 
@@ -280,6 +301,16 @@ mod simd128 {
     }
 
     impl Lanes for Simd128 {
+        const N: usize = 2;
+        #[inline(always)]
+        fn load(x: &[f64]) -> Self {
+            Simd128(f64x2(x[0], x[1]))
+        }
+        #[inline(always)]
+        fn store(self, x: &mut [f64]) {
+            x[0] = f64x2_extract_lane::<0>(self.0);
+            x[1] = f64x2_extract_lane::<1>(self.0);
+        }
         #[inline(always)]
         fn splat(x: f64) -> Self {
             Simd128(f64x2_splat(x))
@@ -324,15 +355,7 @@ mod simd128 {
     }
 
     pub(super) fn tanh_in_place(z: &mut [f64]) {
-        let mut chunks = z.chunks_exact_mut(2);
-        for c in &mut chunks {
-            let v = super::tanh(Simd128(f64x2(c[0], c[1])));
-            c[0] = f64x2_extract_lane::<0>(v.0);
-            c[1] = f64x2_extract_lane::<1>(v.0);
-        }
-        for v in chunks.into_remainder() {
-            *v = libm::tanh(*v);
-        }
+        super::in_lanes::<Simd128>(z);
     }
 }
 
