@@ -6,7 +6,7 @@ use super::env::{GetUpConfig, GetUpEnv, HOLD_S, STAND_FRACTION};
 use crate::envs::Env;
 use crate::locomotion::evaluation::play_out;
 use crate::rl::agent::{Agent, TrainConfig};
-use crate::walker::walk_test::{EVAL_EPISODES, EpisodeResult, Evaluation, eval_seeds};
+use crate::walker::walk_test::{EVAL_EPISODES, EpisodeResult, Evaluation};
 
 /// The trainer settings for getting up: the biped torque task's
 /// ([`crate::locomotion::train_config_for`]) without its mirror-symmetric policy (whose map is
@@ -42,15 +42,10 @@ pub fn run_episode(agent: &Agent, config: &GetUpConfig, seed: u64) -> EpisodeRes
     }
 }
 
-/// Evaluates `agent` on `episodes` fixed seeds (the walk test's [`eval_seeds`]; of the first
+/// Evaluates `agent` on `episodes` fixed seeds (the walk test's [`crate::walker::walk_test::eval_seeds`]; of the first
 /// five, two start on the back and three on the front).
 pub fn evaluate(agent: &Agent, config: &GetUpConfig, episodes: usize) -> Evaluation {
-    Evaluation::of(
-        eval_seeds(episodes)
-            .into_iter()
-            .map(|s| run_episode(agent, config, s))
-            .collect(),
-    )
+    crate::locomotion::evaluation::evaluate_on(episodes, 1, |s| run_episode(agent, config, s))
 }
 
 /// Whether evaluation episode `e` held its head at or above the standing line for its last

@@ -307,6 +307,12 @@ impl CourseConfig {
         }
     }
 
+    /// [`CourseConfig::evaluate`] with the episodes shared over up to `threads` threads
+    /// natively ([`evaluation::evaluate_on`]): the same evaluation for any count.
+    pub fn evaluate_threads(&self, agent: &Agent, episodes: usize, threads: usize) -> Evaluation {
+        evaluation::evaluate_on(episodes, threads, |s| self.run_episode(agent, s))
+    }
+
     /// Evaluates `agent` on `episodes` fixed episodes (the walk test's protocol).
     pub fn evaluate(&self, agent: &Agent, episodes: usize) -> Evaluation {
         match self {
@@ -466,6 +472,21 @@ impl Env for CourseEnv {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The walk test's episodes shared over threads give the evaluation run on one, for every
+    /// course (an untrained policy: cheap episodes, each of its own length).
+    #[test]
+    fn an_evaluation_on_threads_is_the_evaluation_on_one() {
+        for c in COURSES {
+            let cfg = CourseConfig::for_course(c);
+            let f = crate::locomotion::PolicyFile::untrained(c, 6);
+            let one = cfg.evaluate(&f.agent, 5);
+            assert_eq!(one.episodes.len(), 5);
+            for threads in [2, 3, 8] {
+                assert_eq!(cfg.evaluate_threads(&f.agent, 5, threads), one, "{c:?}");
+            }
+        }
+    }
 
     #[test]
     fn every_course_is_named_and_read_back_by_its_name() {

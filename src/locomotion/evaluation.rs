@@ -60,12 +60,36 @@ pub fn run_episode(agent: &Agent, config: &WalkerConfig, seed: u64) -> EpisodeRe
 
 /// Evaluates `agent` on `episodes` fixed seeds (see [`eval_seeds`]).
 pub fn evaluate(agent: &Agent, config: &WalkerConfig, episodes: usize) -> Evaluation {
-    Evaluation::of(
-        eval_seeds(episodes)
-            .into_iter()
-            .map(|s| run_episode(agent, config, s))
-            .collect(),
-    )
+    evaluate_on(episodes, 1, |s| run_episode(agent, config, s))
+}
+
+/// The evaluation on the fixed seeds of [`eval_seeds`]`(episodes)`, each episode played by
+/// `run` from its seed. Natively the episodes are shared over up to `threads` threads, in
+/// order: each builds its own environment from its seed, so the evaluation is the same for
+/// any count. In wasm they run one after another.
+pub fn evaluate_on<F>(episodes: usize, threads: usize, run: F) -> Evaluation
+where
+    F: Fn(u64) -> EpisodeResult + Sync,
+{
+    let seeds = eval_seeds(episodes);
+    #[cfg(not(target_arch = "wasm32"))]
+    if threads > 1 && seeds.len() > 1 {
+        let per = seeds.len().div_ceil(threads);
+        let run = &run;
+        let results = std::thread::scope(|scope| {
+            let parts: Vec<_> = seeds
+                .chunks(per)
+                .map(|mine| scope.spawn(move || mine.iter().map(|&s| run(s)).collect::<Vec<_>>()))
+                .collect();
+            parts
+                .into_iter()
+                .flat_map(|p| p.join().expect("an evaluation thread panicked"))
+                .collect()
+        });
+        return Evaluation::of(results);
+    }
+    let _ = threads; // one thread in wasm
+    Evaluation::of(seeds.into_iter().map(run).collect())
 }
 
 /// Most episodes a page may ask [`evaluate_file`] for: each is up to 20 simulated seconds.

@@ -12,7 +12,7 @@ use super::env::{QuadrupedConfig, QuadrupedEnv};
 use crate::envs::Env;
 use crate::locomotion::evaluation::play_out;
 use crate::rl::agent::{Agent, TrainConfig};
-use crate::walker::walk_test::{EpisodeResult, Evaluation, TARGET_M, eval_seeds};
+use crate::walker::walk_test::{EpisodeResult, Evaluation, TARGET_M};
 
 /// The trainer settings for the quadruped: the biped torque task's
 /// ([`crate::locomotion::train_config_for`]) without its mirror-symmetric policy, whose map is
@@ -43,14 +43,9 @@ pub fn run_episode(agent: &Agent, config: &QuadrupedConfig, seed: u64) -> Episod
     }
 }
 
-/// Evaluates `agent` on `episodes` fixed seeds (the biped's [`eval_seeds`]).
+/// Evaluates `agent` on `episodes` fixed seeds (the biped's [`crate::walker::walk_test::eval_seeds`]).
 pub fn evaluate(agent: &Agent, config: &QuadrupedConfig, episodes: usize) -> Evaluation {
-    Evaluation::of(
-        eval_seeds(episodes)
-            .into_iter()
-            .map(|s| run_episode(agent, config, s))
-            .collect(),
-    )
+    crate::locomotion::evaluation::evaluate_on(episodes, 1, |s| run_episode(agent, config, s))
 }
 
 /// The quadruped's walk test: a mean distance of at least [`TARGET_M`] over the evaluation

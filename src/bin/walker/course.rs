@@ -216,7 +216,7 @@ pub(crate) fn run(a: &CourseArgs, env_cfg: CourseConfig, cfg: TrainConfig) -> Re
         let r = trainer.iterate();
         total_steps += r.steps;
         let eval = (a.eval_every > 0 && r.iteration % a.eval_every == 0)
-            .then(|| env_cfg.evaluate(trainer.agent(), EVAL_EPISODES));
+            .then(|| env_cfg.evaluate_threads(trainer.agent(), EVAL_EPISODES, a.threads));
         if let Some(log) = log.as_mut() {
             log.write(&TrainRow::new(&r, clock.wall(), clock.cpu(), eval.as_ref()))?;
         }
@@ -240,7 +240,7 @@ pub(crate) fn run(a: &CourseArgs, env_cfg: CourseConfig, cfg: TrainConfig) -> Re
         }
     }
     let (wall, cpu) = (clock.wall(), clock.cpu());
-    let final_eval = env_cfg.evaluate(trainer.agent(), EVAL_EPISODES);
+    let final_eval = env_cfg.evaluate_threads(trainer.agent(), EVAL_EPISODES, a.threads);
     report(&env_cfg, &final_eval);
     println!(
         "{name} seed {}: {} iterations, passed at {}, {wall:.1} s wall, {cpu:.1} s CPU",
