@@ -315,11 +315,7 @@ impl CourseConfig {
 
     /// Evaluates `agent` on `episodes` fixed episodes (the walk test's protocol).
     pub fn evaluate(&self, agent: &Agent, episodes: usize) -> Evaluation {
-        match self {
-            CourseConfig::Biped(c) => evaluation::evaluate(agent, c, episodes),
-            CourseConfig::Quadruped(c) => quad::evaluate(agent, c, episodes),
-            CourseConfig::GetUp(c) => crate::getup::train::evaluate(agent, c, episodes),
-        }
+        self.evaluate_threads(agent, episodes, 1)
     }
 
     /// Whether `ev` passes this course's walk test.
