@@ -136,9 +136,14 @@ if (n < native.length) problems.push(`only ${n} of the native record's ${native.
 const workersLine = await page.textContent("#workers");
 console.log("workers:", workersLine);
 if (!/^2 workers collecting/.test(workersLine)) problems.push("the page does not say that 2 workers collect: " + workersLine);
-// The same run with 1 and with 3 collecting workers: the same bits as the native record.
+// The same run with 1 and with 3 collecting workers: the same bits as the native record. The
+// evaluation episode after each step ran on the collector (one iteration late) with 2 and 3
+// workers and on the learner with 1: the same distances, each on its own iteration.
+const FIRST = 12;
+const evaluations = async () => page.evaluate((k) => window.walkerHistory.slice(0, k).map((s) => `${s.eval_distance}/${s.eval_fell}`), FIRST);
+const evaluatedBy2 = await evaluations();
+if (new Set(evaluatedBy2).size < FIRST / 2) problems.push("the evaluation distances barely change over the first iterations: " + evaluatedBy2.join(" "));
 for (const workers of [1, 3]) {
-  const FIRST = 12;
   await page.fill("#collectors", String(workers));
   await page.dispatchEvent("#collectors", "change");
   await page.click("#reset");
@@ -149,6 +154,10 @@ for (const workers of [1, 3]) {
   const same = got.filter((v, i) => v === native[i]).length;
   console.log(`${workers} worker(s) collecting: ${same}/${FIRST} iterations identical to the native record (${await page.textContent("#workers")})`);
   if (same !== FIRST) problems.push(`with ${workers} collecting workers only ${same} of the first ${FIRST} iterations match the native record`);
+  const evaluated = await evaluations();
+  const alike = evaluated.filter((e, i) => e === evaluatedBy2[i]).length;
+  console.log(`${workers} worker(s) collecting: ${alike}/${FIRST} evaluation episodes identical to the 2-worker run's`);
+  if (alike !== FIRST) problems.push(`with ${workers} workers the evaluation episodes differ from the 2-worker run's: ${evaluated.join(" ")} vs ${evaluatedBy2.join(" ")}`);
 }
 // A NaN injected into the next batch: that batch is discarded, counted on screen, and
 // training goes on (after the comparison above, since it changes the run from here on).

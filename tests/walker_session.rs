@@ -4,7 +4,8 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use gae_explained::charts::walker::curves::draw_curves;
-use gae_explained::locomotion::session::{RANGES, Session, Settings, page_schema};
+use gae_explained::locomotion::PolicyFile;
+use gae_explained::locomotion::session::{AfterEvaluation, RANGES, Session, Settings, page_schema};
 use gae_explained::rl::fit_order::FitOrder;
 
 fn small() -> Settings {
@@ -187,7 +188,16 @@ fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
             s.step_policy().unwrap();
             let fitted = FitOrder::decode(&order).unwrap().run();
             let fitted = s.read_fit(&fitted.encode()).unwrap();
-            s.end_finish(Some(fitted)).unwrap()
+            // And the evaluation of the new policy goes to a collector as the policy file's
+            // text, its numbers filled in when it comes back.
+            let done = s.end_finish_unevaluated(Some(fitted)).unwrap();
+            assert!(done.eval_distance.is_nan() && !done.walked, "{done:?}");
+            let file = PolicyFile::from_json(&s.policy_file("test").to_json()).unwrap();
+            let after: AfterEvaluation = serde_json::from_str(
+                &serde_json::to_string(&AfterEvaluation::of_file(&file)).unwrap(),
+            )
+            .unwrap();
+            done.evaluated(after)
         };
         stats.push(serde_json::to_string(&done).unwrap());
     }

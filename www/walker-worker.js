@@ -18,7 +18,11 @@
 // for any number of collectors, so the run is too. With a collector to spare, the learner also
 // hands it the value fit (eq. 30) and takes the policy step meanwhile: the fit reads only the
 // batch and V, so run there it gives the bits it would give here (and if that collector fails,
-// the learner fits V itself).
+// the learner fits V itself). The same collector also runs the evaluation of each new policy
+// (one episode, and the walk test if it passes) from the policy file, after its share of the
+// next batch and while the learner joins that batch and steps: so an iteration is reported
+// one iteration late, with the numbers it would have here, and the last one when training
+// stops (evaluated here).
 let glue = null;
 let wasm = null;
 let trainer = null;
@@ -31,6 +35,7 @@ let helpers = []; // in the learner role: the collector workers
 let wanted = 1; // workers collecting, this one included
 let init = null; // the init message, passed on to the collectors
 let busy = null; // the iteration under way, while its batch is being collected
+let deferred = null; // the last iteration's report, its evaluation still to run
 
 function fail(e, fatal) {
   postMessage({ type: "error", run, fatal, message: String((e && e.message) || e) });
@@ -49,18 +54,27 @@ async function start(m) {
   postMessage({ type: "ready" });
 }
 
-// A collector worker, ready to take orders; rejects if it cannot start.
+// A collector worker, ready to take orders; rejects if it cannot start. It answers its
+// requests one at a time, in order, so each reply settles the oldest request waiting.
 function spawnCollector() {
   const w = new Worker(new URL("./walker-worker.js", import.meta.url), { type: "module" });
-  const h = { worker: w, reply: null };
+  const h = { worker: w, waiting: [] };
   h.ready = new Promise((ok, no) => {
     w.onmessage = (e) => {
       const r = e.data;
       if (r.type === "ready") ok();
-      else if (h.reply) { const done = h.reply; h.reply = null; done(r); }
-      else if (r.type === "error") no(new Error(r.message));
+      else if (h.waiting.length) {
+        const q = h.waiting.shift();
+        if (r.type === q.want) q.ok(r.data);
+        else q.no(new Error(r.message || "a collector answered " + r.type + " to a " + q.want + " request"));
+      } else if (r.type === "error") no(new Error(r.message));
     };
-    w.onerror = (e) => { e.preventDefault(); const msg = "a collecting worker crashed (" + (e.message || "no details") + ")"; if (h.reply) { const done = h.reply; h.reply = null; done({ type: "error", message: msg }); } no(new Error(msg)); };
+    w.onerror = (e) => {
+      e.preventDefault();
+      const err = new Error("a collecting worker crashed (" + (e.message || "no details") + ")");
+      for (const q of h.waiting.splice(0)) q.no(err);
+      no(err);
+    };
   });
   w.postMessage({ type: "init", module: init.module, pkg: init.pkg, role: "collector" });
   return h;
@@ -73,34 +87,51 @@ async function staffed() {
   await Promise.all(helpers.map((h) => h.ready));
 }
 
-// One order to one collector: resolves with its segments' numbers.
-function order(h, text) {
+// One request to one collector (collect, fit or evaluate): resolves with the data of the
+// reply it wants.
+function request(h, message, want, transfer) {
   return new Promise((ok, no) => {
-    h.reply = (r) => (r.type === "segments" ? ok(r.data) : no(new Error(r.message)));
-    h.worker.postMessage({ type: "collect", order: text });
+    h.waiting.push({ want, ok, no });
+    h.worker.postMessage(message, transfer || []);
   });
 }
 
-// A value fit to one collector: resolves with the fitted value function's numbers.
-function orderFit(h, data) {
-  return new Promise((ok, no) => {
-    h.reply = (r) => (r.type === "fitted" ? ok(r.data) : no(new Error(r.message)));
-    h.worker.postMessage({ type: "fit", data }, [data.buffer]);
-  });
+// A report whose evaluation is still to run, with the evaluation's numbers (JSON) filled in.
+function withEvaluation(report, outcome) {
+  return { ...report, stats: Object.assign(report.stats, JSON.parse(outcome)) };
+}
+
+// The deferred report, evaluated here (no collector, or it failed), or nothing.
+function evaluatedHere() {
+  const d = deferred;
+  deferred = null;
+  return d ? [withEvaluation(d, glue.walker_evaluate_iteration(d.policy))] : [];
 }
 
 // Where the last iteration's time went, ms: planning and posting the orders, collecting the
 // learner's own share, waiting for the collectors' segments, the update here (joining, the
-// policy step, the evaluation), and waiting for a collector's value fit after the policy step.
+// policy step, and the evaluation when no collector runs it), and waiting for a collector's
+// value fit and evaluation after the policy step.
 let phases = null;
 
-// One iteration with the batch shared among the collectors; its statistics as JSON.
+// One iteration with the batch shared among the collectors; the reports it completes, in
+// order: the previous iteration's (evaluated during this one) and, with no collector, its own.
 async function iterateShared() {
   await staffed();
   const t0 = performance.now();
-  if (!trainer.segmented()) { phases = null; return trainer.iterate(); } // one stream: nothing to share
+  if (!trainer.segmented()) { // one stream: nothing to share
+    phases = null;
+    const reports = evaluatedHere();
+    const stats = JSON.parse(trainer.iterate());
+    return [...reports, { stats, policy: trainer.policy_json(), ms: performance.now() - t0 }];
+  }
   const orders = trainer.plan(helpers.length + 1); // the collectors'; the learner keeps its own
-  const pending = orders.map((text, i) => order(helpers[i], text));
+  const pending = orders.map((text, i) => request(helpers[i], { type: "collect", order: text }, "segments"));
+  // Taken in the same turn as the plan, so a loop that stops meanwhile cannot evaluate it too.
+  const before = helpers.length ? deferred : null;
+  if (before) deferred = null;
+  const evaluating = before ? request(helpers[0], { type: "evaluate", policy: before.policy }, "evaluated") : null;
+  const reports = evaluatedHere(); // a report left from when there were collectors
   const t1 = performance.now();
   trainer.collect_own();
   const t2 = performance.now();
@@ -108,47 +139,61 @@ async function iterateShared() {
   const t3 = performance.now();
   for (const data of parts) trainer.add_segments(data);
   const data = trainer.begin_finish(helpers.length > 0);
-  const fitting = data === undefined ? null : orderFit(helpers[0], data);
+  const fitting = data === undefined ? null : request(helpers[0], { type: "fit", data }, "fitted", [data.buffer]);
   trainer.step_policy();
   const t4 = performance.now();
   const fitted = fitting ? await fitting.catch(() => undefined) : undefined; // failed: fit here
+  if (before) {
+    const outcome = await evaluating.catch(() => null);
+    if (outcome === null) { deferred = before; reports.push(...evaluatedHere()); }
+    else reports.push(withEvaluation(before, outcome));
+  }
   const t5 = performance.now();
-  const stats = trainer.end_finish(fitted);
+  const later = helpers.length > 0; // a collector evaluates this iteration during the next
+  const stats = JSON.parse(trainer.end_finish(fitted, !later));
   phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: t4 - t3 + performance.now() - t5, fit: t5 - t4 };
-  return stats;
+  const report = { stats, policy: trainer.policy_json(), ms: performance.now() - t0 };
+  if (later) deferred = report;
+  else reports.push(report);
+  return reports;
 }
-
 
 function fresh(m) {
   if (trainer) trainer.free();
   trainer = null;
+  deferred = null;
   run = m.run;
   trainer = new glue.WalkerTrainer(m.task, m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
   postMessage(settingsMessage());
 }
 
+function post(report, myRun, mine) {
+  // The worker's wasm memory travels with each report so the page (and its benchmark) can
+  // show that long training does not grow it.
+  postMessage({ type: "iteration", run: myRun, generation: mine, stats: report.stats, ms: report.ms, memory: wasm.memory.buffer.byteLength, policy: report.policy, collecting: Math.min(helpers.length + 1, wanted), phases });
+}
+
 async function loop(mine) {
   const myRun = run;
   while (running && mine === generation && trainer) {
-    const t0 = performance.now();
-    let stats, policy;
+    let reports;
     try {
       busy = iterateShared();
-      stats = JSON.parse(await busy);
-      policy = trainer.policy_json();
+      reports = await busy;
     } catch (e) {
       running = false;
+      deferred = null;
       fail(e, false);
       return;
     } finally {
       busy = null;
     }
-    const ms = performance.now() - t0;
-    // The worker's wasm memory travels with each report so the page (and its benchmark) can
-    // show that long training does not grow it.
-    postMessage({ type: "iteration", run: myRun, generation: mine, stats, ms, memory: wasm.memory.buffer.byteLength, policy, collecting: Math.min(helpers.length + 1, wanted), phases });
+    for (const r of reports) post(r, myRun, mine);
     await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
   }
+  // Stopped: the last iteration is evaluated here and reported (unless a reset dropped it, or
+  // a new loop has already sent it to a collector).
+  if (run === myRun && trainer) for (const r of evaluatedHere()) post(r, myRun, mine);
 }
 
 // Messages are handled one at a time, in order, and a reset or a settings change first waits
@@ -177,6 +222,10 @@ async function handle(m) {
       } else if (m.type === "fit") {
         const data = collector.fit(m.data);
         postMessage({ type: "fitted", data }, [data.buffer]);
+      } else if (m.type === "evaluate") {
+        postMessage({ type: "evaluated", data: glue.walker_evaluate_iteration(m.policy) });
+      } else {
+        throw new Error("a collector was sent " + m.type);
       }
     } catch (err) {
       postMessage({ type: "error", message: String((err && err.message) || err) });

@@ -285,6 +285,54 @@ fn pair_nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], 
     Ok([a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)])
 }
 
+/// What the evaluation after an iteration found: the curve's one deterministic episode and,
+/// when that episode alone passes, the full walk test. The fields are [`IterationStats`]'s of
+/// the same names, so the page can fill in an iteration that a collector evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AfterEvaluation {
+    /// Distance of the deterministic episode, m.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub eval_distance: f64,
+    /// Whether that episode fell.
+    pub eval_fell: bool,
+    /// Whether the policy passes the task's walk test.
+    pub walked: bool,
+}
+
+impl AfterEvaluation {
+    /// Evaluates `agent` in `env` as the page does after every iteration.
+    pub fn of(env: &CourseConfig, agent: &Agent) -> Self {
+        // The full walk test costs five episodes; the one episode run for the curve already
+        // shows most policies fail it, so the test runs only when that episode alone passes.
+        let eval = env.run_episode(agent, eval_seeds(1)[0]);
+        let walked = env.walked(&Evaluation::of(vec![eval]))
+            && env.walked(&env.evaluate(agent, EVAL_EPISODES));
+        AfterEvaluation {
+            eval_distance: eval.distance,
+            eval_fell: eval.fell,
+            walked,
+        }
+    }
+
+    /// Evaluates a policy file's agent in the environment it names: what a collecting worker
+    /// runs for the learner, from the file the learner posts with each iteration anyway.
+    pub fn of_file(file: &PolicyFile) -> Self {
+        AfterEvaluation::of(&file.env, &file.agent)
+    }
+}
+
+impl IterationStats {
+    /// These statistics with the evaluation's numbers filled in.
+    pub fn evaluated(self, e: AfterEvaluation) -> Self {
+        IterationStats {
+            eval_distance: e.eval_distance,
+            eval_fell: e.eval_fell,
+            walked: e.walked,
+            ..self
+        }
+    }
+}
+
 /// What a collecting worker is sent for one iteration: the policy as it stands, the
 /// observation statistics, and its share of the batch's segments.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -479,6 +527,18 @@ impl Session {
     /// Ends the iteration [`Session::begin_finish`] started, with V fitted elsewhere or, given
     /// `None`, here.
     pub fn end_finish(&mut self, fitted: Option<FittedValue>) -> Result<IterationStats, String> {
+        let stats = self.end_finish_unevaluated(fitted)?;
+        Ok(stats.evaluated(AfterEvaluation::of(&self.env, self.trainer.agent())))
+    }
+
+    /// [`Session::end_finish`] without the evaluation after the step: its fields are left
+    /// NaN and false for [`IterationStats::evaluated`] to fill in. A page's learner hands the
+    /// evaluation of the new policy ([`AfterEvaluation::of_file`] of [`Session::policy_file`])
+    /// to a collector during the next iteration, so it no longer waits for it.
+    pub fn end_finish_unevaluated(
+        &mut self,
+        fitted: Option<FittedValue>,
+    ) -> Result<IterationStats, String> {
         let r = self.trainer.end_learning(fitted)?;
         let before = self.learning.take().ok_or("no iteration was begun")?;
         Ok(self.account(before, r))
@@ -508,7 +568,10 @@ impl Session {
             Some(order) => Some(self.read_fit(&FitOrder::decode(&order)?.run().encode())?),
             None => None,
         };
-        self.end_finish(fitted)
+        // The evaluation runs from the policy file's text, as a collector runs it.
+        let stats = self.end_finish_unevaluated(fitted)?;
+        let file = PolicyFile::from_json(&self.policy_file("shared").to_json())?;
+        Ok(stats.evaluated(AfterEvaluation::of_file(&file)))
     }
 
     /// Runs one iteration. A batch with non-finite numbers is discarded: the agent (policy,
@@ -527,11 +590,12 @@ impl Session {
             self.trainer.env_mut().inject_fault();
         }
         let r = self.trainer.iterate();
-        self.account(before, r)
+        let stats = self.account(before, r);
+        stats.evaluated(AfterEvaluation::of(&self.env, self.trainer.agent()))
     }
 
-    /// The page's bookkeeping after an iteration: discards a poisoned batch, runs the
-    /// evaluation episode(s), and builds the statistics.
+    /// The page's bookkeeping after an iteration: discards a poisoned batch and builds the
+    /// statistics, less the evaluation ([`IterationStats::evaluated`] adds it).
     fn account(&mut self, before: Agent, r: IterationReport) -> IterationStats {
         self.iteration += 1;
         self.total_steps += r.steps;
@@ -547,13 +611,6 @@ impl Session {
             self.discarded += 1;
             self.rebuild(before);
         }
-        // The full walk test costs five episodes; the one episode run for the curve already
-        // shows most policies fail it, so the test runs only when that episode alone passes.
-        let eval = self.env.run_episode(self.trainer.agent(), eval_seeds(1)[0]);
-        let walks = self.env.walked(&Evaluation::of(vec![eval]))
-            && self
-                .env
-                .walked(&self.env.evaluate(self.trainer.agent(), EVAL_EPISODES));
         let dt = self.env.control_dt();
         let (ev, cons) = r
             .value
@@ -569,9 +626,9 @@ impl Session {
             total_steps: self.total_steps,
             mean_return: r.mean_return,
             mean_length_s: r.mean_length * dt,
-            eval_distance: eval.distance,
-            eval_fell: eval.fell,
-            walked: walks,
+            eval_distance: f64::NAN,
+            eval_fell: false,
+            walked: false,
             accepted: r.trpo.accepted && !poisoned,
             rejection: if poisoned {
                 Some("batch discarded: non-finite numbers; parameters restored".into())

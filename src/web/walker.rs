@@ -8,7 +8,7 @@ use crate::charts::walker::{Frame, View, draw_frame};
 use crate::locomotion::evaluation::evaluate_file;
 use crate::locomotion::replay::Replay;
 use crate::locomotion::session::{
-    CollectOrder, IterationStats, Session, Settings, page_facts, page_schema,
+    AfterEvaluation, CollectOrder, IterationStats, Session, Settings, page_facts, page_schema,
 };
 use crate::locomotion::{Course, CourseConfig, CourseEnv, Player, PolicyFile, course_train_config};
 use crate::rl::fit_order::FitOrder;
@@ -157,15 +157,25 @@ impl WalkerTrainer {
     /// Ends the iteration with the fitted value function a collector returned
     /// ([`WalkerCollector::fit`]'s numbers), or, without one, fits V here; its statistics as
     /// JSON.
-    pub fn end_finish(&mut self, fitted: Option<Vec<f64>>) -> Result<String, JsError> {
+    ///
+    /// With `evaluate` false the evaluation after the step is left to the caller (its fields
+    /// are null): a learner with collectors posts [`WalkerTrainer::policy_json`] to one of them
+    /// for [`walker_evaluate_iteration`] during the next iteration, and fills them in from it.
+    pub fn end_finish(
+        &mut self,
+        fitted: Option<Vec<f64>>,
+        evaluate: bool,
+    ) -> Result<String, JsError> {
         let fitted = fitted
             .map(|data| self.session.read_fit(&data))
             .transpose()
             .map_err(|e| JsError::new(&e))?;
-        let stats = self
-            .session
-            .end_finish(fitted)
-            .map_err(|e| JsError::new(&e))?;
+        let stats = if evaluate {
+            self.session.end_finish(fitted)
+        } else {
+            self.session.end_finish_unevaluated(fitted)
+        }
+        .map_err(|e| JsError::new(&e))?;
         Ok(serde_json::to_string(&stats).unwrap_or_default())
     }
 
@@ -180,6 +190,16 @@ impl WalkerTrainer {
             .policy_file("trained in the browser (Web Worker, wasm)")
             .to_json()
     }
+}
+
+/// The evaluation after an iteration (the curve's episode and, if it passes, the walk test) of
+/// a policy file ([`WalkerTrainer::policy_json`]), as JSON `{eval_distance, eval_fell, walked}`
+/// whose fields are the iteration statistics' of the same names; a malformed file is refused
+/// with the reason. A collector runs it for the learner, or the learner itself.
+#[wasm_bindgen]
+pub fn walker_evaluate_iteration(policy: &str) -> Result<String, JsError> {
+    let after = AfterEvaluation::of_file(&parse_file(policy)?);
+    Ok(serde_json::to_string(&after).unwrap_or_default())
 }
 
 /// Runs in a collecting Web Worker: collects the segments a learner's order names.
