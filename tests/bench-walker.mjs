@@ -233,8 +233,8 @@ if (throughputOnly) {
         const ps = phases.map((p) => JSON.parse(p));
         const med = (k) => median(ps.map((p) => p[k]));
         console.log(`${who}: one iteration's time in the learner (median of ${ps.length} sampled): orders ${med("orders").toFixed(1)} ms, ` +
-          `own share of the batch ${med("own").toFixed(0)} ms, waiting for the collectors ${med("wait").toFixed(0)} ms, joining + update + evaluation ${med("update").toFixed(0)} ms` +
-          (ps.some((p) => p.fit !== undefined) ? `, waiting for a collector's value fit ${med("fit").toFixed(0)} ms` : ""));
+          `own share of the batch ${med("own").toFixed(0)} ms, waiting for the collectors ${med("wait").toFixed(0)} ms, joining + update ${med("update").toFixed(0)} ms` +
+          (workers !== 1 ? ` (the evaluation runs on a collector), waiting for a collector's value fit and evaluation ${med("fit").toFixed(0)} ms` : " (the evaluation included)"));
       }
       if (result) {
         if (!fixedIterations) walked++;
