@@ -264,3 +264,27 @@ fn a_batch_missing_a_segment_is_refused_and_can_be_planned_again() {
     assert_eq!(stats.iteration, 1);
     assert_ne!(params(&s), before);
 }
+
+#[test]
+fn the_evaluation_after_a_step_reuses_its_episode_as_the_walk_tests_first() {
+    use gae_explained::walker::walk_test::{EVAL_EPISODES, eval_seeds};
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/www/assets/walker-policy.json");
+    let f = PolicyFile::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+    // The shipped policy walks, so the full walk test runs after its one episode.
+    let after = AfterEvaluation::of_file(&f);
+    assert!(after.walked && !after.eval_fell, "{after:?}");
+    let first = f.env.run_episode(&f.agent, eval_seeds(1)[0]);
+    assert_eq!(first.distance.to_bits(), after.eval_distance.to_bits());
+    let reused = AfterEvaluation::walk_test_after(&f.env, &f.agent, first);
+    assert_eq!(reused, f.env.evaluate(&f.agent, EVAL_EPISODES));
+    // Given another first episode, the test is not the one the five seeds give.
+    let wrong = f.env.run_episode(&f.agent, 7);
+    assert_ne!(
+        AfterEvaluation::walk_test_after(&f.env, &f.agent, wrong),
+        f.env.evaluate(&f.agent, EVAL_EPISODES)
+    );
+    // An untrained policy falls at once: no walk, and its distance is its episode's.
+    let fresh = PolicyFile::untrained(gae_explained::walker::Task::Torque, 4);
+    let after = AfterEvaluation::of_file(&fresh);
+    assert!(!after.walked && after.eval_fell, "{after:?}");
+}

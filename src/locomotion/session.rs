@@ -11,7 +11,7 @@ use crate::rl::fit_order::{FitOrder, FittedValue};
 use crate::rl::policy::GaussianPolicy;
 use crate::rl::rollout::{BatchSize, Experience, RunningNorm};
 use crate::rl::segments::{self, SegmentSpec};
-use crate::walker::walk_test::{EVAL_EPISODES, Evaluation, WALK_TEST, eval_seeds};
+use crate::walker::walk_test::{EVAL_EPISODES, EpisodeResult, Evaluation, WALK_TEST, eval_seeds};
 use crate::walker::{Task, WalkerConfig};
 use serde::{Deserialize, Serialize};
 
@@ -306,12 +306,21 @@ impl AfterEvaluation {
         // shows most policies fail it, so the test runs only when that episode alone passes.
         let eval = env.run_episode(agent, eval_seeds(1)[0]);
         let walked = env.walked(&Evaluation::of(vec![eval]))
-            && env.walked(&env.evaluate(agent, EVAL_EPISODES));
+            && env.walked(&AfterEvaluation::walk_test_after(env, agent, eval));
         AfterEvaluation {
             eval_distance: eval.distance,
             eval_fell: eval.fell,
             walked,
         }
+    }
+
+    /// The walk test ([`CourseConfig::evaluate`] on [`EVAL_EPISODES`] episodes) given its
+    /// first episode, `first`: the curve's episode has the walk test's first seed, so only the
+    /// other episodes are played (each builds its environment from its seed: the same result).
+    pub fn walk_test_after(env: &CourseConfig, agent: &Agent, first: EpisodeResult) -> Evaluation {
+        let rest = eval_seeds(EVAL_EPISODES).into_iter().skip(1);
+        let episodes = std::iter::once(first).chain(rest.map(|s| env.run_episode(agent, s)));
+        Evaluation::of(episodes.collect())
     }
 
     /// Evaluates a policy file's agent in the environment it names: what a collecting worker
