@@ -76,6 +76,13 @@ echo "[build] pages"
 cp www/*.html www/*.js www/*.css site/ 2>/dev/null || true
 [ -d www/assets ] && cp -r www/assets site/
 mkdir -p site/pkg && cp pkg/*.js pkg/*.wasm site/pkg/
+# The pages' own JavaScript and wasm-bindgen's glue are served minified by npm's terser
+# (comments and white space out, local names shortened; top-level names and every string
+# stay): about 10 KB gzipped less on the walker page and 7 KB on a chapter (measured.md,
+# "Bytes"). www/ keeps the commented source.
+for f in site/pkg/*.js $(cd www && ls *.js | sed 's#^#site/#'); do
+  node_modules/.bin/terser "$f" --compress --mangle --output "$f.min" && mv "$f.min" "$f"
+done
 # mdBook's toc.html (the sidebar for browsers without JavaScript) has no <title>.
 grep -q "<title>" site/toc.html || sed -i '0,/<head>/s##<head><title>Contents — GAE Explained</title>#' site/toc.html
 # Pages without an icon link (mdBook's toc.html) make browsers ask for /favicon.ico.

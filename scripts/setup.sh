@@ -75,10 +75,11 @@ fi
 # download binaryen from a host these machines cannot reach, and Debian's binaryen 108 writes
 # wasm-bindgen's externref table back as a table the browser refuses, so npm's is used.)
 # The teacher's kit adds two more: reveal.js runs the slide deck (copied into site/reveal/) and
-# scorm-again plays the LMS in tests/scorm.mjs.
+# scorm-again plays the LMS in tests/scorm.mjs. terser minifies the pages' JavaScript in the
+# site build.
 lock_sum=$(sha256sum package-lock.json | cut -d' ' -f1)
 if [ "$(cat node_modules/.setup-stamp 2>/dev/null)" != "$lock_sum" ]; then
-  log "installing npm packages (playwright-core, katex, axe-core, binaryen, reveal.js, scorm-again) in the background"
+  log "installing npm packages (playwright-core, katex, axe-core, binaryen, reveal.js, scorm-again, terser) in the background"
   in_background npm install_npm_packages "$lock_sum"
 fi
 

@@ -38,7 +38,10 @@ const KB = 1000;
 // made two workers' training 76 % of one worker's time instead of 88 % and added 7 KB gzipped to
 // the module; leaving out code its page never runs (the plain value fit, mirrored samples) took
 // 2 KB back, and the page stood at 702 KB (measured.md, "Bytes").
-const BUDGET = { chapter: 452 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 705 * KB };
+// Later on 2026-12-25 the site build began serving the pages' JavaScript minified (terser; www/
+// keeps the source): the walker page fell from 705 to 691 KB and chapter 8 from 451 to 444 KB,
+// so the page budgets went back to 700 and 450 KB.
+const BUDGET = { chapter: 450 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
 /// A static server like `make serve`'s, with CORS open to every origin (the host pages load
 /// the widgets from another origin).
 const CORS = { "access-control-allow-origin": "*" };
