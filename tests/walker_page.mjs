@@ -147,6 +147,9 @@ for (const workers of [1, 3]) {
   await page.fill("#collectors", String(workers));
   await page.dispatchEvent("#collectors", "change");
   await page.click("#reset");
+  // With 3 workers the collector's first evaluation order is spoilt: it refuses it, and the
+  // learner evaluates that policy itself, to the same numbers.
+  if (workers === 3) await page.evaluate(() => window.walkerProbe.spoilEvaluation());
   await page.click("#train");
   await page.waitForFunction((k) => window.walkerHistory.length >= k, FIRST, { timeout: 120000 })
     .catch(() => problems.push(`with ${workers} workers the browser did not reach ${FIRST} iterations within 120 s`));
@@ -156,7 +159,9 @@ for (const workers of [1, 3]) {
   if (same !== FIRST) problems.push(`with ${workers} collecting workers only ${same} of the first ${FIRST} iterations match the native record`);
   const evaluated = await evaluations();
   const alike = evaluated.filter((e, i) => e === evaluatedBy2[i]).length;
-  console.log(`${workers} worker(s) collecting: ${alike}/${FIRST} evaluation episodes identical to the 2-worker run's`);
+  const recovered = (await page.evaluate(() => window.walkerProbe.phases()))?.recovered;
+  console.log(`${workers} worker(s) collecting: ${alike}/${FIRST} evaluation episodes identical to the 2-worker run's; evaluations a collector failed, run by the learner: ${recovered}`);
+  if (workers === 3 && recovered !== 1) problems.push(`with 3 workers the spoilt evaluation order was not run by the learner (recovered: ${recovered})`);
   if (alike !== FIRST) problems.push(`with ${workers} workers the evaluation episodes differ from the 2-worker run's: ${evaluated.join(" ")} vs ${evaluatedBy2.join(" ")}`);
 }
 // A NaN injected into the next batch: that batch is discarded, counted on screen, and

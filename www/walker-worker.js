@@ -36,6 +36,8 @@ let wanted = 1; // workers collecting, this one included
 let init = null; // the init message, passed on to the collectors
 let busy = null; // the iteration under way, while its batch is being collected
 let deferred = null; // the last iteration's report, its evaluation still to run
+let spoil = false; // fault injection for the page test: the next evaluation order is malformed
+let recovered = 0; // evaluations a collector failed, run here instead
 
 function fail(e, fatal) {
   postMessage({ type: "error", run, fatal, message: String((e && e.message) || e) });
@@ -101,11 +103,14 @@ function withEvaluation(report, outcome) {
   return { ...report, stats: Object.assign(report.stats, JSON.parse(outcome)) };
 }
 
-// The deferred report, evaluated here (no collector, or it failed), or nothing.
-function evaluatedHere() {
+// The deferred report, evaluated here (no collector, or it failed), or nothing. One already
+// sent to a collector is left to the iteration that sent it, unless `anyway` (that iteration
+// failed).
+function evaluatedHere(anyway) {
   const d = deferred;
+  if (!d || (d.out && !anyway)) return [];
   deferred = null;
-  return d ? [withEvaluation(d, glue.walker_evaluate_iteration(d.policy))] : [];
+  return [withEvaluation(d, glue.walker_evaluate_iteration(d.policy))];
 }
 
 // Where the last iteration's time went, ms: planning and posting the orders, collecting the
@@ -127,11 +132,13 @@ async function iterateShared() {
   }
   const orders = trainer.plan(helpers.length + 1); // the collectors'; the learner keeps its own
   const pending = orders.map((text, i) => request(helpers[i], { type: "collect", order: text }, "segments"));
-  // Taken in the same turn as the plan, so a loop that stops meanwhile cannot evaluate it too.
-  const before = helpers.length ? deferred : null;
-  if (before) deferred = null;
-  const evaluating = before ? request(helpers[0], { type: "evaluate", policy: before.policy }, "evaluated") : null;
-  const reports = evaluatedHere(); // a report left from when there were collectors
+  // Marked in the same turn as the plan, so a loop that stops meanwhile does not evaluate it too.
+  const before = helpers.length && deferred && !deferred.out ? deferred : null;
+  if (before) before.out = true;
+  const evaluating = before ? request(helpers[0], { type: "evaluate", policy: spoil ? "not a policy file" : before.policy }, "evaluated") : null;
+  if (before) spoil = false;
+  if (evaluating) evaluating.catch(() => {}); // awaited below; a failure before then is handled there
+  const reports = before ? [] : evaluatedHere(); // one left from when there were collectors
   const t1 = performance.now();
   trainer.collect_own();
   const t2 = performance.now();
@@ -144,14 +151,15 @@ async function iterateShared() {
   const t4 = performance.now();
   const fitted = fitting ? await fitting.catch(() => undefined) : undefined; // failed: fit here
   if (before) {
-    const outcome = await evaluating.catch(() => null);
-    if (outcome === null) { deferred = before; reports.push(...evaluatedHere()); }
-    else reports.push(withEvaluation(before, outcome));
+    const outcome = await evaluating.catch(() => null); // failed: evaluated here
+    if (outcome === null) recovered++;
+    reports.push(...(outcome === null ? evaluatedHere(true) : [withEvaluation(before, outcome)]));
+    deferred = null;
   }
   const t5 = performance.now();
   const later = helpers.length > 0; // a collector evaluates this iteration during the next
   const stats = JSON.parse(trainer.end_finish(fitted, !later));
-  phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: t4 - t3 + performance.now() - t5, fit: t5 - t4 };
+  phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: t4 - t3 + performance.now() - t5, fit: t5 - t4, recovered };
   const report = { stats, policy: trainer.policy_json(), ms: performance.now() - t0 };
   if (later) deferred = report;
   else reports.push(report);
@@ -182,7 +190,8 @@ async function loop(mine) {
       reports = await busy;
     } catch (e) {
       running = false;
-      deferred = null;
+      // The iteration before the failed one is still reported, evaluated here.
+      try { for (const r of evaluatedHere(true)) post(r, myRun, mine); } catch (_) { deferred = null; }
       fail(e, false);
       return;
     } finally {
@@ -263,6 +272,8 @@ async function handle(m) {
       postMessage(settingsMessage());
     } else if (m.type === "fault" && trainer) {
       trainer.inject_fault();
+    } else if (m.type === "spoil-evaluation") {
+      spoil = true;
     } else if (m.type === "throw") {
       // Fault injection for the page test: an exception inside the worker's message handler.
       throw new Error("injected worker fault");

@@ -243,6 +243,7 @@ async function main() {
     policy: () => main_.lastPolicy,
     race: () => ["a", "b"].map((_, i) => (race[i] ? { history: race[i].history, walkedAt: race[i].walkedAt } : { history: [], walkedAt: null })),
     throwInWorker: () => main_.worker.postMessage({ type: "throw" }),
+    spoilEvaluation: () => main_.worker.postMessage({ type: "spoil-evaluation" }),
     generations: () => main_.generations.slice(),
     phases: () => main_.phases || null,
     dropped: () => [main_, ...race].map((l) => l.dropped),
