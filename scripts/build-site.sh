@@ -81,7 +81,8 @@ mkdir -p site/pkg && cp pkg/*.js pkg/*.wasm site/pkg/
 # stay): about 10 KB gzipped less on the walker page and 7 KB on a chapter (measured.md,
 # "Bytes"). www/ keeps the commented source.
 for f in site/pkg/*.js $(cd www && ls *.js | sed 's#^#site/#'); do
-  node_modules/.bin/terser "$f" --compress --mangle --output "$f.min" && mv "$f.min" "$f"
+  node_modules/.bin/terser "$f" --compress --mangle --output "$f.min" || { echo "terser failed on $f"; exit 1; }
+  mv "$f.min" "$f"
 done
 # mdBook's toc.html (the sidebar for browsers without JavaScript) has no <title>.
 grep -q "<title>" site/toc.html || sed -i '0,/<head>/s##<head><title>Contents — GAE Explained</title>#' site/toc.html

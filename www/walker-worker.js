@@ -36,6 +36,7 @@ let wanted = 1; // workers collecting, this one included
 let init = null; // the init message, passed on to the collectors
 let busy = null; // the iteration under way, while its batch is being collected
 let deferred = null; // the last iteration's report, its evaluation still to run
+let finished = []; // reports complete and not yet posted (kept here so a failure cannot lose them)
 let spoil = false; // fault injection for the page test: the next evaluation order is malformed
 let recovered = 0; // evaluations a collector failed, run here instead
 
@@ -71,12 +72,18 @@ function spawnCollector() {
         else q.no(new Error(r.message || "a collector answered " + r.type + " to a " + q.want + " request"));
       } else if (r.type === "error") no(new Error(r.message));
     };
-    w.onerror = (e) => {
-      e.preventDefault();
-      const err = new Error("a collecting worker crashed (" + (e.message || "no details") + ")");
+    // A crashed collector is dropped (staffed() starts another), so that no late reply of
+    // its can settle a later request.
+    const crashed = (what) => {
+      const err = new Error("a collecting worker " + what);
+      w.terminate();
+      const i = helpers.indexOf(h);
+      if (i >= 0) helpers.splice(i, 1);
       for (const q of h.waiting.splice(0)) q.no(err);
       no(err);
     };
+    w.onerror = (e) => { e.preventDefault(); crashed("crashed (" + (e.message || "no details") + ")"); };
+    w.onmessageerror = () => crashed("sent a message that could not be read");
   });
   w.postMessage({ type: "init", module: init.module, pkg: init.pkg, role: "collector" });
   return h;
@@ -119,26 +126,30 @@ function evaluatedHere(anyway) {
 // value fit and evaluation after the policy step.
 let phases = null;
 
-// One iteration with the batch shared among the collectors; the reports it completes, in
-// order: the previous iteration's (evaluated during this one) and, with no collector, its own.
+// One iteration with the batch shared among the collectors. The reports it completes go to
+// `finished`, in order: the previous iteration's (evaluated during this one) and, with no
+// collector, its own.
 async function iterateShared() {
   await staffed();
   const t0 = performance.now();
   if (!trainer.segmented()) { // one stream: nothing to share
     phases = null;
-    const reports = evaluatedHere();
+    finished.push(...evaluatedHere());
     const stats = JSON.parse(trainer.iterate());
-    return [...reports, { stats, policy: trainer.policy_json(), ms: performance.now() - t0 }];
+    finished.push({ stats, policy: trainer.policy_json(), ms: performance.now() - t0, phases, collecting: 1 });
+    return;
   }
   const orders = trainer.plan(helpers.length + 1); // the collectors'; the learner keeps its own
   const pending = orders.map((text, i) => request(helpers[i], { type: "collect", order: text }, "segments"));
   // Marked in the same turn as the plan, so a loop that stops meanwhile does not evaluate it too.
   const before = helpers.length && deferred && !deferred.out ? deferred : null;
   if (before) before.out = true;
-  const evaluating = before ? request(helpers[0], { type: "evaluate", policy: spoil ? "not a policy file" : before.policy }, "evaluated") : null;
+  // With two collectors or more, the second evaluates and the first fits, so neither waits.
+  const evaluator = helpers[helpers.length > 1 ? 1 : 0];
+  const evaluating = before ? request(evaluator, { type: "evaluate", policy: spoil ? "not a policy file" : before.policy }, "evaluated") : null;
   if (before) spoil = false;
   if (evaluating) evaluating.catch(() => {}); // awaited below; a failure before then is handled there
-  const reports = before ? [] : evaluatedHere(); // one left from when there were collectors
+  if (!before) finished.push(...evaluatedHere()); // one left from when there were collectors
   const t1 = performance.now();
   trainer.collect_own();
   const t2 = performance.now();
@@ -153,23 +164,24 @@ async function iterateShared() {
   if (before) {
     const outcome = await evaluating.catch(() => null); // failed: evaluated here
     if (outcome === null) recovered++;
-    reports.push(...(outcome === null ? evaluatedHere(true) : [withEvaluation(before, outcome)]));
+    finished.push(...(outcome === null ? evaluatedHere(true) : [withEvaluation(before, outcome)]));
     deferred = null;
   }
   const t5 = performance.now();
   const later = helpers.length > 0; // a collector evaluates this iteration during the next
   const stats = JSON.parse(trainer.end_finish(fitted, !later));
   phases = { orders: t1 - t0, own: t2 - t1, wait: t3 - t2, update: t4 - t3 + performance.now() - t5, fit: t5 - t4, recovered };
-  const report = { stats, policy: trainer.policy_json(), ms: performance.now() - t0 };
+  const collecting = Math.min(helpers.length + 1, wanted);
+  const report = { stats, policy: trainer.policy_json(), ms: performance.now() - t0, phases, collecting };
   if (later) deferred = report;
-  else reports.push(report);
-  return reports;
+  else finished.push(report);
 }
 
 function fresh(m) {
   if (trainer) trainer.free();
   trainer = null;
   deferred = null;
+  finished = [];
   run = m.run;
   trainer = new glue.WalkerTrainer(m.task, m.seed >>> 0, m.gamma, m.lambda, m.kl, m.batch >>> 0);
   postMessage(settingsMessage());
@@ -178,26 +190,27 @@ function fresh(m) {
 function post(report, myRun, mine) {
   // The worker's wasm memory travels with each report so the page (and its benchmark) can
   // show that long training does not grow it.
-  postMessage({ type: "iteration", run: myRun, generation: mine, stats: report.stats, ms: report.ms, memory: wasm.memory.buffer.byteLength, policy: report.policy, collecting: Math.min(helpers.length + 1, wanted), phases });
+  postMessage({ type: "iteration", run: myRun, generation: mine, stats: report.stats, ms: report.ms, memory: wasm.memory.buffer.byteLength, policy: report.policy, collecting: report.collecting, phases: report.phases });
 }
 
 async function loop(mine) {
   const myRun = run;
   while (running && mine === generation && trainer) {
-    let reports;
     try {
       busy = iterateShared();
-      reports = await busy;
+      await busy;
     } catch (e) {
       running = false;
-      // The iteration before the failed one is still reported, evaluated here.
-      try { for (const r of evaluatedHere(true)) post(r, myRun, mine); } catch (_) { deferred = null; }
+      // What was complete is still reported, and the iteration before the failed one too,
+      // evaluated here.
+      try { finished.push(...evaluatedHere(true)); } catch (_) { deferred = null; }
+      for (const r of finished.splice(0)) post(r, myRun, mine);
       fail(e, false);
       return;
     } finally {
       busy = null;
     }
-    for (const r of reports) post(r, myRun, mine);
+    for (const r of finished.splice(0)) post(r, myRun, mine);
     await new Promise((r) => setTimeout(r, 0)); // let pause/settings messages in
   }
   // Stopped: the last iteration is evaluated here and reported (unless a reset dropped it, or
