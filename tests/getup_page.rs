@@ -5,6 +5,8 @@
 // Native only: `wasm-pack test` compiles every test target for wasm32.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use gae_explained::locomotion::session::{Session, Settings, page_schema};
 use gae_explained::locomotion::train_log::read_column;
 use gae_explained::locomotion::{Course, CourseConfig, Player, PolicyFile};
@@ -22,7 +24,7 @@ fn the_pages_session_reproduces_the_cli_record_with_shared_batches() {
     let mut collector = CourseConfig::for_course(Course::GetUp).env();
     for (i, want) in native.iter().enumerate() {
         // Three workers: the learner and two collectors.
-        let got = s.iterate_shared(3, &mut collector).unwrap();
+        let got = common::page_iteration(&mut s, 3, std::slice::from_mut(&mut collector));
         assert_eq!(
             got.mean_return.to_bits(),
             want.to_bits(),

@@ -2,11 +2,12 @@
 //! assert with a message that prints what was compared.
 
 use gae_explained::envs::Env;
+use gae_explained::locomotion::CourseConfig;
 use gae_explained::quadruped::body::{
     HIP_X, JOINT_COUNT, JOINTS, PARTS, Quadruped, SHINS, STANDING, TORSO, total_mass,
 };
 use gae_explained::quadruped::env::trajectory_fingerprint;
-use gae_explained::quadruped::train::{evaluate, train_config, walked};
+use gae_explained::quadruped::train::{train_config, walked};
 use gae_explained::quadruped::{ACT_DIM, OBS_DIM, QuadrupedConfig, QuadrupedEnv};
 use gae_explained::rl::agent::{IterationReport, Trainer};
 use gae_explained::rl::rollout::BatchSize;
@@ -378,7 +379,7 @@ fn it_walks_with_ten_metres_on_average_and_no_fall() {
         train_config(),
         1,
     );
-    let e = evaluate(t.agent(), &QuadrupedConfig::default(), 2);
+    let e = CourseConfig::Quadruped(QuadrupedConfig::default()).evaluate(t.agent(), 2);
     assert_eq!(e.episodes.len(), 2);
     assert!(
         !walked(&e),

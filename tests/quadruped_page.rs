@@ -5,6 +5,8 @@
 // Native only: `wasm-pack test` compiles every test target for wasm32.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use gae_explained::locomotion::session::{Session, Settings, page_schema};
 use gae_explained::locomotion::train_log::read_column;
 use gae_explained::locomotion::{Course, CourseConfig, Player, PolicyFile, StepOutcome};
@@ -30,7 +32,8 @@ fn the_pages_session_reproduces_the_cli_record_with_shared_batches() {
     let mut collector = CourseConfig::for_course(Course::Quadruped).env();
     for (i, want) in native.iter().enumerate() {
         // Two workers, as the page's default on two cores: the learner and one collector.
-        let got = s.iterate_shared(2, &mut collector).unwrap().mean_return;
+        let got =
+            common::page_iteration(&mut s, 2, std::slice::from_mut(&mut collector)).mean_return;
         assert_eq!(
             got.to_bits(),
             want.to_bits(),

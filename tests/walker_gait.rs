@@ -3,7 +3,7 @@
 //! kept in tests/fixtures/) fail it although they cover the distance without falling.
 
 use gae_explained::envs::Env;
-use gae_explained::locomotion::{PolicyFile, evaluate};
+use gae_explained::locomotion::PolicyFile;
 use gae_explained::walker::WalkerEnv;
 use gae_explained::walker::gait::GaitStats;
 use gae_explained::walker::walk_test::WALK_TEST;
@@ -145,7 +145,7 @@ struct SkipCounts {
 /// skips: the counts are exactly `want`, and the walk test now fails it.
 fn skips_and_fails_the_walk_test(name: &str, want: SkipCounts) {
     let f = fixture(name);
-    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
+    let ev = f.env.evaluate(&f.agent, 5);
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
     assert!(ev.mean_distance >= 10.0, "{}", ev.mean_distance);
@@ -316,7 +316,7 @@ fn the_environment_pays_the_step_reward_at_each_step() {
 #[test]
 fn the_step_reward_candidate_takes_turns_but_limps() {
     let f = fixture("walker-policy-torque-step-reward.json");
-    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
+    let ev = f.env.evaluate(&f.agent, 5);
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);
     assert!(ev.mean_distance >= 15.0, "{}", ev.mean_distance);
@@ -335,7 +335,7 @@ fn the_step_reward_candidate_takes_turns_but_limps() {
 /// the leading foot changing at ≥ 90 %, each foot in front 40–60 % of the time, tilt ≤ 15°.
 fn meets_the_shipped_targets(f: &PolicyFile) -> Evaluation {
     assert!(f.agent.policy.symmetry.is_some(), "a symmetric policy");
-    let ev = evaluate(&f.agent, f.walker().unwrap(), 5);
+    let ev = f.env.evaluate(&f.agent, 5);
     assert!(walked(&ev), "{:?}", failures(&ev));
     let g = &ev.gait;
     assert_eq!(ev.falls, 0);

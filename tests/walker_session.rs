@@ -3,6 +3,8 @@
 // Native only: `wasm-pack test` compiles every test target for wasm32, where `render` is absent.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use gae_explained::charts::walker::curves::draw_curves;
 use gae_explained::locomotion::PolicyFile;
 use gae_explained::locomotion::session::{AfterEvaluation, RANGES, Session, Settings, page_schema};
@@ -159,7 +161,6 @@ fn a_fresh_session_reports_what_its_clamp_changed() {
 /// the numbers going through the message encoding. A fault is injected before iteration 2.
 fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
     use gae_explained::locomotion::{CourseConfig, CourseEnv};
-    use gae_explained::rl::segments::{decode, encode};
     let mut s = Session::new(small());
     let mut bodies: Vec<CourseEnv> = (1..workers)
         .map(|_| CourseConfig::for_course(s.settings().task).env())
@@ -169,35 +170,12 @@ fn shared_run(workers: usize, iterations: usize) -> (Vec<String>, Vec<f64>) {
         if i == 1 {
             s.inject_fault();
         }
-        let orders = s.plan(workers);
-        assert_eq!(orders.len(), workers.min(8), "one order per worker");
-        // Collectors first, the learner last: arrival order must not matter.
-        for (order, body) in orders[1..].iter().zip(bodies.iter_mut()) {
-            s.add(decode(&encode(&order.collect(body))).unwrap());
-        }
-        s.collect(&orders[0]);
         let done = if workers == 1 {
+            let orders = s.plan(1);
+            s.collect(&orders[0]);
             s.finish().unwrap()
         } else {
-            // With a collector to spare, the value fit goes to it (through the message
-            // encoding) while the learner takes the policy step.
-            let order = s
-                .begin_finish(true)
-                .unwrap()
-                .expect("a trust-region fit to order");
-            s.step_policy().unwrap();
-            let fitted = FitOrder::decode(&order).unwrap().run();
-            let fitted = s.read_fit(&fitted.encode()).unwrap();
-            // And the evaluation of the new policy goes to a collector as the policy file's
-            // text, its numbers filled in when it comes back.
-            let done = s.end_finish_unevaluated(Some(fitted)).unwrap();
-            assert!(done.eval_distance.is_nan() && !done.walked, "{done:?}");
-            let file = PolicyFile::from_json(&s.policy_file("test").to_json()).unwrap();
-            let after: AfterEvaluation = serde_json::from_str(
-                &serde_json::to_string(&AfterEvaluation::of_file(&file)).unwrap(),
-            )
-            .unwrap();
-            done.evaluated(after)
+            common::page_iteration(&mut s, workers, &mut bodies)
         };
         stats.push(serde_json::to_string(&done).unwrap());
     }

@@ -1,6 +1,6 @@
 //! The walker's policy file and evaluation protocol.
 
-use gae_explained::locomotion::{POLICY_FILE_KIND, PolicyFile, default_train_config, evaluate};
+use gae_explained::locomotion::{CourseConfig, POLICY_FILE_KIND, PolicyFile, default_train_config};
 use gae_explained::rl::agent::Trainer;
 use gae_explained::walker::walk_test::{eval_seeds, walked};
 use gae_explained::walker::{Task, WalkerConfig};
@@ -71,8 +71,9 @@ fn evaluation_runs_the_real_env_on_fixed_seeds() {
         time_limit: 1.0,
         ..WalkerConfig::default()
     };
-    let a = evaluate(&f.agent, &config, 2);
-    let b = evaluate(&f.agent, &config, 2);
+    let course = CourseConfig::Biped(config);
+    let a = course.evaluate(&f.agent, 2);
+    let b = course.evaluate(&f.agent, 2);
     assert_eq!(a, b, "evaluation is deterministic");
     assert_eq!(a.episodes.len(), 2);
     assert_eq!(

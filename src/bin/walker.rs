@@ -10,8 +10,8 @@ use gae_explained::charts::walker::draw_frame;
 use gae_explained::envs::Env;
 use gae_explained::locomotion::train_log::TrainRow;
 use gae_explained::locomotion::{
-    Course, CourseConfig, PolicyFile, TrainingRecord, course_train_config, evaluate_on,
-    run_episode, study, throughput, train_config_for,
+    Course, CourseConfig, PolicyFile, TrainingRecord, course_train_config, study, throughput,
+    train_config_for,
 };
 use gae_explained::progress::Progress;
 use gae_explained::rl::agent::{Agent, TrainConfig, Trainer};
@@ -462,11 +462,6 @@ fn print_row(row: &TrainRow) {
     );
 }
 
-/// The walk test, its episodes shared over the training's threads (the same evaluation).
-fn walk_test_on(agent: &Agent, config: &WalkerConfig, threads: usize) -> Evaluation {
-    evaluate_on(EVAL_EPISODES, threads, |s| run_episode(agent, config, s))
-}
-
 fn train(a: &TrainArgs) -> Result<(), String> {
     let (env_cfg, cfg) = (a.tuning.env_config(), a.tuning.train_config());
     let mut log = a.csv.as_ref().map(CsvLog::create).transpose()?;
@@ -478,6 +473,9 @@ fn train(a: &TrainArgs) -> Result<(), String> {
             .map(|_| WalkerEnv::new(env_cfg.clone()))
             .collect(),
     );
+    // The walk test, its episodes shared over the training's threads (the same evaluation).
+    let course = CourseConfig::from(env_cfg.clone());
+    let walk_test = |agent: &Agent| course.evaluate_threads(agent, EVAL_EPISODES, a.threads);
     let clock = Clock::start();
     let mut total_steps = 0;
     // One run, its iteration out of the budget (a run that walks stops early), on stderr when
@@ -499,7 +497,7 @@ fn train(a: &TrainArgs) -> Result<(), String> {
         total_steps = r.total_steps;
         let eval = a
             .evaluates_at(r.iteration)
-            .then(|| walk_test_on(trainer.agent(), &env_cfg, a.threads));
+            .then(|| walk_test(trainer.agent()));
         let walks = eval.as_ref().is_some_and(walked);
         if walks {
             progress.suspend(|| println!("target met at iteration {}", r.iteration));
@@ -525,7 +523,7 @@ fn train(a: &TrainArgs) -> Result<(), String> {
     line.done();
     progress.finish();
     let (wall, cpu) = (clock.wall(), clock.cpu());
-    let final_eval = walk_test_on(trainer.agent(), &env_cfg, a.threads);
+    let final_eval = walk_test(trainer.agent());
     report(&final_eval);
     println!(
         "seed {}: {} iterations, {total_steps} steps, {wall:.1} s wall, {cpu:.1} s CPU",

@@ -42,12 +42,6 @@ pub fn run_episode(agent: &Agent, config: &GetUpConfig, seed: u64) -> EpisodeRes
     }
 }
 
-/// Evaluates `agent` on `episodes` fixed seeds (the walk test's [`crate::walker::walk_test::eval_seeds`]; of the first
-/// five, two start on the back and three on the front).
-pub fn evaluate(agent: &Agent, config: &GetUpConfig, episodes: usize) -> Evaluation {
-    crate::locomotion::evaluation::evaluate_on(episodes, 1, |s| run_episode(agent, config, s))
-}
-
 /// Whether evaluation episode `e` held its head at or above the standing line for its last
 /// [`HOLD_S`] seconds.
 pub fn episode_stood(config: &GetUpConfig, e: &EpisodeResult) -> bool {

@@ -58,11 +58,6 @@ pub fn run_episode(agent: &Agent, config: &WalkerConfig, seed: u64) -> EpisodeRe
     }
 }
 
-/// Evaluates `agent` on `episodes` fixed seeds (see [`eval_seeds`]).
-pub fn evaluate(agent: &Agent, config: &WalkerConfig, episodes: usize) -> Evaluation {
-    evaluate_on(episodes, 1, |s| run_episode(agent, config, s))
-}
-
 /// The evaluation on the fixed seeds of [`eval_seeds`]`(episodes)`, each episode played by
 /// `run` from its seed. Natively the episodes are shared over up to `threads` threads, in
 /// order: each builds its own environment from its seed, so the evaluation is the same for
@@ -95,8 +90,8 @@ where
 /// Most episodes a page may ask [`evaluate_file`] for: each is up to 20 simulated seconds.
 pub const MAX_PAGE_EPISODES: usize = 20;
 
-/// Evaluates a policy file's agent in the environment it was trained for (see [`evaluate`];
-/// the quadruped's by [`crate::quadruped::train::evaluate`]), on `episodes` fixed episodes brought into 1..=[`MAX_PAGE_EPISODES`].
+/// Evaluates a policy file's agent in the environment it was trained for
+/// ([`super::CourseConfig::evaluate`]), on `episodes` fixed episodes brought into 1..=[`MAX_PAGE_EPISODES`].
 pub fn evaluate_file(file: &PolicyFile, episodes: usize) -> Evaluation {
     file.env
         .evaluate(&file.agent, episodes.clamp(1, MAX_PAGE_EPISODES))
@@ -114,7 +109,8 @@ mod tests {
         let count = |n| evaluate_file(&f, n).episodes.len();
         assert_eq!((count(0), count(3), count(500)), (1, 3, MAX_PAGE_EPISODES));
         let c = f.walker().expect("a biped's file");
-        assert_eq!(evaluate_file(&f, 3), evaluate(&f.agent, c, 3));
+        let by_hand = evaluate_on(3, 1, |s| run_episode(&f.agent, c, s));
+        assert_eq!(evaluate_file(&f, 3), by_hand);
         assert_eq!(
             evaluate_file(&f, 2)
                 .episodes

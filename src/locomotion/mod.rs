@@ -18,6 +18,6 @@ pub mod train_log;
 
 pub use config::{course_train_config, default_train_config, train_config_for};
 pub use course::{COURSES, Course, CourseConfig, CourseEnv};
-pub use evaluation::{evaluate, evaluate_on, run_episode};
+pub use evaluation::{evaluate_on, run_episode};
 pub use player::{Player, StepOutcome};
 pub use policy_file::{POLICY_FILE_FORMAT, POLICY_FILE_KIND, PolicyFile, TrainingRecord};

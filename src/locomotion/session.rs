@@ -7,7 +7,7 @@ use super::course::{COURSES, Course, CourseConfig, CourseEnv};
 use super::policy_file::{PolicyFile, TrainingRecord};
 use super::study::RACE_LAMBDAS;
 use crate::rl::agent::{Agent, IterationReport, TrainConfig, Trainer};
-use crate::rl::fit_order::{FitOrder, FittedValue};
+use crate::rl::fit_order::FittedValue;
 use crate::rl::policy::GaussianPolicy;
 use crate::rl::rollout::{BatchSize, Experience, RunningNorm};
 use crate::rl::segments::{self, SegmentSpec};
@@ -551,36 +551,6 @@ impl Session {
         let r = self.trainer.end_learning(fitted)?;
         let before = self.learning.take().ok_or("no iteration was begun")?;
         Ok(self.account(before, r))
-    }
-
-    /// One iteration as the page runs it with `workers` workers: the learner's share collected
-    /// here, every other worker's order by `collector` (a body of the same task), one after
-    /// another, and the value fit run from its order. The same bits as any other split ([`crate::rl::segments`]).
-    pub fn iterate_shared(
-        &mut self,
-        workers: usize,
-        collector: &mut CourseEnv,
-    ) -> Result<IterationStats, String> {
-        let orders = self.plan(workers);
-        let Some((own, others)) = orders.split_first() else {
-            return Ok(self.iterate());
-        };
-        for o in others {
-            self.add(o.collect(collector));
-        }
-        self.collect(own);
-        // As the page's learner does with a collector to spare: the value fit goes out as an
-        // order, the policy step runs here, the fitted value comes back; each as numbers.
-        let order = self.begin_finish(true)?;
-        self.step_policy()?;
-        let fitted = match order {
-            Some(order) => Some(self.read_fit(&FitOrder::decode(&order)?.run().encode())?),
-            None => None,
-        };
-        // The evaluation runs from the policy file's text, as a collector runs it.
-        let stats = self.end_finish_unevaluated(fitted)?;
-        let file = PolicyFile::from_json(&self.policy_file("shared").to_json())?;
-        Ok(stats.evaluated(AfterEvaluation::of_file(&file)))
     }
 
     /// Runs one iteration. A batch with non-finite numbers is discarded: the agent (policy,

@@ -43,11 +43,6 @@ pub fn run_episode(agent: &Agent, config: &QuadrupedConfig, seed: u64) -> Episod
     }
 }
 
-/// Evaluates `agent` on `episodes` fixed seeds (the biped's [`crate::walker::walk_test::eval_seeds`]).
-pub fn evaluate(agent: &Agent, config: &QuadrupedConfig, episodes: usize) -> Evaluation {
-    crate::locomotion::evaluation::evaluate_on(episodes, 1, |s| run_episode(agent, config, s))
-}
-
 /// The quadruped's walk test: a mean distance of at least [`TARGET_M`] over the evaluation
 /// episodes (each 20 s) and no fall. The biped's gait bounds are for two feet and do not apply.
 pub fn walked(ev: &Evaluation) -> bool {
