@@ -105,9 +105,10 @@ function request(h, message, want, transfer) {
   });
 }
 
-// A report whose evaluation is still to run, with the evaluation's numbers (JSON) filled in.
+// A report whose evaluation was still to run, its evaluation's numbers (JSON) filled in.
 function withEvaluation(report, outcome) {
-  return { ...report, stats: Object.assign(report.stats, JSON.parse(outcome)) };
+  Object.assign(report.stats, JSON.parse(outcome));
+  return report;
 }
 
 // The deferred report, evaluated here (no collector, or it failed), or nothing. One already
