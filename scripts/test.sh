@@ -84,8 +84,10 @@ echo "browser at $GAE_BROWSER_WS"
 # The page tests run in two lanes at once against that Chromium: one lane alone leaves a core
 # idle while it waits on pages (loads, debounced URL updates, timeouts), so two lanes took 5:02
 # where one took 6:00 (README). Each lane's log is printed whole when it ends; a failure
-# in either fails the run. The walker page and the reach test are the two longest, so they
-# share a lane; the chapters' smoke and guided tests and the teacher's kit take the other.
+# in either fails the run. The lanes are balanced on the times each part printed in a clean-clone
+# run (README, "How long `make test` takes"): the chapters' smoke and guided tests, the teacher's
+# kit and reach's byte budgets and SVG downloads in one; the walker page and reach's embeds, axe
+# audit and touch checks in the other.
 lane() { # LOG COMMANDS…: runs a lane's steps in order, stopping at the first failure
   local log=$1
   shift
@@ -105,14 +107,16 @@ chapters_lane() {
   node tests/slides.mjs site
   node tests/handouts.mjs site
   rm -rf "$kit"
+  step "reach, part 1: byte budgets, SVG downloads"
+  node tests/reach.mjs site bytes svg
 }
 walker_reach_lane() {
   step "walker page: shipped policy, refused file, training in the worker matches the native run"
   node tests/walker_page.mjs site
-  step "reach: byte budgets, embeds from another origin, gallery snippets, axe-core audit"
-  node tests/reach.mjs site
+  step "reach, part 2: embeds from another origin, gallery snippets, axe-core audit, touch at 360 px"
+  node tests/reach.mjs site embed axe touch
 }
-step "page tests in two lanes: (smoke, guided, teacher's kit) and (walker page, reach)"
+step "page tests in two lanes: (smoke, guided, teacher's kit, reach 1) and (walker page, reach 2)"
 lane_a=$(mktemp)
 lane_b=$(mktemp)
 lane "$lane_a" chapters_lane &
@@ -124,7 +128,7 @@ status_b=0
 finish "$pid_a" "$lane_a" || status_a=$?
 finish "$pid_b" "$lane_b" || status_b=$?
 if [ "$status_a" -ne 0 ] || [ "$status_b" -ne 0 ]; then
-  echo "FAIL: a page-test lane failed (smoke, guided, kit: exit $status_a; walker page, reach: exit $status_b)"
+  echo "FAIL: a page-test lane failed (smoke, guided, kit, reach 1: exit $status_a; walker page, reach 2: exit $status_b)"
   exit 1
 fi
 

@@ -22,6 +22,9 @@ import { serve } from "./serve.mjs";
 const root = process.argv[2] || "site";
 const only = process.argv.slice(3);
 const want = (part) => only.length === 0 || only.includes(part);
+const PARTS = ["bytes", "embed", "axe", "svg", "touch"];
+// A misspelt part would otherwise run nothing and pass.
+for (const p of only) if (!PARTS.includes(p)) { console.error(`reach: unknown part "${p}" (parts: ${PARTS.join(", ")})`); process.exit(2); }
 const KB = 1000;
 // The walker page's budget is issue 11's 700 KB, page and worker together; it measured 783 KB
 // before its module's box-only contact dispatcher, its wasm-walker profile and the on-demand
@@ -488,11 +491,15 @@ async function main() {
   const base = `http://127.0.0.1:${server.address().port}/`;
   const browser = await launch();
   try {
-    if (want("bytes")) await bytes(browser, base);
-    if (want("embed")) await embed(browser, base);
-    if (want("axe")) await axe(browser, base);
-    if (want("svg")) await svg(browser, base);
-    if (want("touch")) await touch(browser, base);
+    // Each part's time is printed so that scripts/test.sh can balance its two lanes on it.
+    const run = { bytes, embed, axe, svg, touch };
+    for (const name of PARTS) {
+      if (!want(name)) continue;
+      const part = run[name];
+      const t0 = Date.now();
+      await part(browser, base);
+      console.log(`  (${name}: ${((Date.now() - t0) / 1000).toFixed(1)} s)`);
+    }
   } finally {
     await browser.close();
     server.close();
