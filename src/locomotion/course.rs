@@ -146,7 +146,7 @@ impl Course {
             },
             Course::GetUp => CourseWords {
                 body: "humanoid",
-                body_words: "humanoid of a grown person's size and weight, which starts lying on the ground",
+                body_words: "humanoid of a grown person's size and weight that starts lying on the ground",
                 goal: "get up",
                 passed: "stood up",
                 verb: "stand up",
