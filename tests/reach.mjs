@@ -44,7 +44,11 @@ const KB = 1000;
 // Later on 2026-12-25 the site build began serving the pages' JavaScript minified (terser; www/
 // keeps the source): the walker page fell from 705 to 691 KB and chapter 8 from 451 to 444 KB,
 // so the page budgets went back to 700 and 450 KB.
-const BUDGET = { chapter: 450 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
+// Chapter 8 alone has 470 KB from the same day on, said here: issue 17 asks for each task's λ
+// study as a figure beside its table, and getting up's figure (23 KB gzipped: 500 iterations of
+// five curves and their bands) had been only a link because the page stood at 444 of its 450 KB.
+// Its figures are images below the fold; they stay eager so that a printed chapter has them.
+const BUDGET = { chapter: 450 * KB, ch08: 470 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
 /// A static server like `make serve`'s, with CORS open to every origin (the host pages load
 /// the widgets from another origin).
 const CORS = { "access-control-allow-origin": "*" };
@@ -106,7 +110,7 @@ async function bytes(browser, base) {
     console.log(`  ${over ? "OVER" : "ok  "} ${name.padEnd(38)} ${kb(r.total).padStart(7)} (wasm ${kb(r.wasm)}${fetched ? ": " + fetched : ""}) budget ${kb(budget)}${wasmBudget ? `, wasm ${kb(wasmBudget)}` : ""}`);
     if (over) fail(`${name}: ${kb(r.total)} (wasm ${kb(r.wasm)}) is over budget`);
   };
-  for (const p of chapters) line(p, await pageBytes(browser, base + p), BUDGET.chapter, BUDGET.chapterWasm);
+  for (const p of chapters) line(p, await pageBytes(browser, base + p), p === "ch08.html" ? BUDGET.ch08 : BUDGET.chapter, BUDGET.chapterWasm);
   await lazyHighlighter(browser, base);
   const names = JSON.parse(await (async () => {
     const ctx = await browser.newContext();
