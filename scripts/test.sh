@@ -41,10 +41,15 @@ step "cargo test (native; clippy lints every target as it compiles)"
 cargo test --all-targets --no-run
 cargo test
 
-# The wasm32 builds below compile the dependencies unoptimised: Cargo.toml optimises them in test
-# builds for the walker's native physics tests, but the browser tests only mount and draw
-# widgets (2 s either way), and opt-level 0 builds them 20 s sooner.
-WASM_DEBUG_DEPS=(--config 'profile.dev.package."*".opt-level=0')
+# The wasm32 builds below compile every dependency unoptimised: Cargo.toml optimises the physics
+# crates in test builds for the walker's native tests, but the browser tests only mount and draw
+# widgets (2 s either way), and opt-level 0 builds them 20 s sooner. The names are read from
+# Cargo.toml's `[profile.dev.package.NAME]` sections, so the two lists cannot drift apart.
+WASM_DEBUG_DEPS=()
+while read -r name; do
+  WASM_DEBUG_DEPS+=(--config "profile.dev.package.$name.opt-level=0")
+done < <(sed -n 's/^\[profile\.dev\.package\.\([A-Za-z0-9_-]*\)\]$/\1/p' Cargo.toml)
+[ ${#WASM_DEBUG_DEPS[@]} -gt 0 ] || { echo "FAIL: no optimised test dependencies found in Cargo.toml"; exit 1; }
 
 step "wasm-pack test --headless --chrome (browser tests; clippy lints the wasm32 edge as it compiles)"
 log=$(mktemp)
