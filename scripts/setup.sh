@@ -110,20 +110,27 @@ fi
 # the dependencies the earlier ones compiled (serde, syn, clap…), and it is removed at the end.
 TOOLS_TARGET=${TMPDIR:-/tmp}/gae-explained-tools-target
 export CARGO_TARGET_DIR="$TOOLS_TARGET"
+# Both are built unoptimised and without debug info. Optimised, wasm-bindgen-cli took 143 s on the
+# idle 2-core machine and wasm-pack 113 s in a fresh machine's set-up (its C dependencies above
+# all); like this, one after the other in one target folder, 56 and 49 s. What they cost at run time is small: wasm-bindgen writes the same files (the walker's glue
+# and module compared byte for byte) in 0.9 s instead of 0.2 s, and `wasm-pack test`'s runner
+# takes about 8 s longer over the browser tests. README, "How long `make test` takes".
+TOOLS_PROFILE=(--config 'profile.setup-tools.inherits="dev"' --config 'profile.setup-tools.debug=false'
+  --profile setup-tools)
 if [ "$(mdbook --version 2>/dev/null | awk '{print $2}')" != "v$MDBOOK_VERSION" ]; then
   install_mdbook
 fi
 
 WB_VERSION=$(lock_version wasm-bindgen)
 if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WB_VERSION" ]; then
-  log "installing wasm-bindgen-cli $WB_VERSION (about 2 minutes, once)"
+  log "installing wasm-bindgen-cli $WB_VERSION (about 1 minute, once)"
   # Without its default rustls feature (rustls and ring, whose C and assembly are slow to build):
   # the test runner only speaks plain HTTP to the local chromedriver.
-  cargo install wasm-bindgen-cli --version "$WB_VERSION" --force --no-default-features
+  cargo install wasm-bindgen-cli --version "$WB_VERSION" --force --no-default-features "${TOOLS_PROFILE[@]}"
 fi
 if [ "$(wasm-pack --version 2>/dev/null | awk '{print $2}')" != "$WASM_PACK_VERSION" ]; then
-  log "installing wasm-pack $WASM_PACK_VERSION (about 1.5 minutes, once)"
-  cargo install wasm-pack --version "$WASM_PACK_VERSION" --force
+  log "installing wasm-pack $WASM_PACK_VERSION (about 1 minute, once)"
+  cargo install wasm-pack --version "$WASM_PACK_VERSION" --force "${TOOLS_PROFILE[@]}"
 fi
 unset CARGO_TARGET_DIR
 rm -rf "$TOOLS_TARGET"
