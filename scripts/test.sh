@@ -39,7 +39,20 @@ export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 
 step "cargo test (native; clippy lints every target as it compiles)"
 cargo test --all-targets --no-run
-cargo test
+
+# The native tests then run in the background while the wasm32 builds below compile, and their
+# log is printed whole when they are waited for. Neither needs the other, cargo holds its lock on
+# target/ only while it builds, and each alone leaves a core idle at times (a test binary whose
+# last long test runs alone; the wasm32 builds' single-crate stretches). Their failure fails the
+# run as before.
+step "native tests: started in the background"
+native_log=$(mktemp)
+setsid cargo test >"$native_log" 2>&1 &
+native_pid=$!
+trap 'kill -- -"$site_pid" 2>/dev/null || true; kill -- -"$native_pid" 2>/dev/null || true' EXIT
+# Until its first test binary starts, so that its check of the build (under cargo's lock) is not
+# queued behind the wasm32 build's.
+for _ in $(seq 300); do grep -q '^ *Running ' "$native_log" && break; sleep 0.1; done
 
 # The wasm32 builds below compile every dependency unoptimised: Cargo.toml optimises the physics
 # crates in test builds for the walker's native tests, but the browser tests only mount and draw
@@ -71,6 +84,9 @@ cargo build --target wasm32-unknown-unknown --lib --no-default-features --featur
 
 step "the book's math preprocessor (scripts/mdbook-katex.mjs)"
 node tests/mdbook-katex.mjs
+
+step "native tests: waiting for them"
+finish "$native_pid" "$native_log" || { echo "FAIL: the native tests failed (their log is above)"; exit 1; }
 
 step "site build (release wasm, book, pages): waiting for it"
 finish "$site_pid" "$site_log" || { echo "FAIL: the site build exited with $?"; exit 1; }
