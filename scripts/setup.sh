@@ -112,9 +112,10 @@ TOOLS_TARGET=${TMPDIR:-/tmp}/gae-explained-tools-target
 export CARGO_TARGET_DIR="$TOOLS_TARGET"
 # Both are built unoptimised and without debug info. Optimised, wasm-bindgen-cli took 143 s on the
 # idle 2-core machine and wasm-pack 113 s in a fresh machine's set-up (its C dependencies above
-# all); like this, one after the other in one target folder, 56 and 49 s. What they cost at run time is small: wasm-bindgen writes the same files (the walker's glue
-# and module compared byte for byte) in 0.9 s instead of 0.2 s, and `wasm-pack test`'s runner
-# takes about 8 s longer over the browser tests. README, "How long `make test` takes".
+# all); like this, one after the other in one target folder, 56 and 49 s. What they cost at run
+# time is small: wasm-bindgen writes the same files (the walker's glue and module compared byte
+# for byte) in 0.9 s instead of 0.2 s, and `wasm-pack test`'s runner takes about 8 s longer over
+# the browser tests. README, "How long `make test` takes".
 TOOLS_PROFILE=(--config 'profile.setup-tools.inherits="dev"' --config 'profile.setup-tools.debug=false'
   --profile setup-tools)
 if [ "$(mdbook --version 2>/dev/null | awk '{print $2}')" != "v$MDBOOK_VERSION" ]; then

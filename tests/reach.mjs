@@ -48,7 +48,9 @@ const KB = 1000;
 // study as a figure beside its table, and getting up's figure (23 KB gzipped: 500 iterations of
 // five curves and their bands) had been only a link because the page stood at 444 of its 450 KB.
 // Its figures are images below the fold; they stay eager so that a printed chapter has them.
-const BUDGET = { chapter: 450 * KB, ch08: 470 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
+const BUDGET = { chapter: 450 * KB, chapterWasm: 262 * KB, embed: 300 * KB, walker: 700 * KB };
+/// Chapters whose budget is not `BUDGET.chapter`, each with its reason above.
+const CHAPTER_BUDGET = { "ch08.html": 470 * KB };
 /// A static server like `make serve`'s, with CORS open to every origin (the host pages load
 /// the widgets from another origin).
 const CORS = { "access-control-allow-origin": "*" };
@@ -110,7 +112,7 @@ async function bytes(browser, base) {
     console.log(`  ${over ? "OVER" : "ok  "} ${name.padEnd(38)} ${kb(r.total).padStart(7)} (wasm ${kb(r.wasm)}${fetched ? ": " + fetched : ""}) budget ${kb(budget)}${wasmBudget ? `, wasm ${kb(wasmBudget)}` : ""}`);
     if (over) fail(`${name}: ${kb(r.total)} (wasm ${kb(r.wasm)}) is over budget`);
   };
-  for (const p of chapters) line(p, await pageBytes(browser, base + p), p === "ch08.html" ? BUDGET.ch08 : BUDGET.chapter, BUDGET.chapterWasm);
+  for (const p of chapters) line(p, await pageBytes(browser, base + p), CHAPTER_BUDGET[p] ?? BUDGET.chapter, BUDGET.chapterWasm);
   await lazyHighlighter(browser, base);
   const names = JSON.parse(await (async () => {
     const ctx = await browser.newContext();
